@@ -23,6 +23,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+include(GNUInstallDirs)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(src)
@@ -38,7 +39,6 @@ if(SOFTPINCH_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(EXPORT softpinchTargets NAMESPACE softpinch:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softpinch)
 configure_package_config_file(cmake/softpinchConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/softpinchConfig.cmake

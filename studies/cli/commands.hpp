@@ -1,0 +1,34 @@
+// The softpinch command line: one file per command, each adding its subcommand here.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "softpinch/studies/scenario.hpp"
+
+namespace softpinch::cli {
+
+// A command's entry point, run after parsing when its subcommand was chosen.
+using Action = std::function<int()>;
+
+struct Command {
+  CLI::App* app;
+  Action run;
+};
+
+// SCENARIO and --set NAME=VALUE..., shared by every command that reads a scenario.
+struct ScenarioArgs {
+  std::string scenario = "paper";
+  std::vector<std::string> sets;
+};
+void add_scenario_args(CLI::App* sub, ScenarioArgs& args);
+studies::Scenario resolve_scenario(const ScenarioArgs& args);
+
+Command add_simulate_command(CLI::App& app);
+Command add_desired_compression_command(CLI::App& app);
+Command add_parameters_command(CLI::App& app);
+
+}  // namespace softpinch::cli

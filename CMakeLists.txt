@@ -27,6 +27,7 @@ include(GNUInstallDirs)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(src)
+add_subdirectory(analysis)
 add_subdirectory(studies)
 
 if(SOFTPINCH_BUILD_TESTS)

@@ -1,1 +1,24 @@
+# Google Benchmark suite. Results: benchmarks/run.sh writes Google Benchmark JSON with the
+# commit and the CPU model in its context (benchmarks/results/).
+find_package(Git QUIET)
+set(SOFTPINCH_COMMIT "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE SOFTPINCH_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE _dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(_dirty)
+    string(APPEND SOFTPINCH_COMMIT "-dirty")
+  endif()
+endif()
 
+add_library(softpinch_bench_main STATIC bench_main.cpp)
+target_link_libraries(softpinch_bench_main PUBLIC benchmark::benchmark)
+target_compile_definitions(softpinch_bench_main PRIVATE SOFTPINCH_COMMIT="${SOFTPINCH_COMMIT}")
+
+function(softpinch_add_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE softpinch::core softpinch_bench_main)
+endfunction()
+
+softpinch_add_benchmark(bench_dynamics bench_dynamics.cpp)

@@ -21,6 +21,8 @@ add_executable(softpinch
   cli/cmd_desired_compression.cpp
   cli/cmd_parameters.cpp)
 target_link_libraries(softpinch PRIVATE softpinch::studies CLI11::CLI11)
+# build/softpinch, beside the build's other outputs.
+set_target_properties(softpinch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 install(TARGETS softpinch_studies EXPORT softpinchTargets)
 install(TARGETS softpinch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

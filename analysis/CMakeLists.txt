@@ -1,0 +1,15 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(NLopt REQUIRED)
+
+add_library(softpinch_analysis
+  softpinch/analysis/equilibrium.cpp
+  softpinch/analysis/stability.cpp)
+add_library(softpinch::analysis ALIAS softpinch_analysis)
+set_target_properties(softpinch_analysis PROPERTIES EXPORT_NAME analysis OUTPUT_NAME softpinch_analysis)
+target_include_directories(softpinch_analysis PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(softpinch_analysis PUBLIC softpinch::core PRIVATE PkgConfig::IPOPT NLopt::nlopt)
+
+install(TARGETS softpinch_analysis EXPORT softpinchTargets)
+install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

@@ -29,3 +29,12 @@ softpinch_add_test(test_simulator test_simulator.cpp)
 softpinch_add_test(test_allocation test_allocation.cpp)
 target_compile_definitions(test_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(test_allocation PRIVATE -UNDEBUG)
+
+# Scenarios and the command line.
+softpinch_add_test(test_scenario test_scenario.cpp)
+target_link_libraries(test_scenario PRIVATE softpinch::studies)
+softpinch_add_test(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
+                                            SOFTPINCH_TEST_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+add_dependencies(test_cli softpinch)

@@ -1,6 +1,7 @@
 #include "softpinch/parameters.hpp"
 
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
@@ -53,10 +54,9 @@ const std::array kTable = {
 };
 
 std::string format_value(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[32];  // shortest text that reads back as v
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
 }
 }  // namespace
 

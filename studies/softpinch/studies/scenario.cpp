@@ -23,10 +23,9 @@ namespace softpinch::studies {
 namespace {
 
 std::string format_number(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[32];  // shortest text that reads back as v
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
 }
 
 std::string join(const std::vector<std::string_view>& items, std::string_view sep) {
@@ -193,7 +192,10 @@ void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   const std::string where = path.filename().string() + ": ";
   if (auto ext = root["extends"]) {
     if (!ext.is_string()) throw ScenarioError(where + "extends = " + node_text(*ext.node()) + ": allowed is a scenario name");
-    load_into(s, path.parent_path() / (*ext.value<std::string>() + ".toml"), depth + 1);
+    // The base is looked up beside this file first, then among the shipped scenarios.
+    const std::string base = *ext.value<std::string>() + ".toml";
+    const std::filesystem::path beside = path.parent_path() / base;
+    load_into(s, std::filesystem::is_regular_file(beside) ? beside : scenario_directory() / base, depth + 1);
   }
   std::set<std::string_view> tables;
   for (const auto& st : setting_list()) tables.insert(st.table);
@@ -279,7 +281,6 @@ void validate_scenario(const Scenario& s) {
   } catch (const InvalidValue& e) {
     throw ScenarioError(e.what());
   }
-  const DesiredCompression dxd = desired_compression(s.params);
   const PoseSpec pose = resolved_pose(s);
   auto check_dx = [&](std::string_view key, double v, double r, std::string_view rname) {
     if (!(v > 0 && v < r))
@@ -288,10 +289,6 @@ void validate_scenario(const Scenario& s) {
   };
   check_dx("dx1_0", pose.dx1, s.params.r1, "r1");
   check_dx("dx2_0", pose.dx2, s.params.r2, "r2");
-  if (dxd.dx1 >= s.params.r1 || dxd.dx2 >= s.params.r2)
-    throw ScenarioError("f_d = " + format_number(s.params.f_d) + ": the desired compressions (" +
-                        format_number(dxd.dx1) + ", " + format_number(dxd.dx2) +
-                        ") must stay below the tip radii; lower f_d or stiffen the tips");
   if (s.sim.dt_out > s.sim.t_end)
     throw ScenarioError("dt_out = " + format_number(s.sim.dt_out) + ": allowed is 0 <= dt_out <= t_end = " +
                         format_number(s.sim.t_end));

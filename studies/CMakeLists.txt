@@ -19,8 +19,9 @@ add_executable(softpinch
   cli/scenario_args.cpp
   cli/cmd_simulate.cpp
   cli/cmd_desired_compression.cpp
-  cli/cmd_parameters.cpp)
-target_link_libraries(softpinch PRIVATE softpinch::studies CLI11::CLI11)
+  cli/cmd_parameters.cpp
+  cli/cmd_stability.cpp)
+target_link_libraries(softpinch PRIVATE softpinch::studies softpinch::analysis CLI11::CLI11)
 # build/softpinch, beside the build's other outputs.
 set_target_properties(softpinch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

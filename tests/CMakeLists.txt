@@ -38,3 +38,7 @@ target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
                                             SOFTPINCH_TEST_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 add_dependencies(test_cli softpinch)
+
+# Linearised stability.
+softpinch_add_test(test_stability test_stability.cpp)
+target_link_libraries(test_stability PRIVATE softpinch::analysis)

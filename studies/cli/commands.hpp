@@ -30,5 +30,6 @@ studies::Scenario resolve_scenario(const ScenarioArgs& args);
 Command add_simulate_command(CLI::App& app);
 Command add_desired_compression_command(CLI::App& app);
 Command add_parameters_command(CLI::App& app);
+Command add_stability_command(CLI::App& app);
 
 }  // namespace softpinch::cli

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
                "with soft hemispherical tips (model: docs/model-notes.md)"};
   app.require_subcommand(1);
   const std::vector<cli::Command> commands = {cli::add_simulate_command(app), cli::add_desired_compression_command(app),
-                                              cli::add_parameters_command(app)};
+                                              cli::add_parameters_command(app),
+                                              cli::add_stability_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,179 @@
+// Linearised stability (MODEL.md §13): the exact Jacobian, the zero eigenvalues of the
+// equilibrium family, the spin mode, and a simulation that confirms its eigenvalue.
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/analysis/equilibrium.hpp"
+#include "softpinch/analysis/stability.hpp"
+#include "softpinch/pose.hpp"
+#include "softpinch/simulator.hpp"
+
+namespace {
+
+using namespace softpinch;
+using namespace softpinch::analysis;
+
+struct PaperEquilibrium {
+  Parameters p;
+  Pose pose = build_initial_pose(p, PoseSpec{});
+  Model model{p, pose.X.q};
+  Configuration<double> X;
+
+  // The polished end of a long run from the paper's pose: an exact rest point.
+  PaperEquilibrium() {
+    SimulationOptions opt;
+    opt.t_end = 30;
+    opt.dt_out = 0;
+    opt.control.rtol = 1e-11;
+    opt.control.atol = 1e-13;
+    const SimulationResult r = simulate(model, make_state(pose.X, Vec5<double>(Vec5<double>::Zero())), opt);
+    X = polish_equilibrium(model, configuration_of(r.final_state)).X;
+  }
+
+  Model with_c_phi(double c_phi) const {
+    Parameters q = p;
+    q.c_phi = c_phi;
+    return Model(q, pose.X.q);
+  }
+};
+
+const PaperEquilibrium& paper() {
+  static const PaperEquilibrium e;
+  return e;
+}
+
+TEST(Stability, ExactJacobianMatchesCentralDifferences) {
+  const PaperEquilibrium& e = paper();
+  const Matrix14 J = closed_loop_jacobian(e.model, e.X);
+  // Central differences with h = 1e-6 carry O(h²) truncation and O(ε/h) rounding: about 1e-8
+  // of the largest entry.
+  const Matrix14 Jfd = closed_loop_jacobian_fd(e.model, e.X, 1e-6);
+  EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-7 * J.cwiseAbs().maxCoeff());
+}
+
+TEST(Stability, RestPointAndFourZeroEigenvaluesAtPaperDamping) {
+  const PaperEquilibrium& e = paper();
+  const StabilityReport r = analyse_stability(e.model, e.X);
+  EXPECT_LT(r.rest_residual, 1e-9);
+  EXPECT_EQ(r.zero_count, 4);
+  for (int i = 0; i < kNz; ++i)
+    if (std::abs(r.eigenvalues[i]) <= r.zero_tolerance) EXPECT_LE(std::abs(r.eigenvalues[i]), 1e-9 * std::abs(r.eigenvalues[kNz - 1]));
+  EXPECT_EQ(r.verdict, Verdict::stable_on_family);
+  EXPECT_LT(r.spectral_abscissa, -1.0);
+  EXPECT_GT(r.spin.spin_share, 0.8);
+  EXPECT_GT(r.spin.damping_ratio, 1.0);  // at c_phi = 0.001 the spin is overdamped
+}
+
+TEST(Stability, SpinModeFarLessDampedWithoutSpinViscosity) {
+  const PaperEquilibrium& e = paper();
+  const StabilityReport damped = analyse_stability(e.with_c_phi(1e-3), e.X);
+  const StabilityReport free = analyse_stability(e.with_c_phi(0), e.X);
+  EXPECT_EQ(free.zero_count, 4);
+  EXPECT_GT(free.spin.frequency_hz, 1.0);  // oscillates
+  EXPECT_LT(std::abs(free.spin.damping_ratio), 1e-2 * damped.spin.damping_ratio);
+  EXPECT_NE(free.verdict, Verdict::stable_on_family);
+}
+
+// Peaks of the spin rate after a small kick at the equilibrium.
+struct Peaks {
+  std::vector<double> t, amplitude;
+};
+
+Peaks spin_peaks(const Model& m, const Configuration<double>& X, double kick, double t_end) {
+  Vec5<double> nu = Vec5<double>::Zero();
+  nu[4] = kick;
+  SimulationOptions opt;
+  opt.t_end = t_end;
+  opt.dt_out = 1e-3;
+  opt.control.rtol = 1e-11;
+  opt.control.atol = 1e-15;
+  std::vector<double> ts, w;
+  Workspace<double> ws;
+  const SimulationResult r = simulate(m, make_state(X, nu), opt, [&](double t, const StateVector<double>& y) {
+    evaluate_state(m, y, ws);
+    ts.push_back(t);
+    w.push_back(ws.rates.omega_s[0]);
+  });
+  EXPECT_EQ(r.status, Status::held);
+  Peaks p;
+  for (size_t i = 1; i + 1 < w.size(); ++i) {
+    if (w[i] > w[i - 1] && w[i] >= w[i + 1]) {
+      // Parabola through three samples: the peak between them.
+      const double a = 0.5 * (w[i - 1] - 2 * w[i] + w[i + 1]), b = 0.5 * (w[i + 1] - w[i - 1]);
+      const double s = -b / (2 * a);
+      p.t.push_back(ts[i] + s * (ts[i + 1] - ts[i]));
+      p.amplitude.push_back(w[i] + b * s + a * s * s);
+    }
+  }
+  return p;
+}
+
+// Least-squares slope of y on x.
+double slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sx += x[i]; sy += y[i]; sxx += x[i] * x[i]; sxy += x[i] * y[i];
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+TEST(Stability, SimulationConfirmsTheUndampedSpinEigenvalue) {
+  const PaperEquilibrium& e = paper();
+  const Model m = e.with_c_phi(0);
+  const StabilityReport r = analyse_stability(m, e.X);
+  const Peaks p = spin_peaks(m, e.X, 1e-3, 60.0);
+  // Skip the first 5 s, where the faster modes (|Re λ| ≥ 8/s) still show.
+  std::vector<double> t, loga;
+  for (size_t i = 0; i < p.t.size(); ++i)
+    if (p.t[i] > 5) { t.push_back(p.t[i]); loga.push_back(std::log(p.amplitude[i])); }
+  ASSERT_GT(t.size(), 50u);
+  const double period = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  const double predicted_period = 2 * std::numbers::pi / r.spin.eigenvalue.imag();
+  EXPECT_NEAR(period, predicted_period, 0.05 * predicted_period);
+  const double rate = slope(t, loga);
+  RecordProperty("simulated_period_s", std::to_string(period));
+  RecordProperty("simulated_rate_per_s", std::to_string(rate));
+  EXPECT_NEAR(rate, r.spin.eigenvalue.real(), 0.05 * std::abs(r.spin.eigenvalue.real()))
+      << "simulated growth rate " << rate << " vs eigenvalue " << r.spin.eigenvalue;
+}
+
+TEST(Stability, SimulationConfirmsTheOverdampedSpinDecay) {
+  const PaperEquilibrium& e = paper();
+  const StabilityReport r = analyse_stability(e.model, e.X);
+  ASSERT_EQ(r.spin.eigenvalue.imag(), 0.0);
+  Vec5<double> nu = Vec5<double>::Zero();
+  nu[4] = 1e-3;
+  SimulationOptions opt;
+  opt.t_end = 8;
+  opt.dt_out = 0.01;
+  opt.control.rtol = 1e-11;
+  opt.control.atol = 1e-16;
+  std::vector<double> t, logw;
+  Workspace<double> ws;
+  simulate(e.model, make_state(e.X, nu), opt, [&](double tt, const StateVector<double>& y) {
+    evaluate_state(e.model, y, ws);
+    // After 3 s the next slowest mode (Re λ ≈ −9/s) has decayed by e^-27.
+    if (tt >= 3) { t.push_back(tt); logw.push_back(std::log(std::abs(ws.rates.omega_s[0]))); }
+  });
+  const double rate = slope(t, logw);
+  RecordProperty("simulated_rate_per_s", std::to_string(rate));
+  EXPECT_NEAR(rate, r.spin.eigenvalue.real(), 0.05 * std::abs(r.spin.eigenvalue.real()));
+}
+
+TEST(Stability, SweepValuesMoveTheSpinModeMonotonically) {
+  const PaperEquilibrium& e = paper();
+  double previous = -1;
+  for (double c : {1e-6, 1e-5, 1e-4, 1e-3}) {
+    const StabilityReport r = analyse_stability(e.with_c_phi(c), e.X);
+    EXPECT_EQ(r.zero_count, 4) << c;
+    EXPECT_EQ(r.verdict, Verdict::stable_on_family) << c;
+    EXPECT_GT(r.spin.damping_ratio, previous) << c;
+    previous = r.spin.damping_ratio;
+  }
+}
+
+}  // namespace

@@ -22,3 +22,6 @@ function(softpinch_add_benchmark name)
 endfunction()
 
 softpinch_add_benchmark(bench_dynamics bench_dynamics.cpp)
+
+softpinch_add_benchmark(bench_stability bench_stability.cpp)
+target_link_libraries(bench_stability PRIVATE softpinch::analysis)

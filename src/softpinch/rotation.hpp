@@ -32,20 +32,27 @@ Vec4<S> quaternion_rate(const Vec4<S>& quat, const Vec3<S>& omega_body) {
   return dq;
 }
 
-// Quaternion of the rotation vector θ (axis·angle): Exp(θ).
+// Quaternion of the rotation vector θ (axis·angle): Exp(θ) = (cos(|θ|/2), sin(|θ|/2) θ/|θ|).
+// Below |θ| = 0.1 both factors are Taylor polynomials in |θ|²/4 (next terms under 1e-24), so
+// dual numbers get exact derivatives of every order at and near θ = 0, where the closed
+// form's derivatives would cancel catastrophically.
 template <class S>
 Vec4<S> quaternion_exp(const Vec3<S>& theta) {
   using std::cos; using std::sin; using std::sqrt;
   const S a2 = theta.squaredNorm();
-  Vec4<S> q;
-  if (a2 < 1e-16) {  // second-order series; exact to rounding there
-    q[0] = 1.0 - a2 / 8.0;
-    q.template tail<3>() = (0.5 - a2 / 48.0) * theta;
+  S c, s;  // cos(|θ|/2) and sin(|θ|/2)/|θ|
+  if (a2 < 1e-2) {
+    const S x = 0.25 * a2;
+    c = 1.0 - x * (1.0 / 2 - x * (1.0 / 24 - x * (1.0 / 720 - x * (1.0 / 40320 - x * (1.0 / 3628800 - x / 479001600.0)))));
+    s = 0.5 * (1.0 - x * (1.0 / 6 - x * (1.0 / 120 - x * (1.0 / 5040 - x * (1.0 / 362880 - x * (1.0 / 39916800 - x / 6227020800.0))))));
   } else {
     const S a = sqrt(a2);
-    q[0] = cos(0.5 * a);
-    q.template tail<3>() = (sin(0.5 * a) / a) * theta;
+    c = cos(0.5 * a);
+    s = sin(0.5 * a) / a;
   }
+  Vec4<S> q;
+  q[0] = c;
+  q.template tail<3>() = s * theta;
   return q;
 }
 

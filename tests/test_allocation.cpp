@@ -1,1 +1,141 @@
+// The hot path allocates nothing: closed_loop_rhs and a Dormand–Prince step on the closed
+// loop, with Eigen's runtime malloc check armed (EIGEN_RUNTIME_NO_MALLOC, assertions on:
+// see tests/CMakeLists.txt) and, because the kernels called here are compiled once in the
+// library (extern templates, built without that check), every malloc of the process
+// counted as well.
+#include <cstddef>
+#include <cstdlib>
+#include <atomic>
+#include <new>
+
 #include <gtest/gtest.h>
+
+#include "softpinch/closed_loop.hpp"
+#include "softpinch/integrator.hpp"
+#include "test_support.hpp"
+
+// Counting allocator: the executable's malloc family wraps glibc's. Every allocation of the
+// process (operator new, Eigen's aligned_malloc, the library's code) goes through here.
+namespace {
+std::atomic<long> g_allocations{0};
+}
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+
+void* malloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t s) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void** p, std::size_t a, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : 12;  // ENOMEM
+}
+void free(void* p) { __libc_free(p); }
+}
+
+namespace softpinch {
+namespace {
+
+// Allocations between construction and count(), with Eigen's own check armed meanwhile.
+class NoMallocScope {
+ public:
+  NoMallocScope() : start_(g_allocations.load()) { Eigen::internal::set_is_malloc_allowed(false); }
+  ~NoMallocScope() { Eigen::internal::set_is_malloc_allowed(true); }
+  long count() const { return g_allocations.load() - start_; }
+
+ private:
+  long start_;
+};
+
+TEST(Allocation, CounterSeesAllocations) {  // the check can fail
+  long n;
+  {
+    const long before = g_allocations.load();
+    int* volatile p = new int(3);
+    n = g_allocations.load() - before;
+    delete p;
+  }
+  EXPECT_EQ(n, 1);
+  // Allocations made inside the library's compiled code are seen too (the message strings
+  // and the exception of a rejected parameter).
+  const long before = g_allocations.load();
+  Parameters bad;
+  bad.M = -1;
+  EXPECT_THROW(Model{bad}, InvalidValue);
+  EXPECT_GT(g_allocations.load() - before, 0);
+}
+
+TEST(AllocationDeathTest, EigenCheckIsArmed) {  // the check can fail
+  EXPECT_DEATH(
+      {
+        Eigen::internal::set_is_malloc_allowed(false);
+        Eigen::VectorXd v(100);
+        v.setZero();
+      },
+      "");
+}
+
+TEST(Allocation, ClosedLoopRhsAllocatesNothing) {
+  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  Workspace<double> ws;
+  StateVector<double> yd;
+  closed_loop_rhs(sc.model, sc.y0, ws, yd);  // warm-up outside the scope
+  long n;
+  {
+    NoMallocScope scope;
+    for (int i = 0; i < 100; ++i) closed_loop_rhs(sc.model, sc.y0, ws, yd);
+    n = scope.count();
+  }
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(yd.allFinite());
+}
+
+struct Rhs {
+  const Model* m;
+  Workspace<double>* ws;
+  void operator()(double, const StateVector<double>& y, StateVector<double>& dy) const { closed_loop_rhs(*m, y, *ws, dy); }
+};
+struct Normalize {
+  void operator()(StateVector<double>& y) const { y.segment<4>(StateIndex::quat).normalize(); }
+};
+
+TEST(Allocation, DormandPrinceStepAllocatesNothing) {
+  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  Workspace<double> ws;
+  DormandPrince5<kNy, Rhs, Normalize> stepper(Rhs{&sc.model, &ws}, {}, StepControl{});
+  stepper.reset(0.0, sc.y0);
+  ASSERT_TRUE(stepper.step(1.0));  // warm-up
+  long n;
+  bool stepped = true;
+  StateVector<double> mid;
+  {
+    NoMallocScope scope;
+    for (int i = 0; i < 10; ++i) stepped = stepper.step(1.0) && stepped;
+    mid = stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));
+    n = scope.count();
+  }
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(stepped);
+  EXPECT_TRUE(mid.allFinite());
+  EXPECT_GT(stepper.t(), 0.0);
+}
+
+}  // namespace
+}  // namespace softpinch

@@ -20,6 +20,8 @@ constexpr double kFdStep = 1e-5;
 constexpr double kFdTol = 1e-10;
 // Closed forms compared with closed forms: rounding only.
 constexpr double kRoundTol = 1e-14;
+// log ∘ exp through atan2 and a division by |sin|: a few ε on angles up to ~3.5 rad.
+constexpr double kLogTol = 1e-13;
 constexpr int kSamples = 50;
 
 Vec3<double> random_q(std::mt19937_64& rng) {
@@ -35,7 +37,7 @@ FingerKinematics<double> kin(const Parameters& p, const Vec3<double>& q) {
 
 TEST(Rotation, MatrixOfExpIsRodriguesAndOrthonormal) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::uniform_real_distribution<double> u(-1.7, 1.7);  // |θ| < 1.7·√3 < π
   for (int n = 0; n < kSamples; ++n) {
     const Vec3<double> th(u(rng), u(rng), u(rng));
     const double a = th.norm();
@@ -48,7 +50,41 @@ TEST(Rotation, MatrixOfExpIsRodriguesAndOrthonormal) {
     EXPECT_LT((R - rodrigues).cwiseAbs().maxCoeff(), kRoundTol);
     EXPECT_LT((R.transpose() * R - Mat3<double>::Identity()).cwiseAbs().maxCoeff(), kRoundTol);
     EXPECT_NEAR(R.determinant(), 1.0, kRoundTol);
-    EXPECT_LT((quaternion_log(quaternion_exp(th)) - th).norm(), 1e-13) << "log ∘ exp = id for |θ| < π";
+    EXPECT_LT((quaternion_log(quaternion_exp(th)) - th).norm(), kLogTol) << "log ∘ exp = id for |θ| < π";
+  }
+}
+
+// Exp(θ) = (cos(a/2), sin(a/2)/a · θ), a = |θ|, and its derivative along d, both written
+// out in long double, across the series branch of quaternion_exp (a < 0.1) and beyond.
+TEST(Rotation, ExpAndItsDerivativeNearZero) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double a : {0.0, 1e-12, 1e-6, 1e-3, 0.02, 0.0999, 0.1001, 0.7, 2.5}) {
+    for (int n = 0; n < 5; ++n) {
+      const Vec3<double> e = Vec3<double>(u(rng), u(rng), u(rng)).normalized();
+      const Vec3<double> d(u(rng), u(rng), u(rng));
+      const Vec3<double> th = a * e;
+      Vec3<D> thd;
+      for (int i = 0; i < 3; ++i) thd[i] = D(th[i], d[i]);
+      const Vec4<D> q = quaternion_exp(thd);
+      using LD = long double;
+      LD c, s, dc, ds_coef;  // Exp = (c, s θ); d/dt = (dc, s d + ds_coef θ)
+      const LD al = a, proj = a > 0 ? LD(th.dot(d)) / al : 0;  // d|θ|/dt
+      if (a > 0) {
+        c = std::cos(al / 2);
+        s = std::sin(al / 2) / al;
+        dc = -std::sin(al / 2) / 2 * proj;
+        ds_coef = (al / 2 * std::cos(al / 2) - std::sin(al / 2)) / (al * al) * proj;
+      } else {
+        c = 1; s = 0.5L; dc = 0; ds_coef = 0;
+      }
+      EXPECT_NEAR(q[0].val, double(c), kRoundTol) << "a = " << a;
+      EXPECT_NEAR(q[0].der, double(dc), kRoundTol) << "a = " << a;
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(q[1 + i].val, double(s * th[i]), kRoundTol) << "a = " << a;
+        EXPECT_NEAR(q[1 + i].der, double(s * d[i] + ds_coef * th[i]), kRoundTol) << "a = " << a;
+      }
+    }
   }
 }
 

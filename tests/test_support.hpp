@@ -151,10 +151,12 @@ inline PoseSpec random_pose_spec(std::mt19937_64& rng, const Parameters& p) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const DesiredCompression dxd = desired_compression(p);
   PoseSpec s;
-  s.rot0 = 0.15 * Vec3<double>(u(rng), u(rng), u(rng));
+  // Turning about the frame z-axis tilts the faces towards one tip's rim (finger 2 touches
+  // 83° from its axis by default), so that component stays small.
+  s.rot0 = Vec3<double>(0.3 * u(rng), 0.15 * u(rng), 0.03 * u(rng));
   s.dx1 = dxd.dx1 * (1.0 + 0.4 * u(rng));
   s.dx2 = dxd.dx2 * (1.0 + 0.4 * u(rng));
-  s.dY = 3e-3 * u(rng);
+  s.dY = 2e-3 * u(rng);
   s.dZ = 3e-3 * u(rng);
   s.mean_Y = 6e-3 * u(rng);
   s.mean_Z = 6e-3 * u(rng);

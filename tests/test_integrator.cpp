@@ -160,13 +160,9 @@ TEST(DormandPrince5, ProjectionAppliesAfterEachStep) {
   EXPECT_NEAR(s.y()[0], std::cos(5.0), kLooseTol);
 }
 
-// Known defect (src/softpinch/integrator.hpp, DormandPrince5::step): when t has
-// accumulated a rounding error short of t_limit (ten steps of 0.1 end at
-// 0.99999999999999989), the remaining step of ~1e-16 s is below h_min and step() reports
-// a step-size underflow instead of finishing; simulate() would then end with
-// integration_failed. RungeKutta4::step guards this case with a relative slack. Enable
-// once fixed.
-TEST(DormandPrince5, DISABLED_LastStepAfterRoundingShortfall) {
+// Ten steps of 0.1 end at 0.99999999999999989: the run must still end exactly at t_limit
+// rather than attempt a ~1e-16 s step below h_min (reported as a step-size underflow).
+TEST(DormandPrince5, LastStepAfterRoundingShortfall) {
   for (int n : {7, 10, 80}) {
     StepControl ctl;
     ctl.rtol = ctl.atol = 1.0;
@@ -178,13 +174,10 @@ TEST(DormandPrince5, DISABLED_LastStepAfterRoundingShortfall) {
   }
 }
 
-// Known defect (src/softpinch/integrator.hpp, initial_step and error_norm): with atol = 0
-// a state component that is exactly 0 has error scale 0, its scaled error is 0/0 = NaN,
-// the starting step becomes NaN, and step() then rejects NaN steps forever (neither
-// `h < h_min` nor `t + h >= t_limit` is ever true for NaN). simulate() with
-// control.atol = 0 hangs on the default scenario (zero initial velocities). The child
-// process below is killed by an alarm if it hangs. Enable once fixed.
-TEST(DormandPrince5Death, DISABLED_ZeroAbsoluteToleranceDoesNotHang) {
+// With atol = 0 a state component that is exactly 0 has error scale 0; 0/0 must not turn
+// the step size into NaN and make step() loop forever. The child process is killed by an
+// alarm if it hangs.
+TEST(DormandPrince5Death, ZeroAbsoluteToleranceDoesNotHang) {
   EXPECT_EXIT(
       {
         alarm(5);

@@ -45,8 +45,10 @@ class DormandPrince5 {
     for (;;) {
       double h = std::min(h_, ctl_.h_max);
       bool last = false;
-      if (t_ + h >= t_limit) { h = t_limit - t_; last = true; }
-      if (h < ctl_.h_min) return false;
+      // Stretch a step that would end within 1 % of its length before t_limit, so the run
+      // never ends a rounding error short of it.
+      if (t_ + 1.01 * h >= t_limit) { h = t_limit - t_; last = true; }
+      if (!(h >= ctl_.h_min)) return false;  // also catches NaN
       stages(h);
       const double err = error_norm(h);
       if (err <= 1.0) {
@@ -121,7 +123,8 @@ class DormandPrince5 {
       const double e = h * (e1 * k_[0][i] + e3 * k_[2][i] + e4 * k_[3][i] + e5 * k_[4][i] + e6 * k_[5][i] +
                             e7 * k_[6][i]);
       const double sc = ctl_.atol + ctl_.rtol * std::max(std::abs(y_[i]), std::abs(y_new_[i]));
-      sum += (e / sc) * (e / sc);
+      if (sc > 0) sum += (e / sc) * (e / sc);
+      else if (e != 0) return std::numeric_limits<double>::max();  // no tolerance at all here
     }
     const double err = std::sqrt(sum / N);
     return std::isfinite(err) ? err : std::numeric_limits<double>::max();
@@ -145,7 +148,7 @@ class DormandPrince5 {
       double s = 0;
       for (int i = 0; i < N; ++i) {
         const double sc = ctl_.atol + ctl_.rtol * std::abs(y_[i]);
-        s += (v[i] / sc) * (v[i] / sc);
+        if (sc > 0) s += (v[i] / sc) * (v[i] / sc);
       }
       return std::sqrt(s / N);
     };
@@ -157,7 +160,8 @@ class DormandPrince5 {
     const double d2 = scaled_norm(Vec(k_[1] - k_[0])) / h0;
     const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3)
                                                 : std::pow(0.01 / std::max(d1, d2), 1.0 / 5.0);
-    return std::min({100 * h0, h1, ctl_.h_max});
+    const double h = std::min({100 * h0, h1, ctl_.h_max});
+    return std::isfinite(h) && h > 0 ? h : std::min(1e-6, ctl_.h_max);
   }
 
   Rhs rhs_;
@@ -188,7 +192,7 @@ class RungeKutta4 {
   bool step(double t_limit) {
     double h = dt_;
     bool last = false;
-    if (t_ + h >= t_limit * (1 - 1e-15)) { h = t_limit - t_; last = true; }
+    if (t_ + h * (1 + 1e-9) >= t_limit) { h = t_limit - t_; last = true; }  // no sliver of a last step
     if (h <= 0) return false;
     eval(t_ + 0.5 * h, tmp_ = y_ + 0.5 * h * f_, k2_);
     eval(t_ + 0.5 * h, tmp_ = y_ + 0.5 * h * k2_, k3_);

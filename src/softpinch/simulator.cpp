@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "softpinch/observables.hpp"
 
@@ -160,6 +162,20 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
 
 SimulationResult simulate(const Model& m, const StateVector<double>& y0, const SimulationOptions& opt,
                           const SampleSink& sink) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("simulate: ") + what);
+  };
+  require(std::isfinite(opt.t_end) && opt.t_end > 0, "t_end must be a finite number > 0");
+  require(std::isfinite(opt.dt_out) && opt.dt_out >= 0, "dt_out must be a finite number >= 0");
+  require(y0.allFinite(), "the initial state must be finite");
+  if (opt.method == Method::rk4) {
+    require(std::isfinite(opt.dt_fixed) && opt.dt_fixed > 0, "dt (rk4) must be a finite number > 0");
+  } else {
+    require(opt.control.rtol >= 0 && opt.control.atol > 0 && std::isfinite(opt.control.rtol) &&
+                std::isfinite(opt.control.atol),
+            "rtol must be >= 0 and atol > 0 (dopri5)");
+    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5)");
+  }
   Workspace<double> ws;
   Rhs rhs{&m, &ws};
   if (opt.method == Method::rk4) {

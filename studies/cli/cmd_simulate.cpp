@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <memory>
 
+#include <unistd.h>
+
 #include "commands.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/pose.hpp"
@@ -59,9 +61,17 @@ int run_simulate(const SimulateArgs& a) {
   std::filesystem::create_directories(dir);
   studies::TrajectoryWriter traj(dir / "trajectory.csv");
   Workspace<double> ws;
+  // Progress on a terminal, every tenth of the run.
+  const bool show_progress = isatty(fileno(stderr));
+  int next_tenth = 1;
   const SimulationResult r = simulate(model, y0, s.sim, [&](double t, const StateVector<double>& y) {
     traj.write(t, observe(model, y, ws));
+    if (show_progress && t >= 0.1 * next_tenth * s.sim.t_end) {
+      std::fprintf(stderr, "\r  simulating  t = %.4g / %.4g s", t, s.sim.t_end);
+      while (t >= 0.1 * next_tenth * s.sim.t_end) ++next_tenth;
+    }
   });
+  if (show_progress) std::fprintf(stderr, "\r%50s\r", "");
   traj.finish();
   const Observables fin = observe(model, r.final_state, ws);
   studies::write_json_file(dir / "summary.json", studies::summary_json(s, r, fin, pose, model.dxd));

@@ -2,38 +2,23 @@
 // Dormand–Prince step, and a whole 6 s run of the paper's scenario at rtol 1e-8.
 #include <benchmark/benchmark.h>
 
-#include "softpinch/pose.hpp"
-#include "softpinch/simulator.hpp"
+#include "paper_fixture.hpp"
 
 namespace {
 
 using namespace softpinch;
 
-struct PaperFixture {
-  Parameters p;
-  Pose pose = build_initial_pose(p, PoseSpec{});
-  Model model{p, pose.X.q};
-  StateVector<double> y0 = make_state(pose.X, Vec5<double>(Vec5<double>::Zero()));
-  StateVector<double> moving;  // 0.3 s into the run: every velocity and force non-zero
-
-  PaperFixture() {
-    SimulationOptions opt;
-    opt.t_end = 0.3;
-    opt.dt_out = 0;
-    moving = simulate(model, y0, opt).final_state;
-  }
-};
-
-const PaperFixture& fixture() {
-  static const PaperFixture f;
-  return f;
+// 0.3 s into the run every velocity and force is non-zero.
+const StateVector<double>& moving_state() {
+  static const StateVector<double> y = bench::paper_fixture().state_at(0.3);
+  return y;
 }
 
 void BM_RightHandSide(benchmark::State& state) {
-  const PaperFixture& f = fixture();
+  const bench::PaperFixture& f = bench::paper_fixture();
   Workspace<double> ws;
   StateVector<double> ydot;
-  StateVector<double> y = f.moving;
+  StateVector<double> y = moving_state();
   for (auto _ : state) {
     benchmark::DoNotOptimize(y);
     closed_loop_rhs(f.model, y, ws, ydot);
@@ -42,25 +27,16 @@ void BM_RightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_RightHandSide);
 
-struct Rhs {
-  const Model* m;
-  Workspace<double>* ws;
-  void operator()(double, const StateVector<double>& y, StateVector<double>& dy) const { closed_loop_rhs(*m, y, *ws, dy); }
-};
-struct Normalise {
-  void operator()(StateVector<double>& y) const { y.segment<4>(StateIndex::quat).normalize(); }
-};
-
 // MuJoCo-style: restore a saved state, then time a batch of accepted steps.
 void BM_Dopri5Step(benchmark::State& state) {
-  const PaperFixture& f = fixture();
+  const bench::PaperFixture& f = bench::paper_fixture();
   Workspace<double> ws;
   StepControl ctl;
   constexpr int kBatch = 100;
-  DormandPrince5<kNy, Rhs, Normalise> stepper(Rhs{&f.model, &ws}, {}, ctl);
+  DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, ctl);
   for (auto _ : state) {
     state.PauseTiming();
-    stepper.reset(0.3, f.moving);
+    stepper.reset(0.3, moving_state());
     state.ResumeTiming();
     for (int i = 0; i < kBatch; ++i) stepper.step(1e9);
     benchmark::DoNotOptimize(stepper.y());
@@ -72,7 +48,7 @@ void BM_Dopri5Step(benchmark::State& state) {
 BENCHMARK(BM_Dopri5Step);
 
 void BM_PaperSimulation6s(benchmark::State& state) {
-  const PaperFixture& f = fixture();
+  const bench::PaperFixture& f = bench::paper_fixture();
   SimulationOptions opt;
   opt.t_end = 6.0;
   opt.dt_out = 0;

@@ -5,25 +5,16 @@
 #include <Eigen/Eigenvalues>
 
 #include "softpinch/analysis/stability.hpp"
-#include "softpinch/pose.hpp"
-#include "softpinch/simulator.hpp"
+#include "paper_fixture.hpp"
 
 namespace {
 
 using namespace softpinch;
 
+// The end of a 30 s run: at rest to about 1e-11.
 struct RestFixture {
-  Parameters p;
-  Pose pose = build_initial_pose(p, PoseSpec{});
-  Model model{p, pose.X.q};
-  Configuration<double> X;  // the end of a 30 s run: at rest to about 1e-11
-
-  RestFixture() {
-    SimulationOptions opt;
-    opt.t_end = 30;
-    opt.dt_out = 0;
-    X = configuration_of(simulate(model, make_state(pose.X, Vec5<double>(Vec5<double>::Zero())), opt).final_state);
-  }
+  const Model& model = bench::paper_fixture().model;
+  Configuration<double> X = configuration_of(bench::paper_fixture().state_at(30.0));
 };
 
 const RestFixture& fixture() {

@@ -107,19 +107,10 @@ TEST(Allocation, ClosedLoopRhsAllocatesNothing) {
   EXPECT_TRUE(yd.allFinite());
 }
 
-struct Rhs {
-  const Model* m;
-  Workspace<double>* ws;
-  void operator()(double, const StateVector<double>& y, StateVector<double>& dy) const { closed_loop_rhs(*m, y, *ws, dy); }
-};
-struct Normalize {
-  void operator()(StateVector<double>& y) const { y.segment<4>(StateIndex::quat).normalize(); }
-};
-
 TEST(Allocation, DormandPrinceStepAllocatesNothing) {
   const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
   Workspace<double> ws;
-  DormandPrince5<kNy, Rhs, Normalize> stepper(Rhs{&sc.model, &ws}, {}, StepControl{});
+  DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&sc.model, &ws}, {}, StepControl{});
   stepper.reset(0.0, sc.y0);
   ASSERT_TRUE(stepper.step(1.0));  // warm-up
   long n;

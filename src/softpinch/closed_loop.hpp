@@ -64,6 +64,21 @@ void closed_loop_rhs(const Model& m, const StateVector<S>& y, Workspace<S>& ws, 
   ydot[StateIndex::dissipated] = dissipation(m, ws);
 }
 
+// The closed loop in the form the steppers of integrator.hpp take: f(t, y) → ẏ, written
+// through the caller's workspace (so it holds the last evaluation), and the projection of
+// y back onto |quat| = 1 after each accepted step.
+struct ClosedLoopOde {
+  const Model* model;
+  Workspace<double>* ws;
+  void operator()(double, const StateVector<double>& y, StateVector<double>& ydot) const {
+    closed_loop_rhs(*model, y, *ws, ydot);
+  }
+};
+
+struct NormaliseQuaternion {
+  void operator()(StateVector<double>& y) const { y.segment<4>(StateIndex::quat).normalize(); }
+};
+
 }  // namespace softpinch
 
 namespace softpinch {

@@ -41,16 +41,6 @@ namespace {
 
 using Vec = StateVector<double>;
 
-struct Rhs {
-  const Model* m;
-  Workspace<double>* ws;
-  void operator()(double, const Vec& y, Vec& dy) const { closed_loop_rhs(*m, y, *ws, dy); }
-};
-
-struct ProjectQuaternion {
-  void operator()(Vec& y) const { y.segment<4>(StateIndex::quat).normalize(); }
-};
-
 double margin_at(const Model& m, const Vec& y, int index, Workspace<double>& probe) {
   compute_positions(m, configuration_of(y), probe);
   return physical_margins(m, probe.geo).value[index];
@@ -177,12 +167,12 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
     require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5)");
   }
   Workspace<double> ws;
-  Rhs rhs{&m, &ws};
+  const ClosedLoopOde rhs{&m, &ws};
   if (opt.method == Method::rk4) {
-    RungeKutta4<kNy, Rhs, ProjectQuaternion> stepper(rhs, {}, opt.dt_fixed);
+    RungeKutta4<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.dt_fixed);
     return run(m, y0, opt, sink, stepper, ws);
   }
-  DormandPrince5<kNy, Rhs, ProjectQuaternion> stepper(rhs, {}, opt.control);
+  DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);
   return run(m, y0, opt, sink, stepper, ws);
 }
 

@@ -4,6 +4,8 @@ find_package(NLopt REQUIRED)
 
 add_library(softpinch_analysis
   softpinch/analysis/equilibrium.cpp
+  softpinch/analysis/equilibrium_ipopt.cpp
+  softpinch/analysis/equilibrium_nlopt.cpp
   softpinch/analysis/stability.cpp)
 add_library(softpinch::analysis ALIAS softpinch_analysis)
 set_target_properties(softpinch_analysis PROPERTIES EXPORT_NAME analysis OUTPUT_NAME softpinch_analysis)

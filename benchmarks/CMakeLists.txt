@@ -25,3 +25,6 @@ softpinch_add_benchmark(bench_dynamics bench_dynamics.cpp)
 
 softpinch_add_benchmark(bench_stability bench_stability.cpp)
 target_link_libraries(bench_stability PRIVATE softpinch::analysis)
+
+softpinch_add_benchmark(bench_equilibrium bench_equilibrium.cpp)
+target_link_libraries(bench_equilibrium PRIVATE softpinch::analysis)

@@ -20,7 +20,8 @@ add_executable(softpinch
   cli/cmd_simulate.cpp
   cli/cmd_desired_compression.cpp
   cli/cmd_parameters.cpp
-  cli/cmd_stability.cpp)
+  cli/cmd_stability.cpp
+  cli/cmd_equilibrium.cpp)
 target_link_libraries(softpinch PRIVATE softpinch::studies softpinch::analysis CLI11::CLI11)
 # build/softpinch, beside the build's other outputs.
 set_target_properties(softpinch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -42,3 +42,7 @@ add_dependencies(test_cli softpinch)
 # Linearised stability.
 softpinch_add_test(test_stability test_stability.cpp)
 target_link_libraries(test_stability PRIVATE softpinch::analysis)
+
+# Equilibria: minimising movement (Ipopt, NLopt), Newton polish, exact derivatives.
+softpinch_add_test(test_equilibrium test_equilibrium.cpp)
+target_link_libraries(test_equilibrium PRIVATE softpinch::analysis softpinch::studies)

@@ -31,5 +31,6 @@ Command add_simulate_command(CLI::App& app);
 Command add_desired_compression_command(CLI::App& app);
 Command add_parameters_command(CLI::App& app);
 Command add_stability_command(CLI::App& app);
+Command add_equilibrium_command(CLI::App& app);
 
 }  // namespace softpinch::cli

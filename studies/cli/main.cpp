@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const std::vector<cli::Command> commands = {cli::add_simulate_command(app), cli::add_desired_compression_command(app),
                                               cli::add_parameters_command(app),
-                                              cli::add_stability_command(app)};
+                                              cli::add_stability_command(app), cli::add_equilibrium_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

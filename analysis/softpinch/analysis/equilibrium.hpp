@@ -1,0 +1,248 @@
+// Equilibria of the closed loop (MODEL.md §12): the rest point X_d(X_s) that the
+// overdamped closed loop reaches from a seed X_s, found as a minimising movement and
+// finished by a minimum-norm Newton polish of the balance N(X)ᵀ∇V(X) = 0.
+//
+// Minimising movement. From X_k, with N_k = N(X_k) (9×5) and the metric
+//   G(X) = damping_metric(X) + ε diag(mass(X))          (ε = EquilibriumOptions::mass_shift),
+// one step solves
+//   ξ_k = argmin_{ξ∈R⁵} V(X_k ⊞ N_k ξ) + (1/(2τ_k)) ξᵀ N_kᵀ G N_k ξ
+//   subject to the physical conditions of §4 at X_k ⊞ N_k ξ (physical_margins ≥ 0),
+// then X_{k+1} = X_k ⊞ N_k ξ_k: the implicit Euler step of the gradient flow
+// Nᵀ(G N ν + ∇V) = 0 in the damping metric. Its fixed points are exactly the equilibria.
+// The solvers see the step in whitened coordinates η, ξ = W η with
+//   W = √(τ_k E_k) L⁻ᵀ,  N_kᵀ G N_k = L Lᵀ,  E_k = τ_k r_kᵀ (N_kᵀ G N_k)⁻¹ r_k,  r_k = N_kᵀ∇V(X_k),
+// and minimise f(η) = (V(X_k ⊞ N_k W η) − V(X_k))/E_k + ½|η|², in which the predicted step
+// has |η| ≈ 1 and the proximal term is isotropic. E_k is the energy a step of length τ_k
+// would dissipate; the constraints are the 14 margins divided by their natural sizes
+// (r_i, h/2, d/2, 1). Ipopt gets the exact gradient and constraint Jacobian (Dual<double>)
+// and the exact Hessian of the Lagrangian (Dual<Dual<double>>); NLopt's SLSQP the same
+// first derivatives.
+//
+// Step length. τ_k follows a displacement target: with s_k the step's largest component of
+// N_k ξ_k in scaled units (radians for angles, metres divided by `length_scale` for
+// positions), τ_{k+1} = min(τ_max, τ_k · clamp(step_target / s_k, 1/2, tau_growth)); steps
+// longer than step_reject · step_target are retried with a shorter τ. Steps shrink as X_k
+// nears the rest point, so τ grows, capped where the step would stop being well-posed
+// (limits below). Each interior sub-problem solution must be stationary (|∇f| ≤
+// subproblem_accept) and is refined by at most two exact-Hessian Newton steps on ∇f = 0, so
+// that neither solver's stopping rule leaks into X.
+//
+// Hand-over and polish. The movement stops once balance_residual < handoff_tolerance (or a
+// slow, nearly neutral approach stalls). Newton on r(X) = N(X)ᵀ∇V(X) = 0 (5 equations, 9
+// unknowns) then finishes, with J the exact 5×9 Jacobian ∂r(X ⊞ δ)/∂δ at δ = 0: first
+// steps along the admissible directions, δ = −N (J N)⁻¹ r — where the linearised flow from
+// X ends, so the hand-over costs only second order in the remaining distance — then
+// minimum-norm steps δ = −J⁺ r (Euclidean in radians and metres) to rounding.
+//
+// Accuracy. The movement's rest point is first-order accurate in the step target (it
+// follows the continuous flow's path, and the family member depends on the path). With
+// `extrapolate` a second movement at half the target gives X_d = polish(X(s/2) ⊞ (X(s/2) ⊟
+// X(s))) (Richardson). For the paper scenario that is ~5e-6 rad from an accurately
+// integrated overdamped flow, ~3e-5 rad from the end of a 30 s simulation (which itself
+// lies ~3e-5 rad from the flow's end: inertia), against ~7e-5 rad without extrapolation.
+
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "softpinch/analysis/chart.hpp"
+#include "softpinch/simulator.hpp"
+
+namespace softpinch::analysis {
+
+enum class EquilibriumSolver { ipopt, nlopt };
+std::string_view solver_name(EquilibriumSolver s);
+// "ipopt" or "nlopt"; throws std::invalid_argument otherwise.
+EquilibriumSolver parse_solver(std::string_view name);
+
+struct EquilibriumOptions {
+  EquilibriumSolver solver = EquilibriumSolver::ipopt;
+  // Metric G = damping_metric + mass_shift · diag(mass) [1/s]. Keeps G positive definite when
+  // c_φ = 0; 1e-2/s adds I_XX·1e-2 ≈ 1e-7 N m s to the spin's c_φ = 1e-3.
+  double mass_shift = 1e-2;
+  double tau_initial = 1e-4;      // first step τ_0 [s] (scaled with the step target)
+  double tau_max = 1e4;           // largest step [s]
+  double tau_growth = 2.0;        // largest factor τ grows by per step
+  double step_target = 4e-3;      // target scaled step s_k (radians; metres / length_scale)
+  double length_scale = 0.01;     // metres per radian in the scaled step [m]
+  // The movement hands over to the Newton polish once balance_residual < handoff_tolerance,
+  // its steps fall below step_tolerance, or (below 0.1) the residual has not halved over
+  // stall_steps steps.
+  double handoff_tolerance = 3e-3;
+  double step_tolerance = 1e-10;
+  int stall_steps = 200;
+  int max_steps = 5000;           // per movement
+  // A step longer than step_reject · step_target is rejected and retried with a shorter τ.
+  double step_reject = 4.0;
+  // τ is capped so that the step objective's Hessian at η = 0 has no eigenvalue below this
+  // (V restricted to the slice X_k ⊞ N_k ξ need not be convex; a large τ would then jump),
+  // and so that the linearised step map r_k ↦ r_{k+1} has its spectrum in the disc
+  // |μ − ½| ≤ ½, where implicit Euler puts the multipliers 1/(1 + τλ) of a stable linear flow.
+  double min_curvature = 0.5;
+  double contraction_onset = 1e-2;  // the disc condition applies once balance_residual < this
+  // Richardson extrapolation: a second movement at half the step target, X_d = polish of
+  // X(s/2) ⊞ (X(s/2) ⊟ X(s)). Cancels the movement's first-order error in the step target.
+  bool extrapolate = true;
+  // Sub-problems: the solvers' tolerance on η, which is O(1) (Ipopt tol, SLSQP xtol) ...
+  double subproblem_tolerance = 1e-10;
+  // ... and the acceptance test every interior solution must pass: |∇f(η)| ≤ this. Near
+  // the rest point the gradient's rounding floor can lie above subproblem_tolerance; the
+  // resulting error in X is this times the (then tiny) step.
+  double subproblem_accept = 1e-6;
+  int subproblem_max_iterations = 200;
+  // Polish: first Newton steps restricted to the admissible directions, δ = −N (J N)⁻¹ r,
+  // which end where the flow from the hand-over point ends up to second order in its
+  // distance from the rest point; then minimum-norm steps δ = −J⁺ r to rounding.
+  int polish_max_iterations = 20;
+  double polish_tolerance = 1e-14;  // stop once balance_residual is below this
+  double converged_tolerance = 1e-10;  // Equilibrium::converged needs balance_residual ≤ this
+  bool trace = false;               // one line per step on stderr
+};
+
+struct Equilibrium {
+  Configuration<double> X;   // the rest point, quaternion normalised
+  Vec4<double> lambda;       // rolling reactions at X (rolling_reactions)
+  double balance_residual;   // balance_residual(m, X)
+  int iterations;            // minimising-movement steps (both movements' when extrapolating)
+  int polish_iterations;     // Newton steps
+  std::string solver;        // "ipopt", "nlopt", or "polish"
+  double wall_seconds;
+  bool converged;            // balance_residual ≤ converged_tolerance and every step solved, physical
+  std::string message;       // one line: how it ended
+  int subproblem_iterations = 0;  // solver iterations summed over the steps
+  double flow_time = 0;           // Σ τ_k of the (finer) movement [s]
+  double max_step_gradient = 0;   // largest |∇f(η)| of an accepted interior step solution
+  double extrapolation_correction = 0;  // scaled size of X(s/2) ⊟ X(s) (an error estimate of X(s/2))
+};
+
+// Minimising movement from the seed, then the polish.
+Equilibrium find_equilibrium(const Model& m, const Configuration<double>& seed, const EquilibriumOptions& opt = {});
+
+// Newton polish only (iterations = 0).
+Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X, const EquilibriumOptions& opt = {});
+
+// Relative balance residual. With V = Σ_t V_t split into its terms (potential_terms),
+// r = N(X)ᵀ∇V(X) has the components r_a = Σ_t Σ_j N_ja ∂_jV_t (j over the 9 velocity
+// coordinates), and
+//   balance_residual = max_a |r_a| / s_a,   s_a = max_{t,j} |N_ja ∂_jV_t|,
+// i.e. each of the five balance equations (three joint torques, the force along r_X, the
+// torque about r_X) relative to the largest single generalised-force contribution that
+// enters it: one term (a normal force, the controller's internal force, its gravity
+// feed-forward M g/2, the object's weight, a finger's weight, an estimator term) acting
+// through one velocity coordinate. Exact balance shows as ~1e-15 (rounding).
+double balance_residual(const Model& m, const Configuration<double>& X);
+
+// λ with ∇V(X) = A(X)ᵀλ in least squares: at rest the rolling reactions balance −∇V
+// (MODEL.md §8 with v = v̇ = 0). Order (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N].
+Vec4<double> rolling_reactions(const Model& m, const Configuration<double>& X);
+
+// ---- Pieces exposed for the tests and the other analyses ---------------------------------
+
+inline constexpr int kNumTerms = 11;
+// V's terms, in the order: k1Δx1³/3, k2Δx2³/3, (f_d/(2(r1+r2)))|x01 − x02|², M g (y01+y02)/2,
+// −M g y, P1, P2, (γ_M/2)(M̂ − M)², (γ_N1/2)N̂_1², (γ_N2/2)N̂_2², (γ_N02/2)N̂_02². Their sum is
+// potential_energy (P1, P2 are zero with gravity compensation).
+template <class S>
+Eigen::Matrix<S, kNumTerms, 1> potential_terms(const Model& m, const Configuration<S>& X) {
+  const Parameters& p = m.p;
+  FingerKinematics<S> k;
+  ContactGeometry<S> c;
+  compute_finger_kinematics(p, X.q, k);
+  compute_contact_geometry(p, k, X, c);
+  ControllerOutput<S> est;
+  compute_estimates(m, k, X.q, est);
+  const S dM = est.M_hat - p.M;
+  Eigen::Matrix<S, kNumTerms, 1> t;
+  t[0] = (p.k1 / 3.0) * c.dx1 * c.dx1 * c.dx1;
+  t[1] = (p.k2 / 3.0) * c.dx2 * c.dx2 * c.dx2;
+  t[2] = (0.5 * m.fd_over_r) * (k.x01 - k.x02).squaredNorm();
+  t[3] = (0.5 * p.M * p.g) * (k.x01[1] + k.x02[1]);
+  t[4] = -p.M * p.g * X.x[1];
+  t[5] = p.gravity_compensation ? S(0) : S(-p.m11 * p.g * 0.5 * p.l11 * k.c11);
+  t[6] = p.gravity_compensation ? S(0) : S(-p.m21 * p.g * 0.5 * p.l21 * k.c21 * k.c20);
+  t[7] = 0.5 * p.gamma_M * dM * dM;
+  t[8] = 0.5 * p.gamma_N1 * est.N_hat1 * est.N_hat1;
+  t[9] = 0.5 * p.gamma_N2 * est.N_hat2 * est.N_hat2;
+  t[10] = 0.5 * p.gamma_N02 * est.N_hat02 * est.N_hat02;
+  return t;
+}
+
+// The 14 margins of physical_margins (simulator.hpp), same order, for any scalar.
+template <class S>
+Eigen::Matrix<S, 14, 1> margins_of(const Model& m, const ContactGeometry<S>& c) {
+  const Parameters& p = m.p;
+  const double hh = 0.5 * p.h, hd = 0.5 * p.d;
+  Eigen::Matrix<S, 14, 1> g;
+  g << c.dx1, c.dx2, p.r1 - c.dx1, p.r2 - c.dx2, hh - c.Y1, hh + c.Y1, hh - c.Y2, hh + c.Y2, hd - c.Z1,
+      hd + c.Z1, hd - c.Z2, hd + c.Z2, c.cos_rim1, c.cos_rim2;
+  return g;
+}
+
+// Y ⊞ δ for a configuration of any scalar (chart.hpp's retract has a plain base point).
+template <class S>
+Configuration<S> plus_configuration(const Configuration<S>& Y, const Vec9<S>& delta) {
+  Configuration<S> out;
+  out.q = Y.q + delta.template head<3>();
+  out.x = Y.x + delta.template segment<3>(3);
+  out.quat = quaternion_plus(Y.quat, Vec3<S>(delta.template tail<3>()));
+  return out;
+}
+
+template <class S>
+Configuration<S> cast_configuration(const Configuration<double>& X) {
+  return {X.q.cast<S>(), X.x.cast<S>(), X.quat.cast<S>()};
+}
+
+// r(X) = N(X)ᵀ∇V(X) and its exact Jacobian J = ∂r(X ⊞ δ)/∂δ at δ = 0 (5×9).
+struct BalanceLinearisation {
+  Vec5<double> r;
+  Eigen::Matrix<double, 5, 9> J;
+};
+BalanceLinearisation balance_linearisation(const Model& m, const Configuration<double>& X);
+
+// One minimising-movement step in the whitened coordinates η (see the top of this file).
+struct MovementStep {
+  const Model* model = nullptr;
+  Configuration<double> X;                // X_k
+  double tau = 0;                         // τ_k [s]
+  Eigen::Matrix<double, 5, 5> W;          // ξ = W η
+  Eigen::Matrix<double, 9, 5> B;          // N_k W: δ = B η
+  double V0 = 0;                          // V(X_k)
+  double energy_scale = 1;                // E_k [J]
+  Eigen::Matrix<double, 14, 1> margin_scale;
+
+  static constexpr int n = kNfree, m = 14;
+  using Vec = Eigen::Matrix<double, 5, 1>;
+  using Con = Eigen::Matrix<double, 14, 1>;
+
+  Configuration<double> configuration(const Vec& eta) const;  // X_k ⊞ B η, quaternion normalised
+  double objective(const Vec& eta) const;
+  Con constraints(const Vec& eta) const;                      // scaled margins, ≥ 0 when physical
+  // Objective gradient and constraint Jacobian (14×5), exact.
+  void first_derivatives(const Vec& eta, Vec& grad, Eigen::Matrix<double, 14, 5>& jac) const;
+  // σ ∇²f + Σ_j μ_j ∇²g_j, exact (5×5, symmetric).
+  Eigen::Matrix<double, 5, 5> lagrangian_hessian(const Vec& eta, double sigma, const Con& mu) const;
+};
+MovementStep make_movement_step(const Model& m, const Configuration<double>& X, double tau,
+                                const EquilibriumOptions& opt);
+
+// Result of one sub-problem solve.
+struct StepSolution {
+  Eigen::Matrix<double, 5, 1> eta;
+  int iterations = 0;
+  bool ok = false;
+  std::string message;
+};
+// A sub-problem solver of the kind opt.solver names, reused over the steps of one run.
+class StepSolver {
+ public:
+  virtual ~StepSolver() = default;
+  virtual StepSolution solve(const MovementStep& step) = 0;
+};
+std::unique_ptr<StepSolver> make_ipopt_step_solver(const EquilibriumOptions& opt);
+std::unique_ptr<StepSolver> make_nlopt_step_solver(const EquilibriumOptions& opt);
+std::unique_ptr<StepSolver> make_step_solver(const EquilibriumOptions& opt);
+
+}  // namespace softpinch::analysis

@@ -53,4 +53,16 @@ void compute_contact_geometry(const Parameters& p, const FingerKinematics<S>& k,
   c.G2(7) = c.Z2; c.G2(8) = -c.Y2;
 }
 
+// The margins of the physical conditions of §4, all > 0 while the grasp holds, in the order
+// Δx_i, r_i − Δx_i, h/2 ∓ Y_i, d/2 ∓ Z_i, cos θ_i (i = 1, 2 within each pair).
+inline constexpr int kNumMargins = 14;
+template <class S>
+Eigen::Matrix<S, kNumMargins, 1> contact_margins(const Parameters& p, const ContactGeometry<S>& c) {
+  const double hh = 0.5 * p.h, hd = 0.5 * p.d;
+  Eigen::Matrix<S, kNumMargins, 1> g;
+  g << c.dx1, c.dx2, p.r1 - c.dx1, p.r2 - c.dx2, hh - c.Y1, hh + c.Y1, hh - c.Y2, hh + c.Y2, hd - c.Z1,
+      hd + c.Z1, hd - c.Z2, hd + c.Z2, c.cos_rim1, c.cos_rim2;
+  return g;
+}
+
 }  // namespace softpinch

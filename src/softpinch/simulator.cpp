@@ -31,10 +31,10 @@ Status Margins::status_of(int index) {
 }
 
 Margins physical_margins(const Model& m, const ContactGeometry<double>& c) {
-  const Parameters& p = m.p;
-  const double hh = 0.5 * p.h, hd = 0.5 * p.d;
-  return {{c.dx1, c.dx2, p.r1 - c.dx1, p.r2 - c.dx2, hh - c.Y1, hh + c.Y1, hh - c.Y2, hh + c.Y2, hd - c.Z1,
-           hd + c.Z1, hd - c.Z2, hd + c.Z2, c.cos_rim1, c.cos_rim2}};
+  Margins out;
+  const Eigen::Matrix<double, kNumMargins, 1> g = contact_margins(m.p, c);
+  for (int j = 0; j < kNumMargins; ++j) out.value[j] = g[j];
+  return out;
 }
 
 namespace {

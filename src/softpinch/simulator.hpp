@@ -45,9 +45,8 @@ using SampleSink = std::function<void(double t, const StateVector<double>& y)>;
 SimulationResult simulate(const Model& m, const StateVector<double>& y0, const SimulationOptions& opt,
                           const SampleSink& sink = {});
 
-// The margins of the physical conditions of §4 at a configuration (all > 0 while physical),
-// and the status each one's failure means.
-inline constexpr int kNumMargins = 14;
+// The margins of the physical conditions of §4 at a configuration (contact_margins of
+// contact.hpp), and the status each one's failure means.
 struct Margins {
   std::array<double, kNumMargins> value;
   static Status status_of(int index);

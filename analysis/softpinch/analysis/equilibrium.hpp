@@ -172,12 +172,7 @@ Eigen::Matrix<S, kNumTerms, 1> potential_terms(const Model& m, const Configurati
 // The 14 margins of physical_margins (simulator.hpp), same order, for any scalar.
 template <class S>
 Eigen::Matrix<S, 14, 1> margins_of(const Model& m, const ContactGeometry<S>& c) {
-  const Parameters& p = m.p;
-  const double hh = 0.5 * p.h, hd = 0.5 * p.d;
-  Eigen::Matrix<S, 14, 1> g;
-  g << c.dx1, c.dx2, p.r1 - c.dx1, p.r2 - c.dx2, hh - c.Y1, hh + c.Y1, hh - c.Y2, hh + c.Y2, hd - c.Z1,
-      hd + c.Z1, hd - c.Z2, hd + c.Z2, c.cos_rim1, c.cos_rim2;
-  return g;
+  return contact_margins(m.p, c);
 }
 
 // Y ⊞ δ for a configuration of any scalar (chart.hpp's retract has a plain base point).

@@ -134,7 +134,14 @@ StabilityReport analyse_stability(const Model& m, const Configuration<double>& X
           other = i;
       s.frequency_hz = 0;
       if (other >= 0 && lam.real() * r.eigenvalues[other].real() > 0) {
-        const double l1 = lam.real(), l2 = r.eigenvalues[other].real();
+        double l1 = lam.real(), l2 = r.eigenvalues[other].real();
+        if (std::abs(l2) < std::abs(l1)) {  // report the slower member as the mode
+          std::swap(l1, l2);
+          std::swap(best, other);
+          s.eigenvalue = l1;
+          s.spin_share = share[best];
+          s.index = best;
+        }
         const double wn = std::sqrt(l1 * l2);
         s.partner = l2;
         s.natural_frequency_hz = wn / (2 * std::numbers::pi);

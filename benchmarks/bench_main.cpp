@@ -14,7 +14,11 @@ std::string cpu_model() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::AddCustomContext("softpinch_commit", SOFTPINCH_COMMIT);
+  // benchmarks/run.sh passes the commit measured as --benchmark_context; without it, the
+  // commit the build was configured at.
+  bool has_commit = false;
+  for (int i = 1; i < argc; ++i) has_commit |= std::string(argv[i]).find("softpinch_commit=") != std::string::npos;
+  if (!has_commit) benchmark::AddCustomContext("softpinch_commit", SOFTPINCH_COMMIT);
   benchmark::AddCustomContext("cpu_model", cpu_model());
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

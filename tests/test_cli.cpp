@@ -88,7 +88,9 @@ TEST(Cli, SimulateWritesTrajectorySummaryAndPicture) {
   EXPECT_EQ(j["final"]["v"].size(), 9u);
   EXPECT_EQ(j["parameters"]["k1"].get<double>(), 3e5);
   EXPECT_LT(j["energy_identity_error"].get<double>(), 1e-8);
-  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) EXPECT_TRUE(fs::exists(dir / "transients.png"));
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::exists(dir / "transients.png"));
+  }
 }
 
 // Each failure of MODEL.md §4, caused by a scenario made for it, ends the run there.
@@ -106,9 +108,13 @@ TEST_P(StopStatus, ScenarioStopsWithItsStatus) {
   // The run ends on the boundary, not past it.
   const double r1 = j["parameters"]["r1"], r2 = j["parameters"]["r2"];
   const double dx1 = j["final"]["dx"][0], dx2 = j["final"]["dx"][1];
-  if (status == "contact_lost") EXPECT_LT(std::min(dx1, dx2), 1e-9);
-  if (status == "tip_crushed") EXPECT_LT(std::min(r1 - dx1, r2 - dx2), 1e-9);
-  if (status == "past_rim") EXPECT_NEAR(j["max_rim_angle_deg"].get<double>(), 90.0, 1e-6);
+  if (status == "contact_lost") {
+    EXPECT_LT(std::min(dx1, dx2), 1e-9);
+  } else if (status == "tip_crushed") {
+    EXPECT_LT(std::min(r1 - dx1, r2 - dx2), 1e-9);
+  } else if (status == "past_rim") {
+    EXPECT_NEAR(j["max_rim_angle_deg"].get<double>(), 90.0, 1e-6);
+  }
   EXPECT_TRUE(fs::exists(dir / "trajectory.csv"));
 }
 

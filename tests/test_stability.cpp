@@ -1,5 +1,7 @@
 // Linearised stability (MODEL.md §13): the exact Jacobian, the zero eigenvalues of the
 // equilibrium family, the spin mode, and a simulation that confirms its eigenvalue.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -59,8 +61,13 @@ TEST(Stability, RestPointAndFourZeroEigenvaluesAtPaperDamping) {
   const StabilityReport r = analyse_stability(e.model, e.X);
   EXPECT_LT(r.rest_residual, 1e-9);
   EXPECT_EQ(r.zero_count, 4);
-  for (int i = 0; i < kNz; ++i)
-    if (std::abs(r.eigenvalues[i]) <= r.zero_tolerance) EXPECT_LE(std::abs(r.eigenvalues[i]), 1e-9 * std::abs(r.eigenvalues[kNz - 1]));
+  // The four zeros stand well apart from the rest: sorted by size, the fourth is under
+  // 1e-9 of the largest and the fifth above 1e-6 of it.
+  std::array<double, kNz> size;
+  for (int i = 0; i < kNz; ++i) size[i] = std::abs(r.eigenvalues[i]);
+  std::sort(size.begin(), size.end());
+  EXPECT_LE(size[3], 1e-9 * size[kNz - 1]);
+  EXPECT_GT(size[4], 1e-6 * size[kNz - 1]);
   EXPECT_EQ(r.verdict, Verdict::stable_on_family);
   EXPECT_LT(r.spectral_abscissa, -1.0);
   EXPECT_GT(r.spin.spin_share, 0.8);

@@ -216,7 +216,7 @@ int run_equilibrium(const EquilibriumArgs& a) {
   }
   j["parameters"] = studies::parameters_json(s);
 
-  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / s.name : std::filesystem::path(a.out);
+  const std::filesystem::path dir = output_directory(a.out, s);
   std::filesystem::create_directories(dir);
   studies::write_json_file(dir / "equilibrium.json", j);
 

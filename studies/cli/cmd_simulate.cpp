@@ -57,7 +57,7 @@ int run_simulate(const SimulateArgs& a) {
   const Model model(s.params, pose.X.q);
   const StateVector<double> y0 = make_state(pose.X, Vec5<double>(Vec5<double>::Zero()));
 
-  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / s.name : std::filesystem::path(a.out);
+  const std::filesystem::path dir = output_directory(a.out, s);
   std::filesystem::create_directories(dir);
   studies::TrajectoryWriter traj(dir / "trajectory.csv");
   Workspace<double> ws;

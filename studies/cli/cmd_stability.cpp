@@ -169,7 +169,7 @@ int run_stability(const StabilityArgs& a) {
     throw std::runtime_error("the equilibrium did not converge (" + eq.message + "); nothing written");
   const analysis::StabilityReport base = analysis::analyse_stability(model, eq.X);
 
-  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / s.name : std::filesystem::path(a.out);
+  const std::filesystem::path dir = output_directory(a.out, s);
   std::filesystem::create_directories(dir);
   Workspace<double> ws;
   const Observables o = observe(model, make_state(eq.X, Vec5<double>(Vec5<double>::Zero())), ws);

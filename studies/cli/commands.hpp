@@ -1,6 +1,7 @@
 // The softpinch command line: one file per command, each adding its subcommand here.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +27,9 @@ struct ScenarioArgs {
 };
 void add_scenario_args(CLI::App* sub, ScenarioArgs& args);
 studies::Scenario resolve_scenario(const ScenarioArgs& args);
+
+// --out DIR, or out/SCENARIO when it is not given.
+std::filesystem::path output_directory(const std::string& out_option, const studies::Scenario& s);
 
 Command add_simulate_command(CLI::App& app);
 Command add_desired_compression_command(CLI::App& app);

@@ -18,4 +18,8 @@ studies::Scenario resolve_scenario(const ScenarioArgs& args) {
   return s;
 }
 
+std::filesystem::path output_directory(const std::string& out_option, const studies::Scenario& s) {
+  return out_option.empty() ? std::filesystem::path("out") / s.name : std::filesystem::path(out_option);
+}
+
 }  // namespace softpinch::cli

@@ -141,7 +141,9 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{"paper --set kk=1", "unknown name 'kk'"},
                       std::pair{"paper --set dx1_0=0.01", "dx1_0 = 0.01"},
                       std::pair{"paper --set mean_Z0=0.02", "|Z_i| < d/2"},
-                      std::pair{"paper --t-end -1", "t_end = -1"},
+                      std::pair{"paper --t-end -1", "--t-end -1: allowed is a finite number > 0"},
+                      std::pair{"paper --dt-out 0", "--dt-out 0: allowed is a number > 0"},
+                      std::pair{"paper --set dt_out=0", "dt_out = 0: allowed is a number > 0"},
                       std::pair{"nowhere", "scenario 'nowhere' not found"},
                       std::pair{"paper --set rot0_z=-0.15", "past the rim"}));
 

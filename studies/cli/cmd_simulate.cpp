@@ -49,8 +49,19 @@ void print_summary(const studies::Scenario& s, const SimulationResult& r, const 
 int run_simulate(const SimulateArgs& a) {
   studies::Scenario s = studies::load_scenario(a.scenario.scenario);
   for (const auto& set : a.scenario.sets) studies::apply_setting(s, set);
-  if (!a.t_end.empty()) studies::apply_setting(s, "t_end=" + a.t_end);
-  if (!a.dt_out.empty()) studies::apply_setting(s, "dt_out=" + a.dt_out);
+  // The options' own names in their errors.
+  auto apply_option = [&](const char* option, const char* name, const std::string& value) {
+    try {
+      studies::apply_setting(s, std::string(name) + "=" + value);
+    } catch (const studies::ScenarioError&) {
+      throw studies::ScenarioError(std::string(option) + " " + value + ": allowed is a finite number > 0");
+    }
+  };
+  if (!a.t_end.empty()) apply_option("--t-end", "t_end", a.t_end);
+  if (!a.dt_out.empty()) apply_option("--dt-out", "dt_out", a.dt_out);
+  if (!(s.sim.dt_out > 0))
+    throw studies::ScenarioError((a.dt_out.empty() ? std::string("dt_out = 0") : "--dt-out " + a.dt_out) +
+                                 ": allowed is a number > 0 for simulate (the trajectory needs samples)");
   studies::validate_scenario(s);
   // Everything that can reject the input runs before anything is written.
   const Pose pose = build_initial_pose(s.params, studies::resolved_pose(s));
@@ -76,7 +87,7 @@ int run_simulate(const SimulateArgs& a) {
   const Observables fin = observe(model, r.final_state, ws);
   studies::write_json_file(dir / "summary.json", studies::summary_json(s, r, fin, pose, model.dxd));
   std::unique_ptr<studies::PlotResult> plot;
-  if (!a.no_plot && s.sim.dt_out > 0) {
+  if (!a.no_plot) {
     plot = std::make_unique<studies::PlotResult>(studies::plot_transients(
         dir / "trajectory.csv", dir, model.dxd.dx1, model.dxd.dx2, s.params.M,
         "softpinch simulate " + s.name + ": " + std::string(status_name(r.status))));

@@ -130,7 +130,8 @@ nlohmann::json report_json(const analysis::StabilityReport& r) {
             {"frequency_hz", r.spin.frequency_hz},
             {"natural_frequency_hz", r.spin.natural_frequency_hz},
             {"damping_ratio", r.spin.damping_ratio},
-            {"spin_share", r.spin.spin_share}}},
+            {"spin_share", r.spin.spin_share},
+            {"overdamped", r.spin.eigenvalue.imag() == 0 && r.spin.damping_ratio > 1}}},
           {"jacobian_fd_error", r.jacobian_fd_error},
           {"rest_residual", r.rest_residual}};
 }
@@ -146,9 +147,16 @@ void print_report(const analysis::StabilityReport& r) {
   std::printf("  verdict       %s (spectral abscissa %.6g 1/s; %d zero eigenvalues, |lambda| <= %.3g)\n",
               std::string(analysis::verdict_name(r.verdict)).c_str(), r.spectral_abscissa, r.zero_count,
               r.zero_tolerance);
-  std::printf("  spin mode     lambda = %.6g %+.6gi 1/s, f = %.6g Hz, f_n = %.6g Hz, zeta = %.6g (share %.3f)\n",
-              r.spin.eigenvalue.real(), r.spin.eigenvalue.imag(), r.spin.frequency_hz, r.spin.natural_frequency_hz,
-              r.spin.damping_ratio, r.spin.spin_share);
+  if (r.spin.eigenvalue.imag() == 0 && r.spin.damping_ratio > 1) {
+    std::printf("  spin mode     overdamped: real pair lambda = %.6g and %.6g 1/s; as a pair f_n = sqrt(l1 l2)/2pi = "
+                "%.6g Hz, zeta = -(l1 + l2)/(2 sqrt(l1 l2)) = %.6g (share %.3f)\n",
+                r.spin.eigenvalue.real(), r.spin.partner.real(), r.spin.natural_frequency_hz, r.spin.damping_ratio,
+                r.spin.spin_share);
+  } else {
+    std::printf("  spin mode     lambda = %.6g %+.6gi 1/s, f = %.6g Hz, f_n = %.6g Hz, zeta = %.6g (share %.3f)\n",
+                r.spin.eigenvalue.real(), r.spin.eigenvalue.imag(), r.spin.frequency_hz, r.spin.natural_frequency_hz,
+                r.spin.damping_ratio, r.spin.spin_share);
+  }
   std::printf("  checks        |J - J_fd|/|J| = %.3g, |f(X*)| = %.3g\n", r.jacobian_fd_error, r.rest_residual);
   std::printf("  eigenvalues  ");
   for (int i = 0; i < analysis::kNz; ++i)
@@ -223,12 +231,15 @@ int run_stability(const StabilityArgs& a) {
       << "set datafile separator ','\nset multiplot layout 1,2 title 'softpinch stability " << s.name << ": sweep of "
       << sweep.name << "' noenhanced\nset grid\n"
       << (sweep.log ? "set logscale x\n" : "") << "set xlabel '" << sweep.name << "' noenhanced\n"
+      << "set xrange [" << sweep.start << ":" << sweep.stop << "]\nset cbrange ["
+      << (sweep.log ? std::log10(sweep.start) : sweep.start) << ":" << (sweep.log ? std::log10(sweep.stop) : sweep.stop)
+      << "]\n"
       << "set format x '%g'\nset ylabel 'damping ratio zeta of the spin mode (|zeta|, log)'\nset key top left\n"
       << "set logscale y\nset format y '%g'\n"
       << "plot '" << csv.string() << "' using 1:(abs($9)) every ::1 with linespoints pt 7 ps 0.6 lw 2 title '|zeta|', "
       << "'' using 1:($9 < 0 ? abs($9) : 1/0) every ::1 with points pt 6 ps 1.5 lc rgb 'red' title 'zeta < 0 (growing)', "
       << "1 with lines dt 2 lc rgb 'black' title 'critical damping'\n"
-      << "unset logscale x\nunset logscale y\nset xlabel 'Re lambda [1/s]'\nset ylabel 'Im lambda [1/s]'\n"
+      << "unset logscale x\nunset logscale y\nset autoscale x\nset xlabel 'Re lambda [1/s]'\nset ylabel 'Im lambda [1/s]'\n"
       << "set cblabel '" << (sweep.log ? "log10 " : "") << sweep.name << "' noenhanced\n"
       << "plot '" << eig.string() << "' using 3:4:(" << (sweep.log ? "log10($1)" : "$1")
       << ") every ::1 with points pt 7 ps 0.5 palette notitle\n"

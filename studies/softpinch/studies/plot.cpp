@@ -44,6 +44,7 @@ PlotResult plot_transients(const std::filesystem::path& csv, const std::filesyst
      << "f = " << gp_quote(csv.string()) << "\n"
      << "set multiplot layout 2,3 title " << gp_quote(title) << " noenhanced\n"
      << "set grid\nset xlabel 't [s]'\nset key top right\n"
+     << "set offsets 0, 0, graph 0.05, graph 0.05  # reference lines clear of the border\n"
      << "set ylabel '[mm]'\nset title 'contact differences'\n"
      << "plot f using 't':(1e3*column('dY')) with lines lw 2 title 'Y1 - Y2', "
         "f using 't':(1e3*column('dZ')) with lines lw 2 title 'Z1 - Z2'\n"

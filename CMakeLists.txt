@@ -9,6 +9,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SOFTPINCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SOFTPINCH_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on everything built here; any finding aborts
+# (CI: .ci/run, with the suppressions of cmake/sanitizer-suppressions/).
+option(SOFTPINCH_SANITIZE "Build with -fsanitize=address,undefined -fno-sanitize-recover=all" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -25,13 +28,21 @@ find_package(nlohmann_json 3 REQUIRED)
 
 include(GNUInstallDirs)
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(SOFTPINCH_SANITIZE)
+  set(SOFTPINCH_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${SOFTPINCH_SANITIZE_FLAGS})
+  add_link_options(${SOFTPINCH_SANITIZE_FLAGS})
+endif()
 
 add_subdirectory(src)
 add_subdirectory(analysis)
 add_subdirectory(studies)
 
 if(SOFTPINCH_BUILD_TESTS)
-  enable_testing()
+  # A default time limit per test that `ctest --timeout N` replaces (a TIMEOUT test
+  # property would take precedence over the command line).
+  set(DART_TESTING_TIMEOUT 300 CACHE STRING "Default time limit of one test [s]")
+  include(CTest)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
@@ -41,6 +52,7 @@ if(SOFTPINCH_BUILD_BENCHMARKS)
 endif()
 
 include(CMakePackageConfigHelpers)
+include(cmake/softpinchDependencies.cmake)  # SOFTPINCH_FIND_DEPENDENCIES for the config file
 install(EXPORT softpinchTargets NAMESPACE softpinch:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softpinch)
 configure_package_config_file(cmake/softpinchConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/softpinchConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softpinch)

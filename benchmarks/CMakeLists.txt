@@ -28,3 +28,6 @@ target_link_libraries(bench_stability PRIVATE softpinch::analysis)
 
 softpinch_add_benchmark(bench_equilibrium bench_equilibrium.cpp)
 target_link_libraries(bench_equilibrium PRIVATE softpinch::analysis)
+
+softpinch_add_benchmark(bench_study bench_study.cpp)
+target_link_libraries(bench_study PRIVATE softpinch::studies)

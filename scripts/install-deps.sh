@@ -11,3 +11,11 @@ export DEBIAN_FRONTEND=noninteractive
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev \
   coinor-libipopt-dev libnlopt-cxx-dev \
   gnuplot-nox
+# The 3-D viewer (viewer/): Node.js and npm build its page from the npm packages pinned in
+# viewer/package-lock.json (three.js; fetched from the npm registry by the build), and its
+# browser test drives Debian's Chromium, headless. A Node.js that brings its own npm is
+# used as it is (Debian's npm conflicts with such a nodejs).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  "${as_root[@]}" apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+"${as_root[@]}" apt-get install -y -qq --no-install-recommends chromium fonts-dejavu-core

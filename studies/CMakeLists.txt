@@ -1,18 +1,45 @@
 add_library(softpinch_studies
   softpinch/studies/scenario.cpp
+  softpinch/studies/initial_state.cpp
+  softpinch/studies/study_design.cpp
+  softpinch/studies/study_sample.cpp
+  softpinch/studies/study_run.cpp
+  softpinch/studies/study_maps.cpp
   softpinch/studies/trajectory_csv.cpp
   softpinch/studies/json_output.cpp
-  softpinch/studies/plot.cpp)
+  softpinch/studies/sampling.cpp
+  softpinch/studies/statistics.cpp
+  softpinch/studies/plot.cpp
+  softpinch/studies/view.cpp
+  softpinch/studies/output_file.cpp
+  softpinch/studies/interrupt.cpp
+  softpinch/studies/progress.cpp
+  softpinch/studies/input_text.cpp
+  softpinch/studies/run_limits.cpp)
 add_library(softpinch::studies ALIAS softpinch_studies)
+# The 3-D run viewer's page template (viewer/viewer.cmake: option SOFTPINCH_BUILD_VIEWER).
+include(${PROJECT_SOURCE_DIR}/viewer/viewer.cmake)
 set_target_properties(softpinch_studies PROPERTIES EXPORT_NAME studies OUTPUT_NAME softpinch_studies)
 target_include_directories(softpinch_studies PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(softpinch_studies PUBLIC softpinch::core nlohmann_json::nlohmann_json
+target_link_libraries(softpinch_studies PUBLIC softpinch::core softpinch::analysis nlohmann_json::nlohmann_json
                                         PRIVATE tomlplusplus::tomlplusplus)
+# The studies' parallel loop (parallel_for.hpp); without OpenMP it runs on std::thread.
+find_package(OpenMP)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(softpinch_studies PUBLIC OpenMP::OpenMP_CXX)
+endif()
+option(SOFTPINCH_TSAN_LOOP "Run the studies' loop on std::thread (for ThreadSanitizer builds)" OFF)
+if(SOFTPINCH_TSAN_LOOP)
+  target_compile_definitions(softpinch_studies PUBLIC SOFTPINCH_TSAN)
+endif()
 include(GNUInstallDirs)
 target_compile_definitions(softpinch_studies PRIVATE
   SOFTPINCH_SOURCE_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
-  SOFTPINCH_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/softpinch/scenarios")
+  SOFTPINCH_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/softpinch/scenarios"
+  SOFTPINCH_SOURCE_STUDY_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  SOFTPINCH_INSTALL_STUDY_DIR="${CMAKE_INSTALL_FULL_DATADIR}/softpinch/studies"
+  SOFTPINCH_VERSION="${PROJECT_VERSION}")
 
 add_executable(softpinch
   cli/main.cpp
@@ -21,7 +48,9 @@ add_executable(softpinch
   cli/cmd_desired_compression.cpp
   cli/cmd_parameters.cpp
   cli/cmd_stability.cpp
-  cli/cmd_equilibrium.cpp)
+  cli/cmd_equilibrium.cpp
+  cli/cmd_study.cpp
+  cli/cmd_view.cpp)
 target_link_libraries(softpinch PRIVATE softpinch::studies softpinch::analysis CLI11::CLI11)
 # build/softpinch, beside the build's other outputs.
 set_target_properties(softpinch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
@@ -30,3 +59,4 @@ install(TARGETS softpinch_studies EXPORT softpinchTargets)
 install(TARGETS softpinch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/scenarios)
+install(FILES spin_map.toml stiffness_damping_map.toml pose_basin.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)

@@ -10,7 +10,9 @@ function(softpinch_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE softpinch::core GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # No TIMEOUT property: it would override `ctest --timeout`; the default limit is
+  # DART_TESTING_TIMEOUT (top-level CMakeLists.txt).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 # Physics of the core model, one file per stage.
@@ -23,6 +25,7 @@ softpinch_add_test(test_desired_compression test_desired_compression.cpp)
 softpinch_add_test(test_pose test_pose.cpp)
 softpinch_add_test(test_integrator test_integrator.cpp)
 softpinch_add_test(test_simulator test_simulator.cpp)
+softpinch_add_test(test_simulator_checks test_simulator_checks.cpp)
 
 # The hot path allocates nothing: Eigen's own malloc check is armed in this test only
 # (it needs assertions on, hence -UNDEBUG), and the test also counts every malloc.
@@ -38,6 +41,9 @@ target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
                                             SOFTPINCH_TEST_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 add_dependencies(test_cli softpinch)
+# Checked all-or-nothing output files, number grammar, progress, run limits, interrupts.
+softpinch_add_test(test_outputs test_outputs.cpp)
+target_link_libraries(test_outputs PRIVATE softpinch::studies)
 
 # Linearised stability.
 softpinch_add_test(test_stability test_stability.cpp)
@@ -46,3 +52,33 @@ target_link_libraries(test_stability PRIVATE softpinch::analysis)
 # Equilibria: minimising movement (Ipopt, NLopt), Newton polish, exact derivatives.
 softpinch_add_test(test_equilibrium test_equilibrium.cpp)
 target_link_libraries(test_equilibrium PRIVATE softpinch::analysis softpinch::studies)
+
+# Parameter studies: designs (Philox, Latin hypercube, scrambled Sobol) and proportions.
+softpinch_add_test(test_sampling test_sampling.cpp)
+target_link_libraries(test_sampling PRIVATE softpinch::studies)
+softpinch_add_test(test_statistics test_statistics.cpp)
+target_link_libraries(test_statistics PRIVATE softpinch::studies)
+
+# Parameter studies: the design, one sample, the parallel resumable runner, maps, and
+# Ipopt called from several threads at once.
+softpinch_add_test(test_study test_study.cpp)
+target_link_libraries(test_study PRIVATE softpinch::studies)
+softpinch_add_test(test_ipopt_threads test_ipopt_threads.cpp)
+target_link_libraries(test_ipopt_threads PRIVATE softpinch::analysis softpinch::studies)
+
+# The installed package works for a consumer project: install this build tree into a fresh
+# prefix, configure and build tests/consumer against it (find_package(softpinch), linking
+# softpinch::core, ::analysis and ::studies), and run it.
+list(JOIN SOFTPINCH_SANITIZE_FLAGS " " _consumer_flags)  # a sanitizer build's libraries need its runtime
+add_test(NAME consumer_project
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                 -DDATADIR=${CMAKE_INSTALL_DATADIR} -DCXX=${CMAKE_CXX_COMPILER} -DGENERATOR=${CMAKE_GENERATOR}
+                 "-DCXX_FLAGS=${_consumer_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer_project PROPERTIES LABELS package)
+
+# The 3-D run viewer: its data (test_view) and its page in headless Chromium (viewer_browser).
+add_subdirectory(viewer)
+softpinch_add_test(test_study_cli test_study_cli.cpp)
+target_compile_definitions(test_study_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")
+add_dependencies(test_study_cli softpinch)

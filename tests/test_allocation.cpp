@@ -14,11 +14,28 @@
 #include "softpinch/integrator.hpp"
 #include "test_support.hpp"
 
+// AddressSanitizer (and ThreadSanitizer, MemorySanitizer) bring their own malloc: replacing
+// it here would break them. Under a sanitizer the counting allocator is left out and the
+// tests that need it skip themselves; Eigen's own check stays armed.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SOFTPINCH_COUNT_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define SOFTPINCH_COUNT_MALLOC 0
+#endif
+#endif
+#ifndef SOFTPINCH_COUNT_MALLOC
+#define SOFTPINCH_COUNT_MALLOC 1
+#endif
+
 // Counting allocator: the executable's malloc family wraps glibc's. Every allocation of the
 // process (operator new, Eigen's aligned_malloc, the library's code) goes through here.
 namespace {
 std::atomic<long> g_allocations{0};
-}
+constexpr bool kCounting = SOFTPINCH_COUNT_MALLOC;
+constexpr const char* kNoCounting = "a sanitizer replaces malloc: allocations are not counted in this build";
+}  // namespace
+#if SOFTPINCH_COUNT_MALLOC
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -49,6 +66,7 @@ int posix_memalign(void** p, std::size_t a, std::size_t n) {
 }
 void free(void* p) { __libc_free(p); }
 }
+#endif
 
 namespace softpinch {
 namespace {
@@ -65,6 +83,7 @@ class NoMallocScope {
 };
 
 TEST(Allocation, CounterSeesAllocations) {  // the check can fail
+  if (!kCounting) GTEST_SKIP() << kNoCounting;
   long n;
   {
     const long before = g_allocations.load();
@@ -103,8 +122,9 @@ TEST(Allocation, ClosedLoopRhsAllocatesNothing) {
     for (int i = 0; i < 100; ++i) closed_loop_rhs(sc.model, sc.y0, ws, yd);
     n = scope.count();
   }
-  EXPECT_EQ(n, 0);
   EXPECT_TRUE(yd.allFinite());
+  if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
+  EXPECT_EQ(n, 0);
 }
 
 TEST(Allocation, DormandPrinceStepAllocatesNothing) {
@@ -122,10 +142,11 @@ TEST(Allocation, DormandPrinceStepAllocatesNothing) {
     mid = stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));
     n = scope.count();
   }
-  EXPECT_EQ(n, 0);
   EXPECT_TRUE(stepped);
   EXPECT_TRUE(mid.allFinite());
   EXPECT_GT(stepper.t(), 0.0);
+  if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
+  EXPECT_EQ(n, 0);
 }
 
 }  // namespace

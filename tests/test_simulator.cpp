@@ -52,7 +52,8 @@ double margin_rate(const Model& m, const StateVector<double>& y, int j) {
 // the event is physical.
 void expect_event(const Sampled& s, const Model& m, const SimulationOptions& opt, Status expected) {
   const SimulationResult& r = s.result;
-  ASSERT_EQ(status_name(r.status), status_name(expected));
+  ASSERT_EQ(status_name(r.status), status_name(expected)) << r.failure_message;
+  EXPECT_EQ(check_name(r.failed_check), "none") << "a grasp failure is not a failed check";
   EXPECT_GT(r.t_end, 0);
   EXPECT_LT(r.t_end, opt.t_end);
   const Margins mg = margins_at(m, r.final_state);
@@ -164,6 +165,8 @@ TEST(Simulator, IntegrationFailed) {
   opt.control.atol = 1e-150;  // far below rounding, yet (y/atol)² stays finite
   const SimulationResult r = simulate(sc.model, sc.y0, opt);
   EXPECT_EQ(r.status, Status::integration_failed);
+  EXPECT_EQ(check_name(r.failed_check), "step_size_underflow");
+  EXPECT_FALSE(r.failure_message.empty());
   EXPECT_EQ(r.t_end, 0.0);
   EXPECT_EQ(r.final_state, sc.y0);
 }
@@ -175,6 +178,7 @@ TEST(Simulator, NonPhysicalStartStopsAtOnce) {
   y[StateIndex::x] += 0.01;  // move the object 1 cm towards finger 2: finger 1 loses contact
   const SimulationResult r = simulate(sc.model, y, SimulationOptions{});
   EXPECT_EQ(r.status, Status::contact_lost);
+  EXPECT_EQ(r.failed_check, Check::none);
   EXPECT_EQ(r.t_end, 0.0);
   EXPECT_EQ(r.steps, 0);
 }

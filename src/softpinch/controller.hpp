@@ -14,8 +14,8 @@ namespace softpinch {
 
 template <class S>
 struct ControllerOutput {
-  S M_hat, N_hat1, N_hat2, N_hat02;  // estimates [kg], [N]
-  Vec3<S> u;                         // joint torques (u1, u2) [N m]
+  S M_hat{}, N_hat1{}, N_hat2{}, N_hat02{};  // estimates [kg], [N]
+  Vec3<S> u = Vec3<S>::Zero();               // joint torques (u1, u2) [N m]
 };
 
 // Finger gravity torques ∂(P1 + P2)/∂q, P1 = −m11 g (l11/2) c11, P2 = −m21 g (l21/2) c21 c20.

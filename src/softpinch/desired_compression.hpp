@@ -10,9 +10,9 @@
 namespace softpinch {
 
 struct DesiredCompression {
-  double F;    // common normal force at the desired compressions [N]
-  double dx1;  // Δx_d1 [m]
-  double dx2;  // Δx_d2 [m]
+  double F = 0;    // common normal force at the desired compressions [N]
+  double dx1 = 0;  // Δx_d1 [m]
+  double dx2 = 0;  // Δx_d2 [m]
 };
 
 DesiredCompression desired_compression(const Parameters& p);

@@ -17,11 +17,11 @@ struct Model {
   explicit Model(const Parameters& p, const Vec3<double>& q0 = Vec3<double>::Zero());
 
   Parameters p;
-  Vec3<double> q0;        // joint angles at t = 0 (the estimators' reference) [rad]
-  double H1;              // inertia of finger 1 about its joint, I_YY11 + m11 (l11/2)²
-  double Ip;              // I_YY21 + m21 (l21/2)²
-  double fd_over_r;       // f_d/(r1 + r2)
-  double y0_sum0;         // y01(0) + y02(0) [m]
+  Vec3<double> q0 = Vec3<double>::Zero();  // joint angles at t = 0 (the estimators' reference) [rad]
+  double H1 = 0;          // inertia of finger 1 about its joint, I_YY11 + m11 (l11/2)²
+  double Ip = 0;          // I_YY21 + m21 (l21/2)²
+  double fd_over_r = 0;   // f_d/(r1 + r2)
+  double y0_sum0 = 0;     // y01(0) + y02(0) [m]
   DesiredCompression dxd; // Δx_di of §11
 };
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 
+#include "softpinch/constraints.hpp"
 #include "softpinch/contact.hpp"
 #include "softpinch/desired_compression.hpp"
 #include "softpinch/dual.hpp"
@@ -106,6 +107,28 @@ Pose build_initial_pose(const Parameters& p, const PoseSpec& input) {
     fail("contact past the rim of a tip (angles " + fmt(rim_angle_deg(c.cos_rim1)) + " and " +
          fmt(rim_angle_deg(c.cos_rim2)) + " deg from the link axes; allowed is < 90)");
   return pose;
+}
+
+Vec5<double> initial_free_velocity(const Parameters& p, const Configuration<double>& X, const VelocitySpec& spec) {
+  if (spec.at_rest()) return Vec5<double>::Zero();
+  FingerKinematics<double> k;
+  compute_finger_kinematics(p, X.q, k);
+  ContactGeometry<double> c;
+  compute_contact_geometry(p, k, X, c);
+  auto frame_spin = [&](const Vec5<double>& nu) {
+    const Vec9<double> v = admissible_velocity(p, k, c, nu);
+    return (c.R * Vec3<double>(v.tail<3>()))[0];
+  };
+  Vec5<double> nu = Vec5<double>::Zero();
+  nu.head<3>() = spec.joint_rates;
+  const double s0 = frame_spin(nu);
+  const double a = frame_spin(Vec5<double>::Unit(4));
+  if (!(std::abs(a) >= 1e-3))
+    throw PoseError("spin_rate0 = " + fmt(spec.spin_rate) + ": the object's spin omega_X turns it about the frame "
+                    "x-axis at only " + fmt(a) + " rad/s per rad/s in this pose (rot0 tilts the faces' normal too far "
+                    "from x); allowed is spin_rate0 = 0 there");
+  nu[4] = (spec.spin_rate - s0) / a;
+  return nu;
 }
 
 }  // namespace softpinch

@@ -27,8 +27,8 @@ struct PoseSpec {
 
 struct Pose {
   Configuration<double> X;
-  int iterations;    // Newton iterations used
-  double residual;   // largest equation residual [m]
+  int iterations = 0;    // Newton iterations used
+  double residual = 0;   // largest equation residual [m]
 };
 
 class PoseError : public std::runtime_error {
@@ -38,6 +38,22 @@ class PoseError : public std::runtime_error {
 
 // Throws PoseError when Newton does not converge or the pose is not physical (§4).
 Pose build_initial_pose(const Parameters& p, const PoseSpec& spec);
+
+// Initial velocities. MODEL.md §15 starts at rest; a study may start with the object
+// spinning or the joints moving. The velocity must satisfy the rolling constraints, so it
+// is given through the five free velocities ν = (q̇11, q̇20, q̇21, r_Xᵀẋ, ω_X) (§8): the
+// joint rates as given, r_Xᵀẋ = 0, and ω_X chosen so that the object's frame spin rate
+// e_xᵀ R ω is spin_rate. The other velocities follow from v = N(X) ν.
+struct VelocitySpec {
+  double spin_rate = 0;                             // e_xᵀ ω_s at t = 0 [rad/s]
+  Vec3<double> joint_rates = Vec3<double>::Zero();  // (q̇11, q̇20, q̇21) at t = 0 [rad/s]
+  bool at_rest() const { return spin_rate == 0 && joint_rates.isZero(0); }
+};
+
+// ν at X for the spec. The spin rate is linear in ν, s(ν) = s(ν with ω_X = 0) + a ω_X, and
+// a = e_xᵀ R N e_5 is about r_X · e_x; throws PoseError when |a| < 1e-3 (the faces' normal
+// nearly perpendicular to the frame x-axis, so ω_X cannot set the spin rate).
+Vec5<double> initial_free_velocity(const Parameters& p, const Configuration<double>& X, const VelocitySpec& spec);
 
 // The six residuals of §15 at (q, x) with R fixed; exposed for tests.
 template <class S>

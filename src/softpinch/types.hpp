@@ -26,9 +26,9 @@ inline constexpr int kNfree = 5;
 // Configuration X = (q, x, R) with R held as a quaternion.
 template <class S>
 struct Configuration {
-  Vec3<S> q;     // joint angles (q11, q20, q21)             [rad]
-  Vec3<S> x;     // object centre of mass, frame components   [m]
-  Vec4<S> quat;  // (w, x, y, z), body to frame; need not be exactly unit: R uses quat/|quat|
+  Vec3<S> q = Vec3<S>::Zero();     // joint angles (q11, q20, q21)             [rad]
+  Vec3<S> x = Vec3<S>::Zero();     // object centre of mass, frame components   [m]
+  Vec4<S> quat = Vec4<S>::UnitX();  // (w, x, y, z), body to frame; need not be exactly unit: R uses quat/|quat|
 };
 
 }  // namespace softpinch

@@ -17,7 +17,13 @@
 #include "softpinch/observables.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
+#include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/initial_state.hpp"
+#include "softpinch/studies/input_text.hpp"
+#include "softpinch/studies/interrupt.hpp"
 #include "softpinch/studies/json_output.hpp"
+#include "softpinch/studies/output_file.hpp"
+#include "softpinch/studies/progress.hpp"
 
 namespace softpinch::cli {
 
@@ -27,7 +33,14 @@ struct EquilibriumArgs {
   ScenarioArgs scenario;
   std::string solver = "ipopt";
   std::string from_simulation, compare_simulation, out;
+  LimitArgs limits;
+  bool quiet = false;
 };
+
+// A run without samples of its own still calls its sink this often (in simulated time,
+// as a share of the run), to poll for an interrupt and show progress. Samples come from
+// the dense output, so they do not change the steps.
+constexpr double kPollsPerRun = 1000;
 
 // Tolerances of the paper's claims (Eq. 35–55): the claim "holds" at X_d when |value| is
 // at most this.
@@ -39,26 +52,25 @@ constexpr double kMassTolerance = 1e-3;         // relative to M
 constexpr double kMonotoneTolerance = 1e-13;    // [J]
 
 // The scenario with the simulation settings of a T-second run (errors name the option).
+// SAMPLES: the run's samples are used (--compare-simulation); otherwise they only poll.
 studies::Scenario with_end_time(const studies::Scenario& s, const std::string& option, const std::string& T,
-                                bool samples) {
-  double t = std::numeric_limits<double>::quiet_NaN();
-  try {
-    size_t used = 0;
-    t = std::stod(T, &used);
-    if (used != T.size()) t = std::numeric_limits<double>::quiet_NaN();
-  } catch (const std::logic_error&) {
-  }
-  if (!(std::isfinite(t) && t > 0))
-    throw studies::ScenarioError(option + " '" + T + "': allowed is a finite number of seconds > 0");
+                                bool samples, const studies::RunLimits& limits) {
+  const std::string shown_option = option + " " + studies::shown(T);
+  const std::optional<double> t = studies::parse_number(T);
+  if (!(t && std::isfinite(*t) && *t > 0))
+    throw studies::ScenarioError(option + " '" + studies::shown(T) + "': allowed is a finite number of seconds > 0");
   studies::Scenario r = s;
-  r.sim.t_end = t;
-  if (!samples) r.sim.dt_out = 0;
-  else if (r.sim.dt_out <= 0 || r.sim.dt_out > t) r.sim.dt_out = std::min(0.002, t);
+  r.sim.t_end = *t;
+  if (!samples) r.sim.dt_out = *t / kPollsPerRun;
+  else if (r.sim.dt_out <= 0 || r.sim.dt_out > *t) r.sim.dt_out = std::min(0.002, *t);
   try {
     studies::validate_scenario(r);
   } catch (const studies::ScenarioError& e) {
-    throw studies::ScenarioError(option + " " + T + ": " + e.what());
+    throw studies::ScenarioError(shown_option + ": " + e.what());
   }
+  studies::RunInputs shown_as = studies::run_inputs_as_settings(r.sim);
+  shown_as.t_end = shown_option;
+  studies::check_run_limits(r.sim, shown_as, false, limits);
   return r;
 }
 
@@ -67,15 +79,34 @@ Observables at_rest(const Model& m, const Configuration<double>& X) {
   return observe(m, make_state(X, Vec5<double>(Vec5<double>::Zero())), ws);
 }
 
-// A simulation that must hold to its end.
-SimulationResult run_held(const Model& model, const Pose& pose, const studies::Scenario& s, const std::string& option,
-                          const SampleSink& sink = {}) {
-  const SimulationResult r = simulate(model, make_state(pose.X, Vec5<double>(Vec5<double>::Zero())), s.sim, sink);
+// The simulation ended before its end: the run's own checks failed (exit 3), or the
+// grasp failed (bad input: that scenario has no rest point to reach this way).
+struct RunNotHeld : std::runtime_error {
+  RunNotHeld(const std::string& what, bool integration_failed)
+      : std::runtime_error(what), integration_failed(integration_failed) {}
+  bool integration_failed;
+};
+
+// A simulation that must hold to its end; progress and interrupts are seen in its sink.
+SimulationResult run_held(const studies::InitialState& init, const studies::Scenario& s, const std::string& option,
+                          bool quiet, const SampleSink& sink = {}) {
+  studies::Progress progress("equilibrium " + option + " t =", s.sim.t_end, "s",
+                             studies::Progress::style_for(quiet));
+  const SimulationResult r = simulate(init.model, init.y0, s.sim, [&](double t, const StateVector<double>& y) {
+    studies::throw_if_interrupted();
+    if (sink) sink(t, y);
+    progress.update(t);
+  });
+  progress.finish();
   if (r.status != Status::held) {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "%s %.6g: the simulation ended with %s at t = %.6g s; nothing written",
-                  option.c_str(), s.sim.t_end, std::string(status_name(r.status)).c_str(), r.t_end);
-    throw std::runtime_error(buf);
+    std::snprintf(buf, sizeof buf, "%s %.6g: the simulation ended with %s at t = %.6g s", option.c_str(), s.sim.t_end,
+                  std::string(status_name(r.status)).c_str(), r.t_end);
+    std::string what = buf;
+    if (r.failed_check != Check::none)
+      what += " (" + std::string(check_name(r.failed_check)) +
+              (r.failure_message.empty() ? "" : ": " + r.failure_message) + ")";
+    throw RunNotHeld(what + "; nothing written", r.status == Status::integration_failed);
   }
   return r;
 }
@@ -96,22 +127,31 @@ nlohmann::json claim(double value, double tolerance, const char* unit) {
 }
 
 int run_equilibrium(const EquilibriumArgs& a) {
+  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
+  studies::install_interrupt_handlers();
+  // Every input is checked before anything is written.
   const studies::Scenario s = resolve_scenario(a.scenario);
   analysis::EquilibriumOptions opt;
   opt.solver = analysis::parse_solver(a.solver);
+  const studies::RunLimits limits = resolve_limits(a.limits);
   std::optional<studies::Scenario> s_from, s_cmp;
-  if (!a.from_simulation.empty()) s_from = with_end_time(s, "--from-simulation", a.from_simulation, false);
-  if (!a.compare_simulation.empty()) s_cmp = with_end_time(s, "--compare-simulation", a.compare_simulation, true);
-  const Pose pose = build_initial_pose(s.params, studies::resolved_pose(s));
-  const Model model(s.params, pose.X.q);
+  if (!a.from_simulation.empty()) s_from = with_end_time(s, "--from-simulation", a.from_simulation, false, limits);
+  if (!a.compare_simulation.empty())
+    s_cmp = with_end_time(s, "--compare-simulation", a.compare_simulation, true, limits);
+  const studies::InitialState init = studies::initial_state(s);
+  const Pose& pose = init.pose;
+  const Model& model = init.model;
+  const std::filesystem::path dir = output_directory(a.out, s);
+  studies::ensure_writable_directory(dir);
 
-  // Everything that can fail on the input runs before anything is written.
+  // The computation stages nothing: an interrupt outside the simulations' sinks, which
+  // poll, ends the process at once.
   std::optional<Comparison> cmp;
   if (s_cmp) {
     Comparison c;
     Workspace<double> ws;
     double prev_p = 0, prev_e = 0;
-    const SimulationResult r = run_held(model, pose, *s_cmp, "--compare-simulation",
+    const SimulationResult r = run_held(init, *s_cmp, "--compare-simulation", a.quiet,
                                         [&](double t, const StateVector<double>& y) {
                                           const Observables o = observe(model, y, ws);
                                           if (c.samples == 0) c.paper_first = o.paper_potential;
@@ -130,18 +170,21 @@ int run_equilibrium(const EquilibriumArgs& a) {
     c.t_end = r.t_end;
     c.paper_monotone = c.paper_max_rise <= kMonotoneTolerance;
     c.energy_monotone = c.energy_max_rise <= kMonotoneTolerance;
+    const studies::EndAtOnceOnInterrupt end_at_once;
     c.polished = analysis::polish_equilibrium(model, configuration_of(r.final_state), opt);
     cmp = c;
   }
   analysis::Equilibrium eq;
   std::string seed;
   if (s_from) {
-    const SimulationResult r = run_held(model, pose, *s_from, "--from-simulation");
+    const SimulationResult r = run_held(init, *s_from, "--from-simulation", a.quiet);
+    const studies::EndAtOnceOnInterrupt end_at_once;
     eq = analysis::polish_equilibrium(model, configuration_of(r.final_state), opt);
     char buf[120];
     std::snprintf(buf, sizeof buf, "end of a %.6g s simulation, polished", r.t_end);
     seed = buf;
   } else {
+    const studies::EndAtOnceOnInterrupt end_at_once;
     eq = analysis::find_equilibrium(model, pose.X, opt);
     seed = "initial pose (minimising movement)";
   }
@@ -216,14 +259,23 @@ int run_equilibrium(const EquilibriumArgs& a) {
   }
   j["parameters"] = studies::parameters_json(s);
 
-  const std::filesystem::path dir = output_directory(a.out, s);
-  std::filesystem::create_directories(dir);
-  studies::write_json_file(dir / "equilibrium.json", j);
+  studies::OutputSet outputs;
+  const std::vector<std::string> non_finite = studies::write_json(outputs.add(dir / "equilibrium.json"), j);
+  studies::throw_if_interrupted();
+  outputs.commit();
 
+  // The analysis's message ends with "; not converged"; here it comes first.
+  std::string message = eq.message;
+  if (const std::string tail = "; not converged"; message.ends_with(tail)) message.resize(message.size() - tail.size());
+  if (!eq.converged) {
+    std::fprintf(stderr, "softpinch: not converged: the equilibrium (%s); equilibrium.json says converged = false\n",
+                 message.c_str());
+    std::fflush(stderr);
+  }
   std::printf("softpinch equilibrium  %s  (%s)\n", s.name.c_str(), s.source.string().c_str());
   for (const auto& ov : s.overrides) std::printf("  --set %s\n", ov.c_str());
   std::printf("  seed          %s; solver %s, %.3g s\n", seed.c_str(), eq.solver.c_str(), eq.wall_seconds);
-  std::printf("  status        %s: %s\n", eq.converged ? "converged" : "NOT CONVERGED", eq.message.c_str());
+  std::printf("  status        %s: %s\n", eq.converged ? "converged" : "not converged", message.c_str());
   std::printf("  X_d           q = (%.9f, %.9f, %.9f) rad\n", o.q[0], o.q[1], o.q[2]);
   std::printf("                x = (%.9g, %.9g, %.9g) m, quaternion = (%.9f, %.9f, %.9f, %.9f)\n", o.x[0], o.x[1],
               o.x[2], o.quat[0], o.quat[1], o.quat[2], o.quat[3]);
@@ -245,11 +297,24 @@ int run_equilibrium(const EquilibriumArgs& a) {
                 "rotation %.3g rad\n",
                 cmp->t_end, cmp->polished.balance_residual, cmp->joint_angle, cmp->position, cmp->rotation);
   std::printf("  wrote         %s\n", (dir / "equilibrium.json").string().c_str());
-  if (!eq.converged) {
-    std::fprintf(stderr, "softpinch: warning: the equilibrium did not converge (%s)\n", eq.message.c_str());
-    return 1;
+  if (!non_finite.empty()) {
+    std::fprintf(stderr, "softpinch: not converged: non-finite numbers in equilibrium.json (%s%s), written as "
+                 "nan/inf and listed under non_finite\n", non_finite.front().c_str(), non_finite.size() > 1 ? ", ..." : "");
+    return studies::kExitNotConverged;
   }
-  return 0;
+  return eq.converged ? studies::kExitDone : studies::kExitNotConverged;
+}
+
+// A simulation that did not hold: exit 3 when its own checks failed, else 1 (no rest
+// point was reached that way).
+int run_equilibrium_command(const EquilibriumArgs& a) {
+  try {
+    return run_equilibrium(a);
+  } catch (const RunNotHeld& e) {
+    std::fprintf(stderr, "softpinch: %s: %s\n", e.integration_failed ? "integration failed" : "not converged",
+                 e.what());
+    return e.integration_failed ? studies::kExitIntegrationFailed : studies::kExitNotConverged;
+  }
 }
 
 }  // namespace
@@ -270,8 +335,10 @@ Command add_equilibrium_command(CLI::App& app) {
   sub->add_option("--compare-simulation", args->compare_simulation,
                   "compare with the polished end of a T-second simulation, and check the paper's dP + W along it")
       ->type_name("T");
-  sub->add_option("--out", args->out, "output folder (default out/SCENARIO)")->type_name("DIR");
-  return {sub, [args] { return run_equilibrium(*args); }};
+  add_out_option(sub, args->out);
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  add_limit_options(sub, args->limits, false);
+  return {sub, [args] { return run_equilibrium_command(*args); }};
 }
 
 }  // namespace softpinch::cli

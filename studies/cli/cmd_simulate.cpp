@@ -1,16 +1,22 @@
 // softpinch simulate: one closed-loop run, its trajectory, summary and picture.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-
-#include <unistd.h>
+#include <optional>
 
 #include "commands.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
+#include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/initial_state.hpp"
+#include "softpinch/studies/input_text.hpp"
+#include "softpinch/studies/interrupt.hpp"
 #include "softpinch/studies/json_output.hpp"
+#include "softpinch/studies/output_file.hpp"
 #include "softpinch/studies/plot.hpp"
+#include "softpinch/studies/progress.hpp"
 #include "softpinch/studies/trajectory_csv.hpp"
 
 namespace softpinch::cli {
@@ -20,7 +26,8 @@ namespace {
 struct SimulateArgs {
   ScenarioArgs scenario;
   std::string t_end, dt_out, out;
-  bool no_plot = false;
+  LimitArgs limits;
+  bool no_plot = false, quiet = false;
 };
 
 void print_summary(const studies::Scenario& s, const SimulationResult& r, const Observables& f,
@@ -30,6 +37,9 @@ void print_summary(const studies::Scenario& s, const SimulationResult& r, const 
   std::printf("  status        %s at t = %.6g s  (%ld steps, %ld rejected, %ld rhs, %.3g ms)\n",
               std::string(status_name(r.status)).c_str(), r.t_end, r.steps, r.rejected_steps, r.rhs_evaluations,
               1e3 * r.wall_seconds);
+  if (r.failed_check != Check::none)
+    std::printf("  failed check  %s: %s\n", std::string(check_name(r.failed_check)).c_str(),
+                r.failure_message.c_str());
   std::printf("  energy        E(0) = %.9g J, E(end) = %.9g J, dissipated %.9g J\n", r.energy_initial, r.energy_final,
               r.dissipated);
   std::printf("  checks        |E(end) - E(0) + int D| = %.3g J, max rise of E %.3g J, max |A v| = %.3g m/s\n",
@@ -46,54 +56,117 @@ void print_summary(const studies::Scenario& s, const SimulationResult& r, const 
   if (plot && !plot->drawn) std::printf("  picture       not drawn: %s\n", plot->message.c_str());
 }
 
-int run_simulate(const SimulateArgs& a) {
+// Why the run is integration_failed (exit 3), or "": a failed check of the run, or a
+// non-finite number in its outputs (written as nan/inf, listed in summary.json).
+std::string failure_line(const SimulationResult& r, const studies::TrajectoryWriter& trajectory,
+                         const std::vector<std::string>& summary_non_finite) {
+  std::string line;
+  if (r.status == Status::integration_failed) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "integration failed at t = %.6g s", r.t_end);
+    line = buf;
+    if (r.failed_check != Check::none)
+      line += ": " + std::string(check_name(r.failed_check)) +
+              (r.failure_message.empty() ? "" : " (" + r.failure_message + ")");
+  }
+  std::string where;
+  if (trajectory.non_finite_rows() > 0) {
+    std::string columns;
+    for (const auto& c : trajectory.non_finite_columns()) columns += (columns.empty() ? "" : ", ") + c;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " from t = %.6g s", trajectory.first_non_finite_t());
+    where = "trajectory.csv (" + studies::shown(columns) + buf + ")";
+  }
+  if (!summary_non_finite.empty())
+    where += (where.empty() ? "" : " and ") + std::string("summary.json (") + summary_non_finite.front() +
+             (summary_non_finite.size() > 1 ? ", ..." : "") + ")";
+  if (!where.empty())
+    line += (line.empty() ? "integration failed: " : "; ") + std::string("non-finite numbers in ") + where +
+            ", written as nan/inf and listed in summary.json";
+  return line;
+}
+
+// The scenario with the options applied, checked; every error names what the user wrote.
+studies::Scenario checked_scenario(const SimulateArgs& a) {
   studies::Scenario s = studies::load_scenario(a.scenario.scenario);
   for (const auto& set : a.scenario.sets) studies::apply_setting(s, set);
-  // The options' own names in their errors.
   auto apply_option = [&](const char* option, const char* name, const std::string& value) {
     try {
       studies::apply_setting(s, std::string(name) + "=" + value);
     } catch (const studies::ScenarioError&) {
-      throw studies::ScenarioError(std::string(option) + " " + value + ": allowed is a finite number > 0");
+      throw studies::ScenarioError(std::string(option) + " " + studies::shown(value) +
+                                   ": allowed is a finite number > 0");
     }
   };
   if (!a.t_end.empty()) apply_option("--t-end", "t_end", a.t_end);
   if (!a.dt_out.empty()) apply_option("--dt-out", "dt_out", a.dt_out);
   if (!(s.sim.dt_out > 0))
-    throw studies::ScenarioError((a.dt_out.empty() ? std::string("dt_out = 0") : "--dt-out " + a.dt_out) +
+    throw studies::ScenarioError((a.dt_out.empty() ? std::string("dt_out = 0") : "--dt-out " + studies::shown(a.dt_out)) +
                                  ": allowed is a number > 0 for simulate (the trajectory needs samples)");
+  // A --t-end shorter than the sample spacing the user did not set is --t-end's error.
+  if (!a.t_end.empty() && a.dt_out.empty() && s.sim.dt_out > s.sim.t_end)
+    throw studies::ScenarioError("--t-end " + studies::shown(a.t_end) + ": allowed is t_end >= dt_out = " +
+                                 studies::format_number(s.sim.dt_out) + " s (the sample spacing; --dt-out sets it)");
+  if (!a.t_end.empty() && s.sim.method == Method::rk4 && s.sim.dt_fixed > s.sim.t_end)
+    throw studies::ScenarioError("--t-end " + studies::shown(a.t_end) + ": allowed is t_end >= dt = " +
+                                 studies::format_number(s.sim.dt_fixed) + " s (the rk4 step)");
   studies::validate_scenario(s);
-  // Everything that can reject the input runs before anything is written.
-  const Pose pose = build_initial_pose(s.params, studies::resolved_pose(s));
-  const Model model(s.params, pose.X.q);
-  const StateVector<double> y0 = make_state(pose.X, Vec5<double>(Vec5<double>::Zero()));
+  studies::RunInputs shown_as = studies::run_inputs_as_settings(s.sim);
+  if (!a.t_end.empty()) shown_as.t_end = "--t-end " + studies::shown(a.t_end);
+  if (!a.dt_out.empty()) shown_as.dt_out = "--dt-out " + studies::shown(a.dt_out);
+  studies::check_run_limits(s.sim, shown_as, true, resolve_limits(a.limits));
+  return s;
+}
 
+int run_simulate(const SimulateArgs& a) {
+  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
+  studies::install_interrupt_handlers();
+  // Everything that can reject the input runs before anything is written.
+  const studies::Scenario s = checked_scenario(a);
+  const studies::InitialState init = studies::initial_state(s);
+  const Model& model = init.model;
   const std::filesystem::path dir = output_directory(a.out, s);
-  std::filesystem::create_directories(dir);
-  studies::TrajectoryWriter traj(dir / "trajectory.csv");
+  studies::ensure_writable_directory(dir);
+
+  // Every output is staged and renamed at the end, together, or not at all.
+  studies::OutputSet outputs;
+  studies::AtomicFile& trajectory_file = outputs.add(dir / "trajectory.csv");
+  studies::TrajectoryWriter trajectory(trajectory_file);
   Workspace<double> ws;
-  // Progress on a terminal, every tenth of the run.
-  const bool show_progress = isatty(fileno(stderr));
-  int next_tenth = 1;
-  const SimulationResult r = simulate(model, y0, s.sim, [&](double t, const StateVector<double>& y) {
-    traj.write(t, observe(model, y, ws));
-    if (show_progress && t >= 0.1 * next_tenth * s.sim.t_end) {
-      std::fprintf(stderr, "\r  simulating  t = %.4g / %.4g s", t, s.sim.t_end);
-      while (t >= 0.1 * next_tenth * s.sim.t_end) ++next_tenth;
-    }
+  studies::Progress progress("simulate " + s.name + " t =", s.sim.t_end, "s", studies::Progress::style_for(a.quiet));
+  const SimulationResult r = simulate(model, init.y0, s.sim, [&](double t, const StateVector<double>& y) {
+    studies::throw_if_interrupted();
+    trajectory.write(t, observe(model, y, ws));
+    progress.update(t);
   });
-  if (show_progress) std::fprintf(stderr, "\r%50s\r", "");
-  traj.finish();
+  progress.finish();
+  studies::throw_if_interrupted();
+
   const Observables fin = observe(model, r.final_state, ws);
-  studies::write_json_file(dir / "summary.json", studies::summary_json(s, r, fin, pose, model.dxd));
-  std::unique_ptr<studies::PlotResult> plot;
-  if (!a.no_plot) {
-    plot = std::make_unique<studies::PlotResult>(studies::plot_transients(
-        dir / "trajectory.csv", dir, model.dxd.dx1, model.dxd.dx2, s.params.M,
-        "softpinch simulate " + s.name + ": " + std::string(status_name(r.status))));
+  nlohmann::json summary = studies::summary_json(s, r, fin, init.pose, model.dxd);
+  nlohmann::json traj_flags = {{"rows", trajectory.non_finite_rows()},
+                               {"columns", trajectory.non_finite_columns()}};
+  if (trajectory.non_finite_rows() > 0) traj_flags["first_t"] = trajectory.first_non_finite_t();
+  summary["trajectory_non_finite"] = traj_flags;
+  const std::vector<std::string> non_finite = studies::write_json(outputs.add(dir / "summary.json"), summary);
+
+  std::optional<studies::PlotResult> plot;
+  if (a.no_plot) {
+    studies::retire_picture(outputs, dir / "transients.gp", dir / "transients.png");
+  } else {
+    plot = studies::plot_transients(outputs, trajectory_file, dir, model.dxd.dx1, model.dxd.dx2, s.params.M,
+                                    "softpinch simulate " + s.name + ": " + std::string(status_name(r.status)));
   }
-  print_summary(s, r, fin, model.dxd, dir, plot.get());
-  return 0;
+  studies::throw_if_interrupted();
+  outputs.commit();
+
+  print_summary(s, r, fin, model.dxd, dir, plot ? &*plot : nullptr);
+  const std::string failure = failure_line(r, trajectory, non_finite);
+  if (!failure.empty()) {
+    std::fprintf(stderr, "softpinch: %s\n", failure.c_str());
+    return studies::kExitIntegrationFailed;
+  }
+  return studies::kExitDone;
 }
 
 }  // namespace
@@ -105,8 +178,10 @@ Command add_simulate_command(CLI::App& app) {
   add_scenario_args(sub, args->scenario);
   sub->add_option("--t-end", args->t_end, "end time T [s] (default 6, or the scenario's t_end)")->type_name("T");
   sub->add_option("--dt-out", args->dt_out, "trajectory sample spacing S [s] (default 0.002)")->type_name("S");
-  sub->add_option("--out", args->out, "output folder (default out/SCENARIO)")->type_name("DIR");
+  add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw transients.png");
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  add_limit_options(sub, args->limits, true);
   return {sub, [args] { return run_simulate(*args); }};
 }
 

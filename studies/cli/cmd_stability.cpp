@@ -1,10 +1,13 @@
 // softpinch stability: the linearised closed loop at an equilibrium (MODEL.md §13), and
 // sweeps of a dynamics-only parameter (V does not contain it, so the equilibrium stays put).
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -13,8 +16,14 @@
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/analysis/stability.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/initial_state.hpp"
+#include "softpinch/studies/input_text.hpp"
+#include "softpinch/studies/interrupt.hpp"
 #include "softpinch/studies/json_output.hpp"
+#include "softpinch/studies/output_file.hpp"
 #include "softpinch/studies/plot.hpp"
+#include "softpinch/studies/progress.hpp"
 
 namespace softpinch::cli {
 
@@ -23,18 +32,20 @@ namespace {
 struct StabilityArgs {
   ScenarioArgs scenario;
   std::string at, out, sweep, solver = "ipopt";
-  bool no_plot = false;
+  bool no_plot = false, quiet = false;
 };
 
 // Parameters that enter the dynamics but not V: sweeping them leaves X_d where it is.
 constexpr std::string_view kSweepable[] = {"c_phi", "c1", "c2", "c20", "c_delta1", "c_delta2",
                                            "I_XX", "I_YY", "I_ZZ", "I_XX21", "I_YY11", "I_YY21"};
 
+constexpr int kMaxSweepValues = 100000;
+
 struct Sweep {
   std::string name;
-  double start, stop;
-  int count;
-  bool log;
+  double start = 0, stop = 0;
+  int count = 0;
+  bool log = false;
   double value(int k) const {
     if (count == 1) return start;
     const double s = static_cast<double>(k) / (count - 1);
@@ -42,57 +53,78 @@ struct Sweep {
   }
 };
 
-Sweep parse_sweep(const std::string& spec) {
+// Parses NAME=START:STOP:N[:log] and checks every value it will use against NAME's bounds
+// (on the scenario S), so a bad range is refused before anything is written.
+Sweep parse_sweep(const std::string& spec, const studies::Scenario& s) {
+  const std::string shown_spec = "--sweep " + studies::shown(spec);
   auto bad = [&](const std::string& why) {
-    return studies::ScenarioError("--sweep " + spec + ": " + why +
-                                  "; allowed is NAME=START:STOP:N[:log] with N >= 1 (log needs 0 < START, STOP)");
+    return studies::ScenarioError(shown_spec + ": " + why + "; allowed is NAME=START:STOP:N[:log] with 1 <= N <= " +
+                                  std::to_string(kMaxSweepValues) + " (log needs 0 < START, STOP)");
   };
   const auto eq = spec.find('=');
   if (eq == std::string::npos) throw bad("no '='");
-  Sweep s{spec.substr(0, eq), 0, 0, 0, false};
+  Sweep sw;
+  sw.name = spec.substr(0, eq);
   bool known = false;
-  for (auto n : kSweepable) known |= (n == s.name);
+  for (auto n : kSweepable) known |= (n == sw.name);
   if (!known) {
     std::string list;
     for (auto n : kSweepable) list += (list.empty() ? "" : ", ") + std::string(n);
-    throw studies::ScenarioError("--sweep " + spec + ": '" + s.name +
+    throw studies::ScenarioError(shown_spec + ": '" + studies::shown(sw.name) +
                                  "' cannot be swept at a fixed equilibrium; allowed are " + list);
   }
   std::vector<std::string> parts;
   std::stringstream ss(spec.substr(eq + 1));
   for (std::string part; std::getline(ss, part, ':');) parts.push_back(part);
   if (parts.size() < 3 || parts.size() > 4) throw bad("expected 3 or 4 fields after '='");
-  try {
-    size_t used = 0;
-    s.start = std::stod(parts[0], &used);
-    if (used != parts[0].size()) throw bad("START '" + parts[0] + "' is not a number");
-    s.stop = std::stod(parts[1], &used);
-    if (used != parts[1].size()) throw bad("STOP '" + parts[1] + "' is not a number");
-    s.count = std::stoi(parts[2], &used);
-    if (used != parts[2].size()) throw bad("N '" + parts[2] + "' is not an integer");
-  } catch (const std::logic_error&) {
-    throw bad("a field is not a number");
-  }
+  // The number grammar of every option (input_text.hpp).
+  const std::optional<double> start = studies::parse_number(parts[0]), stop = studies::parse_number(parts[1]);
+  if (!start || !std::isfinite(*start)) throw bad("START '" + studies::shown(parts[0]) + "' is not a finite number");
+  if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + studies::shown(parts[1]) + "' is not a finite number");
+  const std::optional<long long> count = studies::parse_count(parts[2]);
+  if (!count) throw bad("N '" + studies::shown(parts[2]) + "' is not a whole number");
   if (parts.size() == 4) {
-    if (parts[3] != "log") throw bad("the fourth field '" + parts[3] + "' is not 'log'");
-    s.log = true;
+    if (parts[3] != "log") throw bad("the fourth field '" + studies::shown(parts[3]) + "' is not 'log'");
+    sw.log = true;
   }
-  if (s.count < 1 || s.count > 100000) throw bad("N = " + parts[2]);
-  if (s.start < 0 || s.stop < 0) throw bad("values must be >= 0");
-  if (s.log && !(s.start > 0 && s.stop > 0)) throw bad("log spacing needs START, STOP > 0");
-  return s;
+  if (*count < 1 || *count > kMaxSweepValues) throw bad("N = " + studies::shown(parts[2]));
+  sw.start = *start;
+  sw.stop = *stop;
+  sw.count = static_cast<int>(*count);
+  if (sw.log && !(sw.start > 0 && sw.stop > 0)) throw bad("log spacing needs START, STOP > 0");
+  // Every value against the setting's bounds and the scenario's rules.
+  const studies::Setting* setting = studies::find_setting(sw.name);
+  for (int k = 0; k < sw.count; ++k) {
+    studies::Scenario t = s;
+    const double v = sw.value(k);
+    setting->set(t, v);
+    try {
+      if (!std::isfinite(v)) throw studies::ScenarioError(sw.name + " = " + studies::format_number(v));
+      studies::validate_scenario(t);
+    } catch (const studies::ScenarioError& e) {
+      throw studies::ScenarioError(shown_spec + ": value " + std::to_string(k + 1) + " of " +
+                                   std::to_string(sw.count) + ", " + e.what());
+    }
+  }
+  return sw;
 }
 
 // A stored equilibrium: q, x, quaternion at the top (equilibrium.json) or under "final"
 // (a simulation's summary.json).
 Configuration<double> read_configuration(const std::filesystem::path& path) {
+  const std::string at = "--at " + studies::shown(path.string());
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw studies::ScenarioError(at + ": is a folder; allowed is a file, an equilibrium.json (or a summary.json, "
+                                 "its final state)");
+  if (!std::filesystem::exists(path, ec)) throw studies::ScenarioError(at + ": no such file");
   std::ifstream in(path);
-  if (!in) throw studies::ScenarioError("--at " + path.string() + ": cannot read the file");
+  if (!in) throw studies::ScenarioError(at + ": cannot read the file: " + std::strerror(errno));
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
-    throw studies::ScenarioError("--at " + path.string() + ": not JSON (" + e.what() + ")");
+    throw studies::ScenarioError(at + ": not JSON (" + studies::shown(e.what(), 120) + ")");
   }
   const nlohmann::json& b = j.contains("q") ? j : (j.contains("final") ? j["final"] : j);
   Configuration<double> X;
@@ -101,8 +133,7 @@ Configuration<double> read_configuration(const std::filesystem::path& path) {
     for (int i = 0; i < 3; ++i) X.x[i] = b.at("x").at(i).get<double>();
     for (int i = 0; i < 4; ++i) X.quat[i] = b.at("quaternion").at(i).get<double>();
   } catch (const nlohmann::json::exception&) {
-    throw studies::ScenarioError("--at " + path.string() +
-                                 ": needs q [3], x [3] and quaternion [4] at the top or under \"final\"");
+    throw studies::ScenarioError(at + ": needs q [3], x [3] and quaternion [4] at the top or under \"final\"");
   }
   return X;
 }
@@ -164,21 +195,82 @@ void print_report(const analysis::StabilityReport& r) {
   std::printf("\n");
 }
 
+// A number of a sweep CSV; non-finite ones are written as nan/inf and counted.
+struct CsvNumbers {
+  long non_finite = 0;
+  std::string operator()(double v) {
+    if (!std::isfinite(v)) {
+      ++non_finite;
+      return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    }
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.12g", v);
+    return buf;
+  }
+};
+
+std::string sweep_script(const studies::Scenario& s, const Sweep& sweep) {
+  std::ostringstream g;
+  g << "set terminal pngcairo size 1400,600 font 'Sans,10'\nset output image\n"
+    << "set datafile separator ','\nset multiplot layout 1,2 title "
+    << studies::gnuplot_quoted("softpinch stability " + s.name + ": sweep of " + sweep.name) << " noenhanced\nset grid\n"
+    << (sweep.log ? "set logscale x\n" : "") << "set xlabel " << studies::gnuplot_quoted(sweep.name) << " noenhanced\n"
+    << "set xrange [" << sweep.start << ":" << sweep.stop << "]\nset cbrange ["
+    << (sweep.log ? std::log10(sweep.start) : sweep.start) << ":" << (sweep.log ? std::log10(sweep.stop) : sweep.stop)
+    << "]\n"
+    << "set format x '%g'\nset ylabel 'damping ratio zeta of the spin mode (|zeta|, log)'\nset key top left\n"
+    << "set logscale y\nset format y '%g'\n"
+    << "plot sweep using 1:(abs($9)) every ::1 with linespoints pt 7 ps 0.6 lw 2 title '|zeta|', "
+    << "'' using 1:($9 < 0 ? abs($9) : 1/0) every ::1 with points pt 6 ps 1.5 lc rgb 'red' title 'zeta < 0 (growing)', "
+    << "1 with lines dt 2 lc rgb 'black' title 'critical damping'\n"
+    << "unset logscale x\nunset logscale y\nset autoscale x\nset xlabel 'Re lambda [1/s]'\nset ylabel 'Im lambda [1/s]'\n"
+    << "set cblabel " << studies::gnuplot_quoted((sweep.log ? "log10 " : "") + sweep.name) << " noenhanced\n"
+    << "plot eigenvalues using 3:4:(" << (sweep.log ? "log10($1)" : "$1")
+    << ") every ::1 with points pt 7 ps 0.5 palette notitle\n"
+    << "unset multiplot\n";
+  return g.str();
+}
+
+// The equilibrium to linearise at: the scenario's X_d, or --at a stored one, polished.
+analysis::Equilibrium equilibrium_for(const StabilityArgs& a, const Model& model, const Pose& pose,
+                                      const analysis::EquilibriumOptions& opt) {
+  // Nothing is staged yet: an interrupt may end the process at once.
+  const studies::EndAtOnceOnInterrupt end_at_once;
+  if (a.at.empty()) return analysis::find_equilibrium(model, pose.X, opt);
+  const Configuration<double> X = read_configuration(a.at);
+  try {
+    return analysis::polish_equilibrium(model, X, opt);
+  } catch (const std::invalid_argument& e) {
+    throw studies::ScenarioError("--at " + studies::shown(a.at) + ": " + e.what());
+  }
+}
+
 int run_stability(const StabilityArgs& a) {
+  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
+  studies::install_interrupt_handlers();
+  // Every input is checked before anything is written: the scenario, the sweep (each of
+  // its values), the output folder, the equilibrium.
   const studies::Scenario s = resolve_scenario(a.scenario);
-  const Sweep sweep = a.sweep.empty() ? Sweep{} : parse_sweep(a.sweep);
+  const Sweep sweep = a.sweep.empty() ? Sweep{} : parse_sweep(a.sweep, s);
   analysis::EquilibriumOptions eq_opt;
   eq_opt.solver = analysis::parse_solver(a.solver);
   const Pose pose = build_initial_pose(s.params, studies::resolved_pose(s));
   const Model model(s.params, pose.X.q);
-  const analysis::Equilibrium eq = a.at.empty() ? analysis::find_equilibrium(model, pose.X, eq_opt)
-                                                : analysis::polish_equilibrium(model, read_configuration(a.at), eq_opt);
-  if (!eq.converged)
-    throw std::runtime_error("the equilibrium did not converge (" + eq.message + "); nothing written");
-  const analysis::StabilityReport base = analysis::analyse_stability(model, eq.X);
-
+  if (!a.at.empty()) read_configuration(a.at);
   const std::filesystem::path dir = output_directory(a.out, s);
-  std::filesystem::create_directories(dir);
+  studies::ensure_writable_directory(dir);
+
+  const analysis::Equilibrium eq = equilibrium_for(a, model, pose, eq_opt);
+  if (!eq.converged) {
+    std::fprintf(stderr, "softpinch: not converged: the equilibrium (%s); nothing written\n", eq.message.c_str());
+    return studies::kExitNotConverged;
+  }
+  const analysis::StabilityReport base = [&] {
+    const studies::EndAtOnceOnInterrupt end_at_once;
+    return analysis::analyse_stability(model, eq.X);
+  }();
+
+  studies::OutputSet outputs;
   Workspace<double> ws;
   const Observables o = observe(model, make_state(eq.X, Vec5<double>(Vec5<double>::Zero())), ws);
   nlohmann::json j = report_json(base);
@@ -187,69 +279,69 @@ int run_stability(const StabilityArgs& a) {
   j["equilibrium"]["balance_residual"] = eq.balance_residual;
   j["equilibrium"]["source"] = a.at.empty() ? "minimising movement (" + eq.solver + ")" : a.at;
   j["parameters"] = studies::parameters_json(s);
-  studies::write_json_file(dir / "stability.json", j);
+  const std::vector<std::string> json_non_finite = studies::write_json(outputs.add(dir / "stability.json"), j);
+
+  // The sweep: rows are staged as they are computed.
+  const std::filesystem::path csv = dir / "stability_sweep.csv", eig = dir / "stability_sweep_eigenvalues.csv";
+  std::optional<studies::PlotResult> plot;
+  CsvNumbers num;
+  if (!a.sweep.empty()) {
+    studies::AtomicFile& out = outputs.add(csv);
+    studies::AtomicFile& out_eig = outputs.add(eig);
+    out << sweep.name
+        << ",verdict,zero_count,spectral_abscissa,spin_re,spin_im,spin_frequency_hz,spin_natural_frequency_hz,"
+           "spin_damping_ratio,spin_share,jacobian_fd_error\n";
+    out_eig << sweep.name << ",index,re,im\n";
+    studies::Progress progress("stability sweep of " + sweep.name, sweep.count, "values",
+                               studies::Progress::style_for(a.quiet));
+    for (int k = 0; k < sweep.count; ++k) {
+      studies::throw_if_interrupted();
+      const double v = sweep.value(k);
+      const analysis::StabilityReport r = analysis::analyse_stability(with_value(model, sweep.name, v), eq.X);
+      const std::string value = num(v);
+      out << value << "," << analysis::verdict_name(r.verdict) << "," << std::to_string(r.zero_count) << ","
+          << num(r.spectral_abscissa) << "," << num(r.spin.eigenvalue.real()) << "," << num(r.spin.eigenvalue.imag())
+          << "," << num(r.spin.frequency_hz) << "," << num(r.spin.natural_frequency_hz) << ","
+          << num(r.spin.damping_ratio) << "," << num(r.spin.spin_share) << "," << num(r.jacobian_fd_error) << "\n";
+      for (int i = 0; i < analysis::kNz; ++i)
+        out_eig << value << "," << std::to_string(i) << "," << num(r.eigenvalues[i].real()) << ","
+                << num(r.eigenvalues[i].imag()) << "\n";
+      progress.update(k + 1);
+    }
+    progress.finish();
+    if (a.no_plot) {
+      studies::retire_picture(outputs, dir / "stability_sweep.gp", dir / "stability_sweep.png");
+    } else {
+      plot = studies::draw_picture(outputs, dir / "stability_sweep.gp",
+                                   "# Spin mode and spectrum across " + sweep.name + ".\n",
+                                   {{"sweep", out}, {"eigenvalues", out_eig}}, dir / "stability_sweep.png",
+                                   sweep_script(s, sweep));
+    }
+  }
+  studies::throw_if_interrupted();
+  outputs.commit();
 
   std::printf("softpinch stability  %s  (%s)\n", s.name.c_str(), s.source.string().c_str());
   std::printf("  equilibrium   %s, balance residual %.3g\n", std::string(j["equilibrium"]["source"]).c_str(),
               eq.balance_residual);
   print_report(base);
   std::printf("  wrote         %s\n", (dir / "stability.json").string().c_str());
-  if (a.sweep.empty()) return 0;
-
-  // The sweep: rows are written as they are computed.
-  const std::filesystem::path csv = dir / "stability_sweep.csv", eig = dir / "stability_sweep_eigenvalues.csv";
-  {
-    std::ofstream out(std::filesystem::path(csv).concat(".partial")), out_eig(std::filesystem::path(eig).concat(".partial"));
-    out << sweep.name
-        << ",verdict,zero_count,spectral_abscissa,spin_re,spin_im,spin_frequency_hz,spin_natural_frequency_hz,"
-           "spin_damping_ratio,spin_share,jacobian_fd_error\n";
-    out_eig << sweep.name << ",index,re,im\n";
-    out.precision(12);
-    out_eig.precision(12);
-    for (int k = 0; k < sweep.count; ++k) {
-      const double v = sweep.value(k);
-      const analysis::StabilityReport r = analysis::analyse_stability(with_value(model, sweep.name, v), eq.X);
-      out << v << ',' << analysis::verdict_name(r.verdict) << ',' << r.zero_count << ',' << r.spectral_abscissa << ','
-          << r.spin.eigenvalue.real() << ',' << r.spin.eigenvalue.imag() << ',' << r.spin.frequency_hz << ','
-          << r.spin.natural_frequency_hz << ',' << r.spin.damping_ratio << ',' << r.spin.spin_share << ','
-          << r.jacobian_fd_error << '\n';
-      for (int i = 0; i < analysis::kNz; ++i)
-        out_eig << v << ',' << i << ',' << r.eigenvalues[i].real() << ',' << r.eigenvalues[i].imag() << '\n';
-      out.flush();
-      out_eig.flush();
-    }
+  if (!a.sweep.empty()) {
+    std::printf("  sweep         %s over [%g, %g], %d values%s: %s, %s\n", sweep.name.c_str(), sweep.start, sweep.stop,
+                sweep.count, sweep.log ? " (log)" : "", csv.string().c_str(), eig.string().c_str());
+    if (plot && plot->drawn) std::printf("  picture       %s\n", plot->image.string().c_str());
+    else if (plot) std::printf("  picture       not drawn: %s\n", plot->message.c_str());
   }
-  std::filesystem::rename(std::filesystem::path(csv).concat(".partial"), csv);
-  std::filesystem::rename(std::filesystem::path(eig).concat(".partial"), eig);
-  std::printf("  sweep         %s over [%g, %g], %d values%s: %s, %s\n", sweep.name.c_str(), sweep.start, sweep.stop,
-              sweep.count, sweep.log ? " (log)" : "", csv.string().c_str(), eig.string().c_str());
-  if (!a.no_plot) {
-    const std::filesystem::path gp = dir / "stability_sweep.gp", png = dir / "stability_sweep.png";
-    std::ofstream g(gp);
-    g << "# Spin mode and spectrum across " << sweep.name << ". Run: gnuplot stability_sweep.gp\n"
-      << "set terminal pngcairo size 1400,600 font 'Sans,10'\nset output '" << png.string() << "'\n"
-      << "set datafile separator ','\nset multiplot layout 1,2 title 'softpinch stability " << s.name << ": sweep of "
-      << sweep.name << "' noenhanced\nset grid\n"
-      << (sweep.log ? "set logscale x\n" : "") << "set xlabel '" << sweep.name << "' noenhanced\n"
-      << "set xrange [" << sweep.start << ":" << sweep.stop << "]\nset cbrange ["
-      << (sweep.log ? std::log10(sweep.start) : sweep.start) << ":" << (sweep.log ? std::log10(sweep.stop) : sweep.stop)
-      << "]\n"
-      << "set format x '%g'\nset ylabel 'damping ratio zeta of the spin mode (|zeta|, log)'\nset key top left\n"
-      << "set logscale y\nset format y '%g'\n"
-      << "plot '" << csv.string() << "' using 1:(abs($9)) every ::1 with linespoints pt 7 ps 0.6 lw 2 title '|zeta|', "
-      << "'' using 1:($9 < 0 ? abs($9) : 1/0) every ::1 with points pt 6 ps 1.5 lc rgb 'red' title 'zeta < 0 (growing)', "
-      << "1 with lines dt 2 lc rgb 'black' title 'critical damping'\n"
-      << "unset logscale x\nunset logscale y\nset autoscale x\nset xlabel 'Re lambda [1/s]'\nset ylabel 'Im lambda [1/s]'\n"
-      << "set cblabel '" << (sweep.log ? "log10 " : "") << sweep.name << "' noenhanced\n"
-      << "plot '" << eig.string() << "' using 3:4:(" << (sweep.log ? "log10($1)" : "$1")
-      << ") every ::1 with points pt 7 ps 0.5 palette notitle\n"
-      << "unset multiplot\n";
-    g.close();
-    std::string msg;
-    if (studies::run_gnuplot(gp, msg)) std::printf("  picture       %s\n", png.string().c_str());
-    else std::printf("  picture       not drawn: %s\n", msg.c_str());
+  if (!json_non_finite.empty() || num.non_finite > 0) {
+    std::fprintf(stderr, "softpinch: not converged: non-finite numbers in %s%s%s, written as nan/inf%s\n",
+                 json_non_finite.empty() ? "" : ("stability.json (" + json_non_finite.front() +
+                                                 (json_non_finite.size() > 1 ? ", ...)" : ")")).c_str(),
+                 !json_non_finite.empty() && num.non_finite > 0 ? " and " : "",
+                 num.non_finite > 0 ? "the sweep's CSV files" : "",
+                 json_non_finite.empty() ? "" : " (listed under non_finite)");
+    return studies::kExitNotConverged;
   }
-  return 0;
+  return studies::kExitDone;
 }
 
 }  // namespace
@@ -269,8 +361,9 @@ Command add_stability_command(CLI::App& app) {
                   "sweep a dynamics-only parameter at the fixed equilibrium: NAME=START:STOP:N[:log], e.g. "
                   "c_phi=1e-5:1e-2:31:log")
       ->type_name("SPEC");
-  sub->add_option("--out", args->out, "output folder (default out/SCENARIO)")->type_name("DIR");
+  add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw the sweep picture");
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
   return {sub, [args] { return run_stability(*args); }};
 }
 

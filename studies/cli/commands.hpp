@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "softpinch/studies/run_limits.hpp"
 #include "softpinch/studies/scenario.hpp"
 
 namespace softpinch::cli {
@@ -30,11 +31,22 @@ studies::Scenario resolve_scenario(const ScenarioArgs& args);
 
 // --out DIR, or out/SCENARIO when it is not given.
 std::filesystem::path output_directory(const std::string& out_option, const studies::Scenario& s);
+// Adds --out DIR; an empty DIR (--out "") is a parse error.
+CLI::Option* add_out_option(CLI::App* sub, std::string& out);
+
+// --max-rows N and --max-steps N: the limits of run_limits.hpp, raised by the user.
+struct LimitArgs {
+  std::string max_rows, max_steps;
+};
+void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows);
+studies::RunLimits resolve_limits(const LimitArgs& args);
 
 Command add_simulate_command(CLI::App& app);
 Command add_desired_compression_command(CLI::App& app);
 Command add_parameters_command(CLI::App& app);
 Command add_stability_command(CLI::App& app);
 Command add_equilibrium_command(CLI::App& app);
+Command add_study_command(CLI::App& app);
+Command add_view_command(CLI::App& app);
 
 }  // namespace softpinch::cli

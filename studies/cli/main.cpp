@@ -1,35 +1,82 @@
 // softpinch: simulate and analyse 3-D pinching by two soft-tipped fingers.
+#include <algorithm>
+#include <cstdio>
 #include <exception>
-#include <iostream>
+#include <string>
 
 #include "commands.hpp"
 #include "softpinch/parameters.hpp"
 #include "softpinch/pose.hpp"
+#include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/input_text.hpp"
+#include "softpinch/studies/interrupt.hpp"
+#include "softpinch/studies/output_file.hpp"
+
+namespace {
+
+// One scheme for every command (README, "Exit codes").
+constexpr const char* kExitCodeHelp =
+    "Exit codes: 0 done; 1 an analysis did not converge (its outputs say so); 2 bad input or an I/O failure "
+    "(one line names it; nothing written); 3 integration failed (the run's own checks failed; the outputs say "
+    "where); 130 interrupted by SIGINT or SIGTERM (earlier outputs kept).";
+
+int bad_input(const std::string& what) {
+  std::fprintf(stderr, "softpinch: error: %s\n", what.c_str());
+  return softpinch::studies::kExitBadInput;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace softpinch;
   CLI::App app{"softpinch: stability analysis and parameter study of 3-D pinching by two robot fingers "
                "with soft hemispherical tips (model: docs/model-notes.md)"};
   app.require_subcommand(1);
+  app.footer(kExitCodeHelp);
   const std::vector<cli::Command> commands = {cli::add_simulate_command(app), cli::add_desired_compression_command(app),
                                               cli::add_parameters_command(app),
-                                              cli::add_stability_command(app), cli::add_equilibrium_command(app)};
+                                              cli::add_stability_command(app), cli::add_equilibrium_command(app),
+                                              cli::add_study_command(app), cli::add_view_command(app)};
+  std::vector<std::string> names;
+  std::string name_list;
+  for (const auto& c : commands) {
+    c.app->footer(kExitCodeHelp);
+    names.push_back(c.app->get_name());
+    name_list += (name_list.empty() ? "" : ", ") + c.app->get_name();
+  }
+
+  // A mistyped command, before CLI11 takes it for a stray argument.
+  const std::string first = argc > 1 ? argv[1] : "";
+  const bool known = std::find(names.begin(), names.end(), first) != names.end();
+  if (argc == 1) return bad_input("a command is required: " + name_list + " (softpinch --help)");
+  if (!first.empty() && first[0] != '-' && !known) {
+    const std::string guess = studies::closest(first, names);
+    return bad_input("unknown command '" + studies::shown(first) + "'" +
+                     (guess.empty() ? "" : "; did you mean '" + guess + "'?") + " (commands: " + name_list + ")");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // CLI11's message, on one line, and the exit code of every other bad input.
+    return bad_input(studies::shown(e.what(), 300) + " (softpinch " + (known ? first + " " : "") + "--help)");
   }
   try {
     for (const auto& c : commands)
       if (c.app->parsed()) return c.run();
+  } catch (const studies::Interrupted&) {
+    std::fprintf(stderr, "%s\n", studies::kInterruptedMessage);
+    return studies::kExitInterrupted;
+  } catch (const studies::OutputError& e) {
+    return bad_input(e.what());
   } catch (const studies::ScenarioError& e) {
-    std::cerr << "softpinch: error: " << e.what() << "\n";
+    return bad_input(e.what());
   } catch (const InvalidValue& e) {
-    std::cerr << "softpinch: error: " << e.what() << "\n";
+    return bad_input(e.what());
   } catch (const PoseError& e) {
-    std::cerr << "softpinch: error: " << e.what() << "\n";
+    return bad_input(e.what());
   } catch (const std::exception& e) {
-    std::cerr << "softpinch: error: " << e.what() << "\n";
+    return bad_input(e.what());
   }
-  return 2;
+  return studies::kExitBadInput;
 }

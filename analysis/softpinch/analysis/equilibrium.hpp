@@ -103,13 +103,13 @@ struct EquilibriumOptions {
 
 struct Equilibrium {
   Configuration<double> X;   // the rest point, quaternion normalised
-  Vec4<double> lambda;       // rolling reactions at X (rolling_reactions)
-  double balance_residual;   // balance_residual(m, X)
-  int iterations;            // minimising-movement steps (both movements' when extrapolating)
-  int polish_iterations;     // Newton steps
-  std::string solver;        // "ipopt", "nlopt", or "polish"
-  double wall_seconds;
-  bool converged;            // balance_residual ≤ converged_tolerance and every step solved, physical
+  Vec4<double> lambda = Vec4<double>::Zero();  // rolling reactions at X (rolling_reactions)
+  double balance_residual = 0;   // balance_residual(m, X)
+  int iterations = 0;            // minimising-movement steps (both movements' when extrapolating)
+  int polish_iterations = 0;     // Newton steps
+  std::string solver;            // "ipopt", "nlopt", or "polish"
+  double wall_seconds = 0;
+  bool converged = false;        // balance_residual ≤ converged_tolerance and every step solved, physical
   std::string message;       // one line: how it ended
   int subproblem_iterations = 0;  // solver iterations summed over the steps
   double flow_time = 0;           // Σ τ_k of the (finer) movement [s]
@@ -192,8 +192,8 @@ Configuration<S> cast_configuration(const Configuration<double>& X) {
 
 // r(X) = N(X)ᵀ∇V(X) and its exact Jacobian J = ∂r(X ⊞ δ)/∂δ at δ = 0 (5×9).
 struct BalanceLinearisation {
-  Vec5<double> r;
-  Eigen::Matrix<double, 5, 9> J;
+  Vec5<double> r = Vec5<double>::Zero();
+  Eigen::Matrix<double, 5, 9> J = Eigen::Matrix<double, 5, 9>::Zero();
 };
 BalanceLinearisation balance_linearisation(const Model& m, const Configuration<double>& X);
 
@@ -202,11 +202,11 @@ struct MovementStep {
   const Model* model = nullptr;
   Configuration<double> X;                // X_k
   double tau = 0;                         // τ_k [s]
-  Eigen::Matrix<double, 5, 5> W;          // ξ = W η
-  Eigen::Matrix<double, 9, 5> B;          // N_k W: δ = B η
+  Eigen::Matrix<double, 5, 5> W = Eigen::Matrix<double, 5, 5>::Zero();  // ξ = W η
+  Eigen::Matrix<double, 9, 5> B = Eigen::Matrix<double, 9, 5>::Zero();  // N_k W: δ = B η
   double V0 = 0;                          // V(X_k)
   double energy_scale = 1;                // E_k [J]
-  Eigen::Matrix<double, 14, 1> margin_scale;
+  Eigen::Matrix<double, 14, 1> margin_scale = Eigen::Matrix<double, 14, 1>::Ones();
 
   static constexpr int n = kNfree, m = 14;
   using Vec = Eigen::Matrix<double, 5, 1>;
@@ -225,7 +225,7 @@ MovementStep make_movement_step(const Model& m, const Configuration<double>& X, 
 
 // Result of one sub-problem solve.
 struct StepSolution {
-  Eigen::Matrix<double, 5, 1> eta;
+  Eigen::Matrix<double, 5, 1> eta = Eigen::Matrix<double, 5, 1>::Zero();
   int iterations = 0;
   bool ok = false;
   std::string message;
@@ -236,6 +236,8 @@ class StepSolver {
   virtual ~StepSolver() = default;
   virtual StepSolution solve(const MovementStep& step) = 0;
 };
+// Safe to use from several threads: Debian's Ipopt 3.11 (sequential MUMPS) is not, so every
+// Ipopt call holds one process-wide lock and parallel solves run one at a time.
 std::unique_ptr<StepSolver> make_ipopt_step_solver(const EquilibriumOptions& opt);
 std::unique_ptr<StepSolver> make_nlopt_step_solver(const EquilibriumOptions& opt);
 std::unique_ptr<StepSolver> make_step_solver(const EquilibriumOptions& opt);

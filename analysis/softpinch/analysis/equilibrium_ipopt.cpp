@@ -1,5 +1,12 @@
 // The minimising-movement sub-problem with Ipopt: exact gradient, constraint Jacobian and
 // Hessian of the Lagrangian (equilibrium.hpp).
+//
+// Thread safety. Debian's Ipopt 3.11 solves with the sequential MUMPS, whose Fortran state
+// is global: two solves at once in one process crash. Every call into Ipopt here (creating
+// the application, solving, destroying it) holds one process-wide lock, so parallel callers
+// (a study's threads) are serialised rather than crashed. NLopt needs no lock.
+#include <mutex>
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -12,6 +19,11 @@ namespace {
 
 using Ipopt::Index;
 using Ipopt::Number;
+
+std::mutex& ipopt_mutex() {
+  static std::mutex m;
+  return m;
+}
 
 class StepNlp : public Ipopt::TNLP {
  public:
@@ -118,6 +130,7 @@ class StepNlp : public Ipopt::TNLP {
 
 class IpoptStepSolver : public StepSolver {
  public:
+  // Constructed and destroyed under ipopt_mutex() (make_ipopt_step_solver).
   explicit IpoptStepSolver(const EquilibriumOptions& opt) : app_(IpoptApplicationFactory()) {
     Ipopt::SmartPtr<Ipopt::OptionsList> o = app_->Options();
     o->SetIntegerValue("print_level", 0);
@@ -138,7 +151,14 @@ class IpoptStepSolver : public StepSolver {
     ok_ = app_->Initialize("") == Ipopt::Solve_Succeeded;
   }
 
+  ~IpoptStepSolver() override {
+    const std::lock_guard<std::mutex> lock(ipopt_mutex());
+    nlp_ = nullptr;
+    app_ = nullptr;
+  }
+
   StepSolution solve(const MovementStep& step) override {
+    const std::lock_guard<std::mutex> lock(ipopt_mutex());
     StepSolution out;
     if (!ok_) {
       out.message = "Ipopt did not initialise";
@@ -168,6 +188,7 @@ class IpoptStepSolver : public StepSolver {
 }  // namespace
 
 std::unique_ptr<StepSolver> make_ipopt_step_solver(const EquilibriumOptions& opt) {
+  const std::lock_guard<std::mutex> lock(ipopt_mutex());
   return std::make_unique<IpoptStepSolver>(opt);
 }
 

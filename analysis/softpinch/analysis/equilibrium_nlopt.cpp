@@ -12,10 +12,10 @@ namespace softpinch::analysis {
 namespace {
 
 struct Callback {
-  const MovementStep* st;
-  MovementStep::Vec eta;
-  MovementStep::Vec grad;
-  Eigen::Matrix<double, 14, 5> jac;
+  const MovementStep* st = nullptr;
+  MovementStep::Vec eta = MovementStep::Vec::Zero();
+  MovementStep::Vec grad = MovementStep::Vec::Zero();
+  Eigen::Matrix<double, 14, 5> jac = Eigen::Matrix<double, 14, 5>::Zero();
   bool have = false;
   int evaluations = 0;
 
@@ -56,7 +56,7 @@ class NloptStepSolver : public StepSolver {
 
   StepSolution solve(const MovementStep& step) override {
     StepSolution out;
-    Callback cb{&step, {}, {}, {}, false, 0};
+    Callback cb{&step};
     nlopt::opt o(nlopt::LD_SLSQP, MovementStep::n);
     o.set_min_objective(objective, &cb);
     o.add_inequality_mconstraint(constraints, &cb, std::vector<double>(MovementStep::m, 0.0));

@@ -54,16 +54,16 @@ struct StabilityOptions {
 };
 
 struct StabilityReport {
-  Matrix14 jacobian;
-  ComplexVector14 eigenvalues;   // sorted by descending real part
-  ComplexMatrix14 eigenvectors;  // columns, in the order of eigenvalues
-  int zero_count;
-  double zero_tolerance;         // absolute: zero_tolerance option × max |λ|
-  Verdict verdict;
-  double spectral_abscissa;      // largest real part of the non-zero eigenvalues
+  Matrix14 jacobian = Matrix14::Zero();
+  ComplexVector14 eigenvalues = ComplexVector14::Zero();   // sorted by descending real part
+  ComplexMatrix14 eigenvectors = ComplexMatrix14::Zero();  // columns, in the order of eigenvalues
+  int zero_count = 0;
+  double zero_tolerance = 0;     // absolute: zero_tolerance option × max |λ|
+  Verdict verdict = Verdict::marginal;
+  double spectral_abscissa = 0;  // largest real part of the non-zero eigenvalues
   SpinMode spin;
-  double rest_residual;          // |F(0)|_∞: how far X* is from rest
-  double jacobian_fd_error;      // max |J − J_fd| / max |J|
+  double rest_residual = 0;      // |F(0)|_∞: how far X* is from rest
+  double jacobian_fd_error = 0;  // max |J − J_fd| / max |J|
 };
 
 StabilityReport analyse_stability(const Model& m, const Configuration<double>& X, const StabilityOptions& opt = {});

@@ -1,7 +1,6 @@
 #include "softpinch/studies/json_output.hpp"
 
-#include <fstream>
-#include <stdexcept>
+#include <cmath>
 
 namespace softpinch::studies {
 
@@ -46,6 +45,8 @@ nlohmann::json summary_json(const Scenario& s, const SimulationResult& r, const 
   j["scenario_file"] = s.source.string();
   j["overrides"] = s.overrides;
   j["status"] = std::string(status_name(r.status));
+  j["failed_check"] = std::string(check_name(r.failed_check));  // "none" unless integration_failed
+  j["failure_message"] = r.failure_message;
   j["t_end"] = r.t_end;
   j["steps"] = r.steps;
   j["rejected_steps"] = r.rejected_steps;
@@ -76,16 +77,46 @@ nlohmann::json summary_json(const Scenario& s, const SimulationResult& r, const 
   return j;
 }
 
-void write_json_file(const std::filesystem::path& path, const nlohmann::json& j) {
-  std::filesystem::path partial = path;
-  partial += ".partial";
-  {
-    std::ofstream out(partial);
-    if (!out) throw std::runtime_error("cannot write " + partial.string());
-    out << j.dump(2) << '\n';
-    if (!out) throw std::runtime_error("error writing " + partial.string());
+namespace {
+std::string pointer_token(const std::string& key) {  // RFC 6901: ~ is ~0, / is ~1
+  std::string t;
+  for (char c : key) t += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
+  return t;
+}
+
+void flag_into(nlohmann::json& j, const std::string& pointer, std::vector<std::string>& found) {
+  if (j.is_number_float()) {
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) {
+      j = std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+      found.push_back(pointer.empty() ? "/" : pointer);
+    }
+  } else if (j.is_object()) {
+    for (auto& [key, value] : j.items()) flag_into(value, pointer + "/" + pointer_token(key), found);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) flag_into(j[i], pointer + "/" + std::to_string(i), found);
   }
-  std::filesystem::rename(partial, path);
+}
+}  // namespace
+
+std::vector<std::string> flag_non_finite(nlohmann::json& j) {
+  std::vector<std::string> found;
+  flag_into(j, "", found);
+  return found;
+}
+
+std::vector<std::string> write_json(AtomicFile& file, nlohmann::json j) {
+  std::vector<std::string> found = flag_non_finite(j);
+  if (j.is_object()) j["non_finite"] = found;
+  file << j.dump(2) << "\n";
+  return found;
+}
+
+std::vector<std::string> write_json_file(const std::filesystem::path& path, const nlohmann::json& j) {
+  AtomicFile file(path);
+  std::vector<std::string> found = write_json(file, j);
+  file.commit();
+  return found;
 }
 
 }  // namespace softpinch::studies

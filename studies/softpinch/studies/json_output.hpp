@@ -2,11 +2,14 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "softpinch/observables.hpp"
 #include "softpinch/simulator.hpp"
+#include "softpinch/studies/output_file.hpp"
 #include "softpinch/studies/scenario.hpp"
 
 namespace softpinch::studies {
@@ -21,7 +24,16 @@ nlohmann::json state_json(const Observables& o);
 nlohmann::json summary_json(const Scenario& s, const SimulationResult& r, const Observables& final_obs,
                             const Pose& pose, const DesiredCompression& dxd);
 
-// Writes to PATH.partial, then renames: a reader never sees half a file.
-void write_json_file(const std::filesystem::path& path, const nlohmann::json& j);
+// JSON has no NaN or infinity (nlohmann would write null). Every non-finite number of J
+// becomes the string "nan", "inf" or "-inf"; returns their JSON pointers ("/final/energy").
+std::vector<std::string> flag_non_finite(nlohmann::json& j);
+
+// J into a staged file of the command's OutputSet, with its non-finite numbers flagged:
+// the key "non_finite" lists their pointers (empty when every number is finite). Returns
+// that list, so the command can say so and set its exit code.
+std::vector<std::string> write_json(AtomicFile& file, nlohmann::json j);
+
+// J written on its own, whole (AtomicFile committed at once), flagged as write_json does.
+std::vector<std::string> write_json_file(const std::filesystem::path& path, const nlohmann::json& j);
 
 }  // namespace softpinch::studies

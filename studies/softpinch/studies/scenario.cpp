@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "softpinch/desired_compression.hpp"
+#include "softpinch/studies/input_text.hpp"
 
 #ifndef SOFTPINCH_SOURCE_SCENARIO_DIR
 #define SOFTPINCH_SOURCE_SCENARIO_DIR ""
@@ -21,12 +22,6 @@
 namespace softpinch::studies {
 
 namespace {
-
-std::string format_number(double v) {
-  char buf[32];  // shortest text that reads back as v
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 std::string join(const std::vector<std::string_view>& items, std::string_view sep) {
   std::string out;
@@ -81,6 +76,15 @@ std::vector<Setting> build_settings() {
   pose_real("dZ0", "Z1(0) - Z2(0)", [](Scenario& s) -> double& { return s.pose.dZ; });
   pose_real("mean_Y0", "(Y1(0) + Y2(0))/2", [](Scenario& s) -> double& { return s.pose.mean_Y; });
   pose_real("mean_Z0", "(Z1(0) + Z2(0))/2", [](Scenario& s) -> double& { return s.pose.mean_Z; });
+  // Initial velocities, made consistent with the rolling constraints (pose.hpp).
+  out.push_back(real_setting("spin_rate0", "initial_velocity", "rad/s",
+                             "object's spin rate about the frame x-axis at t = 0", Bound::Any,
+                             [](Scenario& s) -> double& { return s.velocity.spin_rate; }));
+  for (int i = 0; i < 3; ++i) {
+    static constexpr std::string_view names[] = {"dq11_0", "dq20_0", "dq21_0"};
+    out.push_back(real_setting(names[i], "initial_velocity", "rad/s", "joint rate at t = 0", Bound::Any,
+                               [i](Scenario& s) -> double& { return s.velocity.joint_rates[i]; }));
+  }
   // Run settings.
   out.push_back(real_setting("t_end", "simulation", "s", "end time", Bound::Positive,
                              [](Scenario& s) -> double& { return s.sim.t_end; }));
@@ -122,8 +126,8 @@ std::string kind_text(const Setting& st) {
 // Converts and checks one value; `where` prefixes the message (file or --set).
 SettingValue convert(const Setting& st, const std::string& where, const std::string& text,
                      const toml::node* node) {
-  auto bad = [&](const std::string& shown) -> ScenarioError {
-    return ScenarioError(where + std::string(st.name) + " = " + shown + ": allowed is " + kind_text(st));
+  auto bad = [&](const std::string& value_text) -> ScenarioError {
+    return ScenarioError(where + std::string(st.name) + " = " + shown(value_text) + ": allowed is " + kind_text(st));
   };
   switch (st.kind) {
     case SettingKind::Bool: {
@@ -155,10 +159,10 @@ SettingValue convert(const Setting& st, const std::string& where, const std::str
         v = *node->value<double>();
       } else {
         if (st.kind == SettingKind::RealOrDesired && text == "desired") return std::string("desired");
-        const char* b = text.data();
-        const char* e = b + text.size();
-        auto [ptr, ec] = std::from_chars(b, e, v);
-        if (ec != std::errc() || ptr != e || text.empty()) throw bad("'" + text + "'");
+        // The number grammar of every option (input_text.hpp).
+        const std::optional<double> parsed = parse_number(text);
+        if (!parsed) throw bad("'" + text + "'");
+        v = *parsed;
       }
       const bool ok = std::isfinite(v) && (st.bound == Bound::Any || (st.bound == Bound::Positive ? v > 0 : v >= 0));
       if (!ok) throw bad(format_number(v));
@@ -192,10 +196,18 @@ void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   const std::string where = path.filename().string() + ": ";
   if (auto ext = root["extends"]) {
     if (!ext.is_string()) throw ScenarioError(where + "extends = " + node_text(*ext.node()) + ": allowed is a scenario name");
-    // The base is looked up beside this file first, then among the shipped scenarios.
-    const std::string base = *ext.value<std::string>() + ".toml";
+    // The base is looked up beside this file first, then among the shipped scenarios;
+    // "paper" and "paper.toml" name the same file.
+    const std::string value = *ext.value<std::string>();
+    const std::string base = value.size() > 5 && value.ends_with(".toml") ? value : value + ".toml";
     const std::filesystem::path beside = path.parent_path() / base;
-    load_into(s, std::filesystem::is_regular_file(beside) ? beside : scenario_directory() / base, depth + 1);
+    const std::filesystem::path shipped = scenario_directory() / base;
+    if (!std::filesystem::is_regular_file(beside) && !std::filesystem::is_regular_file(shipped))
+      throw ScenarioError(where + "extends = \"" + shown(value) + "\": no " + shown(base) + " beside " +
+                          path.filename().string() + " or among the shipped scenarios in " +
+                          scenario_directory().string() + "; write a scenario name such as \"paper\", or a path " +
+                          "relative to this file");
+    load_into(s, std::filesystem::is_regular_file(beside) ? beside : shipped, depth + 1);
   }
   std::set<std::string_view> tables;
   for (const auto& st : setting_list()) tables.insert(st.table);
@@ -220,6 +232,25 @@ void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
       st->set(s, convert(*st, where, node_text(value), &value));
     }
   }
+}
+
+// The inputs of Eq. 35 (f_d, k_i, r_i, l_i), as "NAME = VALUE, ...": those set with --set
+// when there are any (what the user just changed), else all of them.
+std::string desired_compression_inputs(const Scenario& s) {
+  static constexpr std::string_view inputs[] = {"f_d", "k1", "k2", "r1", "r2", "l1", "l2"};
+  std::vector<std::string_view> named;
+  for (const std::string& o : s.overrides) {
+    const std::string_view name = std::string_view(o).substr(0, o.find('='));
+    for (std::string_view in : inputs)
+      if (name == in && std::find(named.begin(), named.end(), in) == named.end()) named.push_back(in);
+  }
+  if (named.empty()) named.assign(std::begin(inputs), std::end(inputs));
+  std::string out;
+  for (std::string_view n : named) {
+    if (!out.empty()) out += ", ";
+    out += std::string(n) + " = " + format_number(std::get<double>(find_setting(n)->get(s)));
+  }
+  return out;
 }
 
 }  // namespace
@@ -252,7 +283,7 @@ Scenario load_scenario(const std::string& name_or_path) {
       std::sort(names.begin(), names.end());
       std::string list;
       for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      throw ScenarioError("scenario '" + name_or_path + "' not found in " + scenario_directory().string() +
+      throw ScenarioError("scenario '" + shown(name_or_path) + "' not found in " + scenario_directory().string() +
                           "; allowed are " + (list.empty() ? "a path to a .toml file" : list + " or a path to a .toml file"));
     }
   }
@@ -266,11 +297,11 @@ Scenario load_scenario(const std::string& name_or_path) {
 void apply_setting(Scenario& s, std::string_view assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    throw ScenarioError("--set " + std::string(assignment) + ": expected NAME=VALUE");
+    throw ScenarioError("--set " + shown(assignment) + ": expected NAME=VALUE");
   const std::string name(assignment.substr(0, eq));
   const std::string value(assignment.substr(eq + 1));
   const Setting* st = find_setting(name);
-  if (!st) throw ScenarioError("--set: unknown name '" + name + "'; `softpinch parameters` lists them");
+  if (!st) throw ScenarioError("--set: unknown name '" + shown(name) + "'; `softpinch parameters` lists them");
   st->set(s, convert(*st, "--set ", value, nullptr));
   s.overrides.emplace_back(assignment);
 }
@@ -282,13 +313,20 @@ void validate_scenario(const Scenario& s) {
     throw ScenarioError(e.what());
   }
   const PoseSpec pose = resolved_pose(s);
-  auto check_dx = [&](std::string_view key, double v, double r, std::string_view rname) {
-    if (!(v > 0 && v < r))
+  auto check_dx = [&](std::string_view key, double v, double r, std::string_view rname, bool desired, int i) {
+    if (v > 0 && v < r) return;
+    if (!desired)
       throw ScenarioError(std::string(key) + " = " + format_number(v) + ": allowed is 0 < " + std::string(key) + " < " +
                           std::string(rname) + " = " + format_number(r));
+    // Δx_di is derived (Eq. 35): the message starts from the inputs that made it.
+    const std::string dxd = "dx_d" + std::to_string(i);
+    const std::string inputs = desired_compression_inputs(s);
+    throw ScenarioError(inputs + (inputs.find(',') == std::string::npos ? " gives " : " give ") + dxd + " = " + format_number(v) +
+                        " m (Eq. 35, the initial compression " + std::string(key) + " = \"desired\"): allowed is 0 < " +
+                        dxd + " < " + std::string(rname) + " = " + format_number(r) + " m");
   };
-  check_dx("dx1_0", pose.dx1, s.params.r1, "r1");
-  check_dx("dx2_0", pose.dx2, s.params.r2, "r2");
+  check_dx("dx1_0", pose.dx1, s.params.r1, "r1", std::isnan(s.pose.dx1), 1);
+  check_dx("dx2_0", pose.dx2, s.params.r2, "r2", std::isnan(s.pose.dx2), 2);
   if (s.sim.dt_out > s.sim.t_end)
     throw ScenarioError("dt_out = " + format_number(s.sim.dt_out) + ": allowed is 0 <= dt_out <= t_end = " +
                         format_number(s.sim.t_end));

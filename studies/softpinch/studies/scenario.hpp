@@ -2,7 +2,7 @@
 // settings, read from a TOML file and overridden by NAME=VALUE settings.
 //
 // A scenario file has the tables [environment], [finger1], [finger2], [tips], [object],
-// [controller], [pose] and [simulation]; each key lives in exactly one of them and its
+// [controller], [pose], [initial_velocity] and [simulation]; each key lives in exactly one of them and its
 // name is unique, so `--set NAME=VALUE` needs no table. `extends = "paper"` at the top
 // starts from another scenario of the same folder. studies/scenarios/paper.toml lists
 // every key with its unit.
@@ -28,6 +28,7 @@ struct Scenario {
   std::filesystem::path source;     // file it was read from (empty for built-in defaults)
   Parameters params;
   PoseSpec pose;
+  VelocitySpec velocity;            // initial velocities (at rest by default)
   SimulationOptions sim;
   std::vector<std::string> overrides;  // the NAME=VALUE settings applied, in order
 };

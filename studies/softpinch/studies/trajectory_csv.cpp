@@ -1,9 +1,24 @@
 #include "softpinch/studies/trajectory_csv.hpp"
 
+#include <cmath>
 #include <cstdio>
-#include <stdexcept>
+#include <limits>
+#include <sstream>
+#include <vector>
 
 namespace softpinch::studies {
+
+namespace {
+const std::vector<std::string>& column_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    std::stringstream ss(TrajectoryWriter::header());
+    for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
+    return out;
+  }();
+  return names;
+}
+}  // namespace
 
 std::string TrajectoryWriter::header() {
   return "t,q11,q20,q21,dq11,dq20,dq21,x,y,z,vx,vy,vz,quat_w,quat_x,quat_y,quat_z,omega_X,omega_Y,omega_Z,"
@@ -11,50 +26,49 @@ std::string TrajectoryWriter::header() {
          "N_hat02,K,E,D,dissipated,paper_dP_W,constraint_residual,rim1_deg,rim2_deg";
 }
 
-TrajectoryWriter::TrajectoryWriter(std::filesystem::path path) : path_(std::move(path)) {
-  partial_ = path_;
-  partial_ += ".partial";
-  out_.open(partial_);
-  if (!out_) throw std::runtime_error("cannot write " + partial_.string());
-  out_ << header() << '\n';
-}
-
-TrajectoryWriter::~TrajectoryWriter() {
-  if (!finished_) {
-    out_.close();
-    std::error_code ec;
-    std::filesystem::remove(partial_, ec);
-  }
+TrajectoryWriter::TrajectoryWriter(AtomicFile& file)
+    : file_(file), first_non_finite_t_(std::numeric_limits<double>::quiet_NaN()) {
+  file_ << header() << "\n";
 }
 
 void TrajectoryWriter::write(double t, const Observables& o) {
+  row_.clear();
+  int column = 0;
+  bool row_finite = true;
   char buf[64];
-  auto put = [&](double v) {
-    std::snprintf(buf, sizeof buf, ",%.12g", v);
-    out_ << buf;
+  auto put = [&](double v, const char* format) {
+    if (column > 0) row_ += ',';
+    if (std::isfinite(v)) {
+      std::snprintf(buf, sizeof buf, format, v);
+      row_ += buf;
+    } else {
+      row_ += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");  // printf may write "-nan"
+      non_finite_columns_.insert(column_names()[column]);
+      row_finite = false;
+    }
+    ++column;
   };
-  std::snprintf(buf, sizeof buf, "%.9g", t);
-  out_ << buf;
-  for (int i = 0; i < 3; ++i) put(o.q[i]);
-  for (int i = 0; i < 3; ++i) put(o.qd[i]);
-  for (int i = 0; i < 3; ++i) put(o.x[i]);
-  for (int i = 0; i < 3; ++i) put(o.xd[i]);
-  for (int i = 0; i < 4; ++i) put(o.quat[i]);
-  for (int i = 0; i < 3; ++i) put(o.omega[i]);
+  auto put12 = [&](double v) { put(v, "%.12g"); };
+  put(t, "%.9g");
+  for (int i = 0; i < 3; ++i) put12(o.q[i]);
+  for (int i = 0; i < 3; ++i) put12(o.qd[i]);
+  for (int i = 0; i < 3; ++i) put12(o.x[i]);
+  for (int i = 0; i < 3; ++i) put12(o.xd[i]);
+  for (int i = 0; i < 4; ++i) put12(o.quat[i]);
+  for (int i = 0; i < 3; ++i) put12(o.omega[i]);
   for (double v : {o.spin_rate, o.dx1, o.dx2, o.Y1, o.Y2, o.Z1, o.Z2, o.Y1 - o.Y2, o.Z1 - o.Z2, o.f1, o.f2})
-    put(v);
-  for (int i = 0; i < 4; ++i) put(o.lambda[i]);
+    put12(v);
+  for (int i = 0; i < 4; ++i) put12(o.lambda[i]);
   for (double v : {o.M_hat, o.N_hat1, o.N_hat2, o.N_hat02, o.kinetic, o.energy, o.dissipation, o.dissipated,
                    o.paper_potential, o.constraint_residual, o.rim_angle1_deg, o.rim_angle2_deg})
-    put(v);
-  out_ << '\n';
-}
-
-void TrajectoryWriter::finish() {
-  out_.close();
-  if (!out_) throw std::runtime_error("error writing " + partial_.string());
-  std::filesystem::rename(partial_, path_);
-  finished_ = true;
+    put12(v);
+  row_ += '\n';
+  file_.write(row_);
+  ++rows_;
+  if (!row_finite) {
+    if (non_finite_rows_ == 0) first_non_finite_t_ = t;
+    ++non_finite_rows_;
+  }
 }
 
 }  // namespace softpinch::studies

@@ -1,28 +1,36 @@
 // trajectory.csv: one row per sample, columns named in docs/outputs.md.
 #pragma once
 
-#include <filesystem>
-#include <fstream>
+#include <set>
 #include <string>
 
 #include "softpinch/observables.hpp"
+#include "softpinch/studies/output_file.hpp"
 
 namespace softpinch::studies {
 
-// Streams rows to PATH.partial and renames it to PATH on finish(), so an interrupted run
-// never leaves a file that looks complete.
+// Formats rows into a staged file of the command's OutputSet (output_file.hpp), so the
+// trajectory appears under its name only with the rest of the run's outputs.
 class TrajectoryWriter {
  public:
-  explicit TrajectoryWriter(std::filesystem::path path);
-  ~TrajectoryWriter();
+  // Writes the header row.
+  explicit TrajectoryWriter(AtomicFile& file);
   void write(double t, const Observables& o);
-  void finish();
   static std::string header();
 
+  // Non-finite values are written as `nan`, `inf` or `-inf` (what CSV readers read back),
+  // and counted here so that the run can flag them (summary.json, the exit code).
+  long rows() const { return rows_; }
+  long non_finite_rows() const { return non_finite_rows_; }
+  double first_non_finite_t() const { return first_non_finite_t_; }  // NaN when none
+  const std::set<std::string>& non_finite_columns() const { return non_finite_columns_; }
+
  private:
-  std::filesystem::path path_, partial_;
-  std::ofstream out_;
-  bool finished_ = false;
+  AtomicFile& file_;
+  std::string row_;
+  long rows_ = 0, non_finite_rows_ = 0;
+  double first_non_finite_t_;
+  std::set<std::string> non_finite_columns_;
 };
 
 }  // namespace softpinch::studies

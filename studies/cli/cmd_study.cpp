@@ -1,0 +1,146 @@
+// softpinch study: a parameter study (grid, Monte Carlo, Latin hypercube, Sobol) run in
+// parallel and resumably into DIR, with its statistics and maps (docs/studies.md). The
+// command only parses, calls the studies library and prints.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/interrupt.hpp"
+#include "softpinch/studies/output_file.hpp"
+#include "softpinch/studies/study_maps.hpp"
+#include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::cli {
+
+namespace {
+
+struct StudyArgs {
+  std::string file;
+  std::vector<std::string> sets;
+  std::string out;
+  int threads = 0;
+  long long sample = -1;
+  bool fresh = false, dry_run = false, quiet = false, plot_only = false, no_plot = false;
+};
+
+std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
+  std::string s;
+  for (const auto& [k, v] : counts) s += (s.empty() ? "" : ", ") + k + " " + std::to_string(v);
+  return s;
+}
+
+void print_maps(const studies::StudyMaps& maps) {
+  for (const auto& p : maps.images) std::printf("  picture       %s\n", p.string().c_str());
+  if (!maps.message.empty()) std::printf("  pictures      not drawn: %s\n", maps.message.c_str());
+}
+
+int run_replay(const studies::StudyDesign& d, const StudyArgs& a, const std::filesystem::path& dir) {
+  if (a.sample >= d.sample_count())
+    throw studies::StudyError("--sample " + std::to_string(a.sample) + ": allowed is 0 to " +
+                              std::to_string(d.sample_count() - 1));
+  studies::SampleWorkspace w;
+  const studies::SampleResult r = studies::evaluate_sample(d, a.sample, w);
+  std::printf("softpinch study %s  sample %lld\n", d.name.c_str(), a.sample);
+  const auto names = d.input_names();
+  for (size_t k = 0; k < names.size(); ++k)
+    std::printf("  %-13s %.17g\n", names[k].c_str(), r.inputs.values[k]);
+  std::printf("  row           %s", studies::samples_csv_row(d, r).c_str());
+  (void)dir;
+  return r.simulated ? studies::kExitDone : studies::kExitIntegrationFailed;
+}
+
+int run_study_command(const StudyArgs& a) {
+  studies::install_interrupt_handlers();
+  const studies::StudyDesign d = studies::load_study(a.file, a.sets);
+  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / d.name : std::filesystem::path(a.out);
+  for (const auto& w : d.warnings) std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str());
+  if (a.dry_run) {
+    std::printf("%s  would write %s\n", studies::describe_design(d).c_str(), (dir / "samples.csv").string().c_str());
+    return studies::kExitDone;
+  }
+  if (a.sample >= 0) return run_replay(d, a, dir);
+  if (a.plot_only) {
+    const studies::StudyMaps maps = studies::write_study_maps(d, dir, true);
+    std::printf("softpinch study %s  maps redrawn from %s\n", d.name.c_str(), (dir / "samples.csv").string().c_str());
+    print_maps(maps);
+    return studies::kExitDone;
+  }
+
+  studies::StudyRunOptions opt;
+  opt.dir = dir;
+  opt.threads = a.threads;
+  opt.fresh = a.fresh;
+  const bool tty = isatty(fileno(stderr));
+  if (!a.quiet) {
+    opt.progress_seconds = tty ? 0.5 : 10.0;
+    opt.progress = [tty](const studies::StudyProgress& p) {
+      const double left = p.rate > 0 ? static_cast<double>(p.total - p.done) / p.rate : 0;
+      std::fprintf(stderr, "%s  study  %lld / %lld samples, %.1f/s, ETA %.0f s  [%s]%s", tty ? "\r" : "",
+                   static_cast<long long>(p.done), static_cast<long long>(p.total), p.rate, left,
+                   status_counts(p.counts).c_str(), tty ? "\033[K" : "\n");
+    };
+  }
+  const studies::StudyRunSummary sum = studies::run_study(d, opt);
+  if (tty && !a.quiet) std::fprintf(stderr, "\n");
+  if (sum.outcome == studies::StudyOutcome::interrupted) {
+    std::fprintf(stderr,
+                 "softpinch: interrupted: %lld of %lld samples are finished and kept in %s; run the same command "
+                 "again to continue\n",
+                 static_cast<long long>(sum.resumed + sum.evaluated), static_cast<long long>(sum.total),
+                 (dir / "samples.csv").string().c_str());
+    return studies::kExitInterrupted;
+  }
+  const auto& st = sum.statistics;
+  std::printf("softpinch study %s  (%s), design %s\n", d.name.c_str(), d.source.string().c_str(),
+              studies::design_hash(d).c_str());
+  std::printf("  samples       %lld (%lld evaluated now, %lld found finished), %d threads, %.3g s, %.1f samples/s\n",
+              static_cast<long long>(sum.total), static_cast<long long>(sum.evaluated),
+              static_cast<long long>(sum.resumed), sum.threads, sum.wall_seconds,
+              sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0);
+  std::string counts;
+  for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
+  std::printf("  status        %s\n", counts.c_str());
+  auto print_fraction = [](const char* what, const nlohmann::json& p) {
+    std::printf("  basin         %s %.4g +- %.2g (95 %% Wilson %.4g to %.4g; %lld of %lld)\n", what,
+                p["fraction"].get<double>(), p["standard_error"].get<double>(), p["wilson95_low"].get<double>(),
+                p["wilson95_high"].get<double>(), p["successes"].get<long long>(), p["trials"].get<long long>());
+  };
+  print_fraction("held", st["basin_stability"]["held"]);
+  if (st["basin_stability"].contains("held_and_stable"))
+    print_fraction("held & stable", st["basin_stability"]["held_and_stable"]);
+  std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+  if (!a.no_plot) print_maps(studies::write_study_maps(d, dir, true));
+  return studies::kExitDone;
+}
+
+}  // namespace
+
+Command add_study_command(CLI::App& app) {
+  auto args = std::make_shared<StudyArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "study", "a parameter study over a grid and/or random inputs, in parallel and resumable; writes "
+               "DIR/samples.csv, DIR/study.json and maps (docs/studies.md)");
+  sub->add_option("study", args->file, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path")
+      ->required();
+  sub->add_option("--set", args->sets, "override one setting of the base scenario, NAME=VALUE (repeatable)")
+      ->type_name("NAME=VALUE")
+      ->allow_extra_args(false);
+  sub->add_option("--out", args->out, "output folder (default out/STUDY)")->type_name("DIR");
+  sub->add_option("--threads", args->threads, "threads (default: every core)")->check(CLI::Range(1, 4096));
+  sub->add_flag("--fresh", args->fresh, "discard DIR's earlier results and start over");
+  sub->add_flag("--dry-run", args->dry_run, "print the resolved design and write nothing");
+  sub->add_option("--sample", args->sample, "replay sample I alone and print its row")
+      ->type_name("I")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--plot-only", args->plot_only, "redraw the maps from DIR's finished results");
+  sub->add_flag("--no-plot", args->no_plot, "do not draw the maps");
+  sub->add_flag("--quiet", args->quiet, "no progress lines");
+  return {sub, [args] { return run_study_command(*args); }};
+}
+
+}  // namespace softpinch::cli

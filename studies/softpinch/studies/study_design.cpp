@@ -1,0 +1,662 @@
+#include "softpinch/studies/study_design.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "softpinch/studies/json_output.hpp"
+
+#ifndef SOFTPINCH_SOURCE_STUDY_DIR
+#define SOFTPINCH_SOURCE_STUDY_DIR ""
+#endif
+#ifndef SOFTPINCH_INSTALL_STUDY_DIR
+#define SOFTPINCH_INSTALL_STUDY_DIR ""
+#endif
+#ifndef SOFTPINCH_VERSION
+#define SOFTPINCH_VERSION "unknown"
+#endif
+
+namespace softpinch::studies {
+
+namespace {
+
+std::string number_text(double v) {
+  char buf[32];  // shortest text that reads back as v
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? std::string(sep) : std::string()) + items[i];
+  return out;
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// The key of grid point g's random design.
+std::uint64_t grid_seed(std::uint64_t seed, std::int64_t g) {
+  return splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(g) + 1));
+}
+
+std::string node_text(const toml::node& n) {
+  std::ostringstream os;
+  if (n.is_table()) os << "a table";
+  else if (n.is_array()) os << "an array";
+  else if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
+  else n.visit([&](auto&& v) { os << v; });
+  return os.str();
+}
+
+// Reads one study file; `where` prefixes every message ("spin_map.toml: ").
+class Reader {
+ public:
+  explicit Reader(std::string where) : where_(std::move(where)) {}
+
+  StudyError error(const std::string& what) const { return StudyError(where_ + what); }
+
+  void only_keys(const toml::table& t, const std::string& table, std::initializer_list<std::string_view> allowed) const {
+    for (auto&& [k, v] : t) {
+      if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
+      std::vector<std::string> names(allowed.begin(), allowed.end());
+      throw error("unknown key '" + std::string(k.str()) + "' in " + table + "; allowed are " + join(names, ", "));
+    }
+  }
+
+  double real(const toml::table& t, const std::string& table, std::string_view key, double fallback,
+              const char* allowed, bool (*ok)(double)) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (!(n->is_floating_point() || n->is_integer()))
+      throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
+    const double v = *n->value<double>();
+    if (!std::isfinite(v) || !ok(v))
+      throw error(table + " " + std::string(key) + " = " + number_text(v) + ": allowed is " + allowed);
+    return v;
+  }
+
+  std::int64_t integer(const toml::table& t, const std::string& table, std::string_view key, std::int64_t fallback,
+                       std::int64_t lo, std::int64_t hi) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    const std::string allowed = "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+    if (!n->is_integer()) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < lo || v > hi) throw error(table + " " + std::string(key) + " = " + std::to_string(v) + ": allowed is " + allowed);
+    return v;
+  }
+
+  std::string choice(const toml::table& t, const std::string& table, std::string_view key, std::string fallback,
+                     const std::vector<std::string>& choices) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    const std::string allowed = "one of \"" + join(choices, "\", \"") + "\"";
+    if (!n->is_string()) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
+    const std::string v = *n->value<std::string>();
+    if (std::find(choices.begin(), choices.end(), v) == choices.end())
+      throw error(table + " " + std::string(key) + " = \"" + v + "\": allowed is " + allowed);
+    return v;
+  }
+
+  bool boolean(const toml::table& t, const std::string& table, std::string_view key, bool fallback) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is true or false");
+    return *n->value<bool>();
+  }
+
+  std::vector<std::string> strings(const toml::table& t, const std::string& table, std::string_view key) const {
+    std::vector<std::string> out;
+    const toml::node* n = t.get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is an array of names");
+    for (const toml::node& e : *a) {
+      if (!e.is_string()) throw error(table + " " + std::string(key) + ": element " + node_text(e) + " is not a name");
+      out.push_back(*e.value<std::string>());
+    }
+    return out;
+  }
+
+  // A real-valued setting a study may vary.
+  const Setting& variable(const std::string& table, const std::string& name) const {
+    const Setting* st = find_setting(name);
+    if (!st) throw error(table + " name = \"" + name + "\": unknown setting; `softpinch parameters` lists them");
+    if (!(st->kind == SettingKind::Real || st->kind == SettingKind::RealOrDesired))
+      throw error(table + " name = \"" + name + "\": not a number setting; allowed are the real-valued settings");
+    return *st;
+  }
+
+  // Checks that NAME (and its ties) accept v in the base scenario.
+  void check_value(const Scenario& base, const std::string& table, const std::vector<std::string>& names,
+                   double v) const {
+    for (const auto& n : names) {
+      Scenario tmp = base;
+      try {
+        apply_setting(tmp, n + "=" + number_text(v));
+      } catch (const ScenarioError&) {
+        const Setting* st = find_setting(n);
+        throw error(table + " " + n + " takes the value " + number_text(v) + ": allowed is " +
+                    std::string(bound_text(st ? st->bound : Bound::Any)));
+      }
+    }
+  }
+
+ private:
+  std::string where_;
+};
+
+const std::vector<std::string>& numeric_columns() {
+  static const std::vector<std::string> cols = {
+      "t_stop", "spin_peak", "spin_rms_final", "t_spin_settle", "dx1", "dx2", "dY", "dZ", "M_hat",
+      "energy_identity_error", "max_constraint_residual", "spectral_abscissa", "spin_frequency_hz", "spin_zeta",
+      "balance_residual"};
+  return cols;
+}
+
+std::string leading_comment(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (line.rfind("#", 0) != 0) break;
+    std::string text = line.substr(1);
+    if (!text.empty() && text[0] == ' ') text.erase(0, 1);
+    out += (out.empty() ? "" : "\n") + text;
+  }
+  return out;
+}
+
+GridAxis read_axis(const Reader& rd, const toml::table& t, const Scenario& base, int index) {
+  std::string table = "[[axis]] #" + std::to_string(index + 1);
+  rd.only_keys(t, table, {"name", "values", "from", "to", "n", "scale", "tied"});
+  const toml::node* nn = t.get("name");
+  if (!nn || !nn->is_string()) throw rd.error(table + ": needs name = \"SETTING\"");
+  GridAxis ax;
+  ax.name = *nn->value<std::string>();
+  table = "[[axis]] " + ax.name;
+  rd.variable(table, ax.name);
+  ax.tied = rd.strings(t, table, "tied");
+  for (const auto& n : ax.tied) rd.variable(table + " tied", n);
+
+  std::vector<double> values;
+  if (const toml::node* v = t.get("values")) {
+    const toml::array* a = v->as_array();
+    if (!a || a->empty()) throw rd.error(table + " values = " + node_text(*v) + ": allowed is a non-empty array of numbers");
+    for (const toml::node& e : *a) {
+      if (!(e.is_floating_point() || e.is_integer()) || !std::isfinite(*e.value<double>()))
+        throw rd.error(table + " values: element " + node_text(e) + " is not a finite number");
+      values.push_back(*e.value<double>());
+    }
+  }
+  const bool has_range = t.contains("from") || t.contains("to") || t.contains("n");
+  if (has_range) {
+    if (!(t.contains("from") && t.contains("to") && t.contains("n")))
+      throw rd.error(table + ": a range needs all of from, to and n");
+    auto any = [](double) { return true; };
+    const double from = rd.real(t, table, "from", 0, "a finite number", any);
+    const double to = rd.real(t, table, "to", 0, "a finite number", any);
+    const std::int64_t n = rd.integer(t, table, "n", 0, 1, 1000000);
+    const std::string scale = rd.choice(t, table, "scale", "lin", {"lin", "log"});
+    ax.scale = scale == "log" ? AxisScale::log : AxisScale::lin;
+    if (ax.scale == AxisScale::log && !(from > 0 && to > 0))
+      throw rd.error(table + " from = " + number_text(from) + ", to = " + number_text(to) +
+                     ": a log scale needs from > 0 and to > 0 (add 0 with values = [0.0])");
+    if (n == 1 && from != to) throw rd.error(table + " n = 1: from and to must then be equal");
+    for (std::int64_t k = 0; k < n; ++k) {
+      // Weighted sums of the end points (decimal exponents for log), exact at whole decades.
+      const double a = n == 1 ? 1.0 : static_cast<double>(n - 1 - k), b = static_cast<double>(k);
+      const double m = n == 1 ? 1.0 : static_cast<double>(n - 1);
+      double v = ax.scale == AxisScale::log ? std::pow(10.0, (a * std::log10(from) + b * std::log10(to)) / m)
+                                            : (a * from + b * to) / m;
+      // To 15 significant digits, so that a decade lands on 1e-4 rather than
+      // 1.0000000000000002e-4 and a listed value it meets is the same number.
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.15g", v);
+      v = std::strtod(buf, nullptr);
+      if (k == 0) v = from;
+      if (k == n - 1) v = to;
+      values.push_back(v);
+    }
+  } else if (t.contains("scale")) {
+    throw rd.error(table + ": scale needs a range (from, to, n)");
+  }
+  if (values.empty()) throw rd.error(table + ": needs values = [...] or from, to and n");
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  std::vector<std::string> names = {ax.name};
+  names.insert(names.end(), ax.tied.begin(), ax.tied.end());
+  for (double v : values) rd.check_value(base, table, names, v);
+  ax.values = std::move(values);
+  return ax;
+}
+
+RandomInput read_random_input(const Reader& rd, const toml::table& t, const Scenario& base, int index) {
+  std::string table = "[[random.input]] #" + std::to_string(index + 1);
+  rd.only_keys(t, table, {"name", "distribution", "low", "high", "mean", "sd", "tied"});
+  const toml::node* nn = t.get("name");
+  if (!nn || !nn->is_string()) throw rd.error(table + ": needs name = \"SETTING\"");
+  RandomInput in;
+  in.name = *nn->value<std::string>();
+  table = "[[random.input]] " + in.name;
+  rd.variable(table, in.name);
+  in.tied = rd.strings(t, table, "tied");
+  for (const auto& n : in.tied) rd.variable(table + " tied", n);
+  const std::string dist = rd.choice(t, table, "distribution", "uniform", {"uniform", "log-uniform", "normal"});
+  auto any = [](double) { return true; };
+  std::vector<std::string> names = {in.name};
+  names.insert(names.end(), in.tied.begin(), in.tied.end());
+  if (dist == "normal") {
+    in.distribution = Distribution::normal;
+    if (t.contains("low") || t.contains("high")) throw rd.error(table + ": a normal input takes mean and sd, not low/high");
+    if (!t.contains("mean") || !t.contains("sd")) throw rd.error(table + ": a normal input needs mean and sd");
+    in.a = rd.real(t, table, "mean", 0, "a finite number", any);
+    in.b = rd.real(t, table, "sd", 1, "a finite number > 0", [](double v) { return v > 0; });
+    rd.check_value(base, table, names, in.a);
+  } else {
+    in.distribution = dist == "log-uniform" ? Distribution::log_uniform : Distribution::uniform;
+    if (t.contains("mean") || t.contains("sd")) throw rd.error(table + ": a " + dist + " input takes low and high");
+    if (!t.contains("low") || !t.contains("high")) throw rd.error(table + ": a " + dist + " input needs low and high");
+    in.a = rd.real(t, table, "low", 0, "a finite number", any);
+    in.b = rd.real(t, table, "high", 1, "a finite number", any);
+    if (!(in.a < in.b))
+      throw rd.error(table + " low = " + number_text(in.a) + ", high = " + number_text(in.b) + ": allowed is low < high");
+    if (in.distribution == Distribution::log_uniform && !(in.a > 0))
+      throw rd.error(table + " low = " + number_text(in.a) + ": a log-uniform input needs low > 0");
+    // Draws lie strictly inside (low, high): an open end at a bound of the setting is fine.
+    rd.check_value(base, table, names, in.b);
+    rd.check_value(base, table, names, in.value(0.5));
+    if (in.a != 0) rd.check_value(base, table, names, in.a);
+  }
+  return in;
+}
+
+void read_evaluate(const Reader& rd, const toml::table& t, StudyDesign& d) {
+  const std::string table = "[evaluate]";
+  rd.only_keys(t, table, {"stability", "equilibrium", "settle_c_phi", "settle_time", "settled_joint_rate",
+                          "spin_sample_spacing"});
+  EvaluationSpec& e = d.evaluate;
+  e.stability = rd.boolean(t, table, "stability", e.stability);
+  const std::string src = rd.choice(t, table, "equilibrium", "simulation", {"simulation", "ipopt", "nlopt"});
+  e.equilibrium = src == "ipopt" ? EquilibriumSource::ipopt
+                  : src == "nlopt" ? EquilibriumSource::nlopt
+                                   : EquilibriumSource::simulation;
+  auto positive = [](double v) { return v > 0; };
+  e.settle_c_phi = rd.real(t, table, "settle_c_phi", e.settle_c_phi, "a number > 0 [N m s]", positive);
+  e.settle_time = rd.real(t, table, "settle_time", e.settle_time, "a number of seconds > 0", positive);
+  e.settled_joint_rate = rd.real(t, table, "settled_joint_rate", e.settled_joint_rate, "a number > 0 [rad/s]", positive);
+  e.spin_sample_spacing =
+      rd.real(t, table, "spin_sample_spacing", e.spin_sample_spacing, "a number of seconds > 0", positive);
+  if (e.spin_sample_spacing > d.base.sim.t_end)
+    throw rd.error(table + " spin_sample_spacing = " + number_text(e.spin_sample_spacing) +
+                   ": allowed is at most the run's t_end = " + number_text(d.base.sim.t_end));
+  if (d.base.sim.t_end / e.spin_sample_spacing > 1e7)
+    throw rd.error(table + " spin_sample_spacing = " + number_text(e.spin_sample_spacing) + ": more than 1e7 spin samples "
+                   "per run (t_end = " + number_text(d.base.sim.t_end) + " s); allowed is t_end / spacing <= 1e7");
+}
+
+void read_maps(const Reader& rd, const toml::table& t, StudyDesign& d) {
+  const std::string table = "[maps]";
+  rd.only_keys(t, table, {"metric", "scatter"});
+  d.maps.metric = rd.choice(t, table, "metric", d.maps.metric, numeric_columns());
+  d.maps.scatter = rd.strings(t, table, "scatter");
+}
+
+}  // namespace
+
+std::string_view axis_scale_name(AxisScale s) {
+  switch (s) {
+    case AxisScale::list: return "list";
+    case AxisScale::lin: return "lin";
+    case AxisScale::log: return "log";
+  }
+  return "list";
+}
+
+std::string_view distribution_name(Distribution d) {
+  switch (d) {
+    case Distribution::uniform: return "uniform";
+    case Distribution::log_uniform: return "log-uniform";
+    case Distribution::normal: return "normal";
+  }
+  return "uniform";
+}
+
+std::string_view equilibrium_source_name(EquilibriumSource s) {
+  switch (s) {
+    case EquilibriumSource::simulation: return "simulation";
+    case EquilibriumSource::ipopt: return "ipopt";
+    case EquilibriumSource::nlopt: return "nlopt";
+  }
+  return "simulation";
+}
+
+double RandomInput::value(double u) const {
+  switch (distribution) {
+    case Distribution::uniform: return a + (b - a) * u;
+    case Distribution::log_uniform: return std::exp(std::log(a) + (std::log(b) - std::log(a)) * u);
+    case Distribution::normal: return a + b * normal_quantile(u);
+  }
+  return a;
+}
+
+std::int64_t StudyDesign::grid_points() const {
+  std::int64_t g = 1;
+  for (const auto& ax : axes) g *= static_cast<std::int64_t>(ax.values.size());
+  return g;
+}
+
+std::vector<std::string> StudyDesign::input_names() const {
+  std::vector<std::string> out;
+  for (const auto& ax : axes) out.push_back(ax.name);
+  for (const auto& in : random) out.push_back(in.name);
+  return out;
+}
+
+std::filesystem::path study_directory() {
+  if (const char* env = std::getenv("SOFTPINCH_STUDY_DIR"); env && *env) return env;
+  const std::filesystem::path source = SOFTPINCH_SOURCE_STUDY_DIR;
+  if (!source.empty() && std::filesystem::is_directory(source)) return source;
+  return SOFTPINCH_INSTALL_STUDY_DIR;
+}
+
+std::string toolkit_version() { return SOFTPINCH_VERSION; }
+
+StudyDesign load_study(const std::string& name_or_path, const std::vector<std::string>& sets) {
+  std::filesystem::path path(name_or_path);
+  const bool is_path = path.has_extension() || name_or_path.find('/') != std::string::npos;
+  if (!is_path) {
+    path = study_directory() / (name_or_path + ".toml");
+    if (!std::filesystem::is_regular_file(path)) {
+      std::vector<std::string> names;
+      std::error_code ec;
+      for (const auto& e : std::filesystem::directory_iterator(study_directory(), ec))
+        if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+      std::sort(names.begin(), names.end());
+      throw StudyError("study '" + name_or_path + "' not found; allowed are " +
+                       (names.empty() ? std::string() : join(names, ", ") + " or ") + "a path to a .toml file");
+    }
+  }
+  if (!std::filesystem::is_regular_file(path)) throw StudyError("study file '" + path.string() + "' does not exist");
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw StudyError(path.string() + ":" + std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+  }
+  const Reader rd(path.filename().string() + ": ");
+  rd.only_keys(root, "the file", {"scenario", "set", "axis", "random", "evaluate", "maps"});
+
+  StudyDesign d;
+  d.name = path.stem().string();
+  d.source = path;
+  d.description = leading_comment(path);
+  std::string base_name = "paper";
+  if (const toml::node* n = root.get("scenario")) {
+    if (!n->is_string()) throw rd.error("scenario = " + node_text(*n) + ": allowed is a scenario name or a .toml path");
+    base_name = *n->value<std::string>();
+  }
+  try {
+    // A relative scenario path is taken beside the study file.
+    const std::filesystem::path beside = path.parent_path() / base_name;
+    const bool scenario_is_path = base_name.find('/') != std::string::npos || std::filesystem::path(base_name).has_extension();
+    d.base = load_scenario(scenario_is_path && std::filesystem::is_regular_file(beside) ? beside.string() : base_name);
+  } catch (const ScenarioError& e) {
+    throw rd.error(std::string("scenario = \"") + base_name + "\": " + e.what());
+  }
+  if (const toml::node* n = root.get("set")) {
+    const toml::table* t = n->as_table();
+    if (!t) throw rd.error("set = " + node_text(*n) + ": allowed is a table [set] of NAME = VALUE");
+    for (auto&& [k, v] : *t) {
+      std::string text;
+      if (v.is_string()) text = *v.value<std::string>();
+      else if (v.is_boolean()) text = *v.value<bool>() ? "true" : "false";
+      else if (v.is_integer() || v.is_floating_point()) text = number_text(*v.value<double>());
+      else throw rd.error("[set] " + std::string(k.str()) + " = " + node_text(v) + ": allowed is a number, string or boolean");
+      try {
+        apply_setting(d.base, std::string(k.str()) + "=" + text);
+      } catch (const ScenarioError& e) {
+        throw rd.error(std::string("[set] ") + e.what());
+      }
+    }
+  }
+  for (const auto& s : sets) {
+    try {
+      apply_setting(d.base, s);
+    } catch (const ScenarioError& e) {
+      throw StudyError(e.what());
+    }
+  }
+  try {
+    validate_scenario(d.base);
+  } catch (const ScenarioError& e) {
+    throw rd.error(std::string("the base scenario with the study's settings: ") + e.what());
+  }
+
+  if (const toml::node* n = root.get("axis")) {
+    const toml::array* a = n->as_array();
+    if (!a || !a->is_array_of_tables()) throw rd.error("axis must be written as [[axis]] tables");
+    int i = 0;
+    for (const toml::node& e : *a) d.axes.push_back(read_axis(rd, *e.as_table(), d.base, i++));
+  }
+  if (const toml::node* n = root.get("random")) {
+    const toml::table* t = n->as_table();
+    if (!t) throw rd.error("random must be a table [random]");
+    rd.only_keys(*t, "[random]", {"method", "samples", "seed", "input"});
+    const std::string method =
+        rd.choice(*t, "[random]", "method", "monte-carlo", {"monte-carlo", "latin-hypercube", "sobol"});
+    d.method = method == "sobol"             ? DesignMethod::sobol
+               : method == "latin-hypercube" ? DesignMethod::latin_hypercube
+                                             : DesignMethod::monte_carlo;
+    if (!t->contains("samples")) throw rd.error("[random] needs samples = N (random points per grid point)");
+    d.replicates = rd.integer(*t, "[random]", "samples", 1, 1, 1000000000);
+    if (!t->contains("seed")) throw rd.error("[random] needs seed = S (an integer >= 0; the outputs record it)");
+    d.seed = static_cast<std::uint64_t>(rd.integer(*t, "[random]", "seed", 0, 0, INT64_MAX));
+    const toml::node* in = t->get("input");
+    const toml::array* a = in ? in->as_array() : nullptr;
+    if (!a || a->empty() || !a->is_array_of_tables())
+      throw rd.error("[random] needs at least one [[random.input]] table");
+    int i = 0;
+    for (const toml::node& e : *a) d.random.push_back(read_random_input(rd, *e.as_table(), d.base, i++));
+    if (d.method == DesignMethod::sobol) {
+      if (static_cast<int>(d.random.size()) > kMaxSobolDimensions)
+        throw rd.error("[random] method = \"sobol\" with " + std::to_string(d.random.size()) +
+                       " inputs: allowed is at most " + std::to_string(kMaxSobolDimensions));
+      if (!is_power_of_two(static_cast<std::uint64_t>(d.replicates)))
+        d.warnings.push_back("[random] samples = " + std::to_string(d.replicates) +
+                             " is not a power of 2: a Sobol design is balanced only at powers of 2");
+    }
+  }
+  // Each setting is varied by one input only.
+  std::set<std::string> varied;
+  auto claim = [&](const std::string& name) {
+    if (!varied.insert(name).second) throw rd.error("setting '" + name + "' is varied by more than one axis, input or tie");
+  };
+  for (const auto& ax : d.axes) {
+    claim(ax.name);
+    for (const auto& n : ax.tied) claim(n);
+  }
+  for (const auto& in : d.random) {
+    claim(in.name);
+    for (const auto& n : in.tied) claim(n);
+  }
+  if (const toml::node* n = root.get("evaluate")) {
+    if (!n->as_table()) throw rd.error("evaluate must be a table [evaluate]");
+    read_evaluate(rd, *n->as_table(), d);
+  } else {
+    toml::table empty;
+    read_evaluate(rd, empty, d);
+  }
+  if (const toml::node* n = root.get("maps")) {
+    if (!n->as_table()) throw rd.error("maps must be a table [maps]");
+    read_maps(rd, *n->as_table(), d);
+  }
+  if (!d.maps.scatter.empty()) {
+    const auto names = d.input_names();
+    if (d.maps.scatter.size() != 2) throw rd.error("[maps] scatter: allowed is two input names");
+    for (const auto& s : d.maps.scatter)
+      if (std::find(names.begin(), names.end(), s) == names.end())
+        throw rd.error("[maps] scatter: '" + s + "' is not an input of the study; allowed are " + join(names, ", "));
+  }
+  constexpr std::int64_t kMaxSamples = 1000000000;
+  if (d.grid_points() > kMaxSamples || d.sample_count() > kMaxSamples || d.sample_count() / d.replicates != d.grid_points())
+    throw rd.error("the design has more than 1e9 samples; allowed is at most 1e9");
+  return d;
+}
+
+nlohmann::json design_json(const StudyDesign& d) {
+  nlohmann::json axes = nlohmann::json::array();
+  for (const auto& ax : d.axes)
+    axes.push_back({{"name", ax.name}, {"tied", ax.tied}, {"scale", axis_scale_name(ax.scale)}, {"values", ax.values}});
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& in : d.random) {
+    nlohmann::json j = {{"name", in.name}, {"tied", in.tied}, {"distribution", distribution_name(in.distribution)}};
+    if (in.distribution == Distribution::normal) {
+      j["mean"] = in.a;
+      j["sd"] = in.b;
+    } else {
+      j["low"] = in.a;
+      j["high"] = in.b;
+    }
+    inputs.push_back(j);
+  }
+  nlohmann::json j;
+  j["study"] = d.name;
+  j["scenario"] = d.base.name;
+  j["overrides"] = d.base.overrides;
+  j["parameters"] = parameters_json(d.base);
+  j["velocity"] = {{"spin_rate0", d.base.velocity.spin_rate},
+                   {"joint_rates0", {d.base.velocity.joint_rates[0], d.base.velocity.joint_rates[1],
+                                     d.base.velocity.joint_rates[2]}}};
+  j["axes"] = axes;
+  j["random"] = d.random.empty() ? nlohmann::json(nullptr)
+                                 : nlohmann::json{{"method", design_method_name(d.method)},
+                                                  {"samples_per_grid_point", d.replicates},
+                                                  {"seed", d.seed},
+                                                  {"inputs", inputs}};
+  j["evaluate"] = {{"stability", d.evaluate.stability},
+                   {"equilibrium", equilibrium_source_name(d.evaluate.equilibrium)},
+                   {"settle_c_phi", d.evaluate.settle_c_phi},
+                   {"settle_time", d.evaluate.settle_time},
+                   {"settled_joint_rate", d.evaluate.settled_joint_rate},
+                   {"spin_sample_spacing", d.evaluate.spin_sample_spacing}};
+  j["grid_points"] = d.grid_points();
+  j["sample_count"] = d.sample_count();
+  return j;
+}
+
+std::string design_hash(const StudyDesign& d) {
+  nlohmann::json j = design_json(d);
+  j.erase("study");  // a renamed copy of the same design is the same study
+  const std::string text = j.dump() + "\nsoftpinch " + toolkit_version();
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::vector<double> grid_values(const StudyDesign& d, std::int64_t g) {
+  std::vector<double> out(d.axes.size());
+  for (size_t a = d.axes.size(); a-- > 0;) {
+    const auto n = static_cast<std::int64_t>(d.axes[a].values.size());
+    out[a] = d.axes[a].values[static_cast<size_t>(g % n)];
+    g /= n;
+  }
+  return out;
+}
+
+void sample_inputs(const StudyDesign& d, std::int64_t i, SampleInputs& out) {
+  out.index = i;
+  out.grid_point = i / d.replicates;
+  out.replicate = i % d.replicates;
+  out.values = grid_values(d, out.grid_point);
+  const std::uint64_t key = grid_seed(d.seed, out.grid_point);
+  for (size_t k = 0; k < d.random.size(); ++k) {
+    const double u = design_coordinate(d.method, key, static_cast<std::uint64_t>(out.replicate),
+                                       static_cast<std::uint64_t>(d.replicates), static_cast<int>(k));
+    out.values.push_back(d.random[k].value(u));
+  }
+}
+
+Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in) {
+  Scenario s = d.base;
+  auto set_all = [&](const std::string& name, const std::vector<std::string>& tied, double v) {
+    const std::string text = number_text(v);
+    apply_setting(s, name + "=" + text);
+    for (const auto& t : tied) apply_setting(s, t + "=" + text);
+  };
+  size_t k = 0;
+  for (const auto& ax : d.axes) set_all(ax.name, ax.tied, in.values[k++]);
+  for (const auto& r : d.random) set_all(r.name, r.tied, in.values[k++]);
+  return s;
+}
+
+std::string describe_design(const StudyDesign& d) {
+  std::ostringstream os;
+  os << "study " << d.name << " (" << d.source.string() << "), design " << design_hash(d) << ", softpinch "
+     << toolkit_version() << "\n";
+  if (!d.description.empty()) {
+    std::istringstream lines(d.description);
+    for (std::string l; std::getline(lines, l);) os << "  | " << l << "\n";
+  }
+  os << "  base          scenario " << d.base.name;
+  for (const auto& o : d.base.overrides) os << ", " << o;
+  os << "\n";
+  os << "  samples       " << d.sample_count() << " = " << d.grid_points() << " grid point"
+     << (d.grid_points() == 1 ? "" : "s") << " x " << d.replicates << " random sample"
+     << (d.replicates == 1 ? "" : "s") << "\n";
+  for (const auto& ax : d.axes) {
+    os << "  axis          " << ax.name;
+    for (const auto& t : ax.tied) os << " (= " << t << ")";
+    os << ": " << ax.values.size() << " values, " << axis_scale_name(ax.scale) << ", from "
+       << number_text(ax.values.front()) << " to " << number_text(ax.values.back());
+    if (ax.values.size() <= 12) {
+      os << " [";
+      for (size_t k = 0; k < ax.values.size(); ++k) os << (k ? ", " : "") << number_text(ax.values[k]);
+      os << "]";
+    }
+    os << "\n";
+  }
+  if (!d.random.empty()) {
+    os << "  random        " << design_method_name(d.method) << ", seed " << d.seed << "\n";
+    for (const auto& in : d.random) {
+      os << "  input         " << in.name;
+      for (const auto& t : in.tied) os << " (= " << t << ")";
+      if (in.distribution == Distribution::normal)
+        os << ": normal, mean " << number_text(in.a) << ", sd " << number_text(in.b) << "\n";
+      else
+        os << ": " << distribution_name(in.distribution) << " on (" << number_text(in.a) << ", " << number_text(in.b)
+           << ")\n";
+    }
+  }
+  os << "  evaluates     simulation of " << number_text(d.base.sim.t_end) << " s (spin sampled every "
+     << number_text(d.evaluate.spin_sample_spacing) << " s)";
+  if (d.evaluate.stability) {
+    os << "; equilibrium from " << equilibrium_source_name(d.evaluate.equilibrium);
+    if (d.evaluate.equilibrium == EquilibriumSource::simulation)
+      os << " (unsettled runs continued " << number_text(d.evaluate.settle_time) << " s at c_phi = "
+         << number_text(d.evaluate.settle_c_phi) << ", then polished)";
+    os << "; linearised stability at the sample's own parameters";
+  }
+  os << "\n";
+  for (const auto& w : d.warnings) os << "  warning       " << w << "\n";
+  return os.str();
+}
+
+}  // namespace softpinch::studies

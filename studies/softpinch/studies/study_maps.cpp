@@ -1,0 +1,299 @@
+#include "softpinch/studies/study_maps.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "softpinch/studies/output_file.hpp"
+#include "softpinch/studies/plot.hpp"
+#include "softpinch/studies/statistics.hpp"
+#include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::studies {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+// A gnuplot string literal (double quotes, escaped), safe for any path.
+std::string gq(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
+}
+
+std::string unit_of(const std::string& name) {
+  static const std::map<std::string, std::string> units = {
+      {"t_stop", "s"},         {"spin_peak", "rad/s"},        {"spin_rms_final", "rad/s"},
+      {"t_spin_settle", "s"},  {"dx1", "m"},                   {"dx2", "m"},
+      {"dY", "m"},             {"dZ", "m"},                    {"M_hat", "kg"},
+      {"energy_identity_error", "J"}, {"max_constraint_residual", "m/s"}, {"spectral_abscissa", "1/s"},
+      {"spin_frequency_hz", "Hz"}, {"spin_zeta", ""},          {"balance_residual", ""}};
+  if (auto it = units.find(name); it != units.end()) return it->second;
+  if (const Setting* st = find_setting(name)) return std::string(st->unit);
+  return "";
+}
+
+std::string label(const std::string& name) {
+  const std::string u = unit_of(name);
+  return u.empty() ? name : name + " [" + u + "]";
+}
+
+// Tick labels at the cell indices of an axis: at most ~10 labelled.
+std::string tics(const GridAxis& ax) {
+  const size_t n = ax.values.size();
+  const size_t every = std::max<size_t>(1, (n + 9) / 10);
+  std::string out = "(";
+  for (size_t k = 0; k < n; ++k) {
+    if (k % every != 0 && k + 1 != n) continue;
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.3g", ax.values[k]);
+    out += (out.size() > 1 ? ", " : "") + gq(buf) + " " + std::to_string(k);
+  }
+  return out + ")";
+}
+
+struct Cell {
+  long samples = 0, with_metric = 0, held = 0, stable = 0, failed = 0, unstable = 0;
+  double metric_sum = 0;
+};
+
+}  // namespace
+
+StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw) {
+  StudyMaps maps;
+  const fs::path samples = dir / "samples.csv";
+  std::ifstream in(samples);
+  std::string line;
+  if (!std::getline(in, line) || line != samples_csv_header(d))
+    throw StudyError(samples.string() + ": missing, or not the samples of this design; run the study first");
+  const std::vector<std::string> header = split_csv_line(line);
+  auto column = [&](const std::string& name) {
+    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const int c_metric = column(d.maps.metric), c_status = column("status");
+  const int c_verdict = d.evaluate.stability ? column("verdict") : -1;
+  if (c_metric >= static_cast<int>(header.size()))
+    throw StudyError("[maps] metric = \"" + d.maps.metric + "\": not a column of this study's samples.csv" +
+                     (d.evaluate.stability ? "" : " (stability columns need [evaluate] stability = true)"));
+  std::vector<Cell> cells(static_cast<size_t>(d.grid_points()));
+  long rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = split_csv_line(line);
+    if (f.size() != header.size()) continue;
+    const std::int64_t i = std::stoll(f[0]);
+    Cell& c = cells[static_cast<size_t>(i / d.replicates)];
+    ++rows;
+    ++c.samples;
+    const bool held = f[c_status] == "held";
+    c.held += held;
+    c.failed += !held;
+    if (c_verdict >= 0) {
+      c.stable += held && f[c_verdict] == "stable_on_family";
+      c.unstable += f[c_verdict] == "unstable";
+    }
+    if (!f[c_metric].empty()) {
+      c.metric_sum += std::stod(f[c_metric]);
+      ++c.with_metric;
+    }
+  }
+  if (rows != d.sample_count())
+    throw StudyError(samples.string() + " holds " + std::to_string(rows) + " of " + std::to_string(d.sample_count()) +
+                     " samples; finish the study (run it again) before drawing its maps");
+
+  OutputSet out;
+  std::vector<fs::path> scripts;
+  const std::string title = "softpinch study " + d.name;
+  const std::string metric = d.maps.metric;
+  const bool random = !d.random.empty();
+  const fs::path map_csv = dir / "map.csv";
+
+  if (!d.axes.empty()) {
+    AtomicFile& csv = out.add(map_csv);
+    std::string h = "grid_point";
+    for (size_t a = 0; a < d.axes.size(); ++a) h += ",i" + std::to_string(a);
+    for (const auto& ax : d.axes) h += "," + ax.name;
+    h += ",samples," + metric + "_mean,held_fraction,held_wilson95_low,held_wilson95_high,stable_fraction,"
+         "stable_wilson95_low,stable_wilson95_high,failed,unstable";
+    csv << h << "\n";
+    for (std::int64_t g = 0; g < d.grid_points(); ++g) {
+      const Cell& c = cells[static_cast<size_t>(g)];
+      std::string row = std::to_string(g);
+      std::int64_t rest = g;
+      std::vector<std::int64_t> idx(d.axes.size());
+      for (size_t a = d.axes.size(); a-- > 0;) {
+        idx[a] = rest % static_cast<std::int64_t>(d.axes[a].values.size());
+        rest /= static_cast<std::int64_t>(d.axes[a].values.size());
+      }
+      for (auto k : idx) row += "," + std::to_string(k);
+      for (double v : grid_values(d, g)) row += "," + num(v);
+      const Proportion held = proportion(c.held, c.samples), stable = proportion(c.stable, c.samples);
+      row += "," + std::to_string(c.samples) + "," +
+             (c.with_metric ? num(c.metric_sum / static_cast<double>(c.with_metric)) : std::string()) + "," +
+             num(held.fraction) + "," + num(held.wilson_low) + "," + num(held.wilson_high) + ",";
+      if (d.evaluate.stability) row += num(stable.fraction) + "," + num(stable.wilson_low) + "," + num(stable.wilson_high);
+      else row += ",,";
+      row += "," + std::to_string(c.failed) + "," + std::to_string(c.unstable);
+      csv << row << "\n";
+    }
+    maps.written.push_back(map_csv);
+
+    std::ostringstream gp;
+    const fs::path png = dir / "map.png";
+    gp << "# " << title << ": " << metric << " per grid point. Run: gnuplot map.gp\n"
+       << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output " << gq(png.string() + ".partial") << "\n"
+       << "set datafile separator ','\nset datafile missing ''\nf = " << gq(map_csv.string()) << "\n";
+    if (d.axes.size() >= 2) {
+      const GridAxis& ax = d.axes[0];
+      const GridAxis& ay = d.axes[1];
+      double lo = INFINITY, hi = -INFINITY;
+      for (const Cell& c : cells)
+        if (c.with_metric) {
+          const double m = c.metric_sum / static_cast<double>(c.with_metric);
+          lo = std::min(lo, m);
+          hi = std::max(hi, m);
+        }
+      const bool log_cb = lo > 0 && hi / lo > 1e3;
+      gp << "set title " << gq(title + ": " + metric + (d.axes.size() > 2 ? " (first two axes; others pooled)" : "") +
+                               (random ? " (mean over each cell's samples)" : ""))
+         << " noenhanced\n"
+         << "set xlabel " << gq(label(ax.name) + (ax.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
+         << "set ylabel " << gq(label(ay.name) + (ay.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
+         << "set cblabel " << gq(label(metric)) << " noenhanced\n"
+         << "set xtics " << tics(ax) << "\nset ytics " << tics(ay) << "\n"
+         << "set xrange [-0.5:" << ax.values.size() - 0.5 << "]\nset yrange [-0.5:" << ay.values.size() - 0.5 << "]\n"
+         << "set palette rgb 33,13,10\n" << (log_cb ? "set logscale cb\nset format cb '%.0e'\n" : "")
+         << "set key outside bottom center horizontal\n"
+         << "plot f using 'i0':'i1':'" << metric << "_mean' with image notitle, \\\n"
+         << "  f using 'i0':(column('failed') > 0 ? column('i1') : 1/0) with points pt 2 ps 1.6 lc rgb 'black' "
+            "title 'some samples not held (grasp failed)'"
+         << (d.evaluate.stability ? ", \\\n  f using 'i0':(column('unstable') > 0 ? column('i1') : 1/0) with points "
+                                    "pt 6 ps 2 lc rgb 'white' title 'linearisation unstable'"
+                                  : "")
+         << "\n";
+    } else {
+      const GridAxis& ax = d.axes[0];
+      const bool has_zero = std::any_of(ax.values.begin(), ax.values.end(), [](double v) { return v <= 0; });
+      const bool true_log = ax.scale == AxisScale::log && !has_zero;
+      const bool cells_axis = ax.scale == AxisScale::log && has_zero;  // 0 beside a log range
+      const std::string x = cells_axis ? "'i0'" : "'" + ax.name + "'";
+      gp << "set multiplot layout " << (random ? 2 : 1) << ",1 title " << gq(title) << " noenhanced\n"
+         << "set grid\nset xlabel " << gq(label(ax.name) + (cells_axis ? ", log spacing" : "")) << " noenhanced\n"
+         << (true_log ? "set logscale x\nset format x '%g'\n" : "") << (cells_axis ? "set xtics " + tics(ax) + "\n" : "")
+         << "set ylabel " << gq(label(metric)) << " noenhanced\nset key top left\n"
+         << "plot f using " << x << ":'" << metric << "_mean' with linespoints pt 7 lw 2 title "
+         << gq(metric + (random ? " (mean)" : "")) << " noenhanced, \\\n"
+         << "  f using " << x << ":(column('failed') > 0 ? column('" << metric
+         << "_mean') : 1/0) with points pt 2 ps 2 lc rgb 'red' title 'some samples not held'";
+      if (d.evaluate.stability)
+        gp << ", \\\n  f using " << x << ":(column('unstable') > 0 ? column('" << metric
+           << "_mean') : 1/0) with points pt 6 ps 2 lc rgb 'black' title 'unstable'";
+      gp << "\n";
+      if (random) {
+        gp << "set ylabel 'basin fraction'\nset yrange [0:1.05]\n"
+           << "plot f using " << x << ":'held_fraction':'held_wilson95_low':'held_wilson95_high' with yerrorlines "
+              "pt 7 lw 2 title 'held (95 % Wilson interval)'";
+        if (d.evaluate.stability)
+          gp << ", \\\n  f using " << x << ":'stable_fraction':'stable_wilson95_low':'stable_wilson95_high' "
+                "with yerrorlines pt 5 lw 2 title 'held at a stable equilibrium'";
+        gp << "\n";
+      }
+      gp << "unset multiplot\n";
+    }
+    const fs::path script = dir / "map.gp";
+    out.add(script) << gp.str();
+    maps.written.push_back(script);
+    scripts.push_back(script);
+
+    if (random && d.axes.size() >= 2) {
+      std::ostringstream b;
+      const fs::path bpng = dir / "basin.png";
+      const GridAxis& ax = d.axes[0];
+      const GridAxis& ay = d.axes[1];
+      b << "# " << title << ": basin-stability fraction per grid point. Run: gnuplot basin.gp\n"
+        << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output " << gq(bpng.string() + ".partial") << "\n"
+        << "set datafile separator ','\nf = " << gq(map_csv.string()) << "\n"
+        << "set title " << gq(title + ": fraction " + (d.evaluate.stability ? "held at a stable equilibrium" : "held") +
+                              " of each cell's " + std::to_string(d.replicates) + " samples")
+        << " noenhanced\n"
+        << "set xlabel " << gq(label(ax.name)) << " noenhanced\nset ylabel " << gq(label(ay.name)) << " noenhanced\n"
+        << "set xtics " << tics(ax) << "\nset ytics " << tics(ay) << "\nset cbrange [0:1]\nset cblabel 'fraction'\n"
+        << "set xrange [-0.5:" << ax.values.size() - 0.5 << "]\nset yrange [-0.5:" << ay.values.size() - 0.5 << "]\n"
+        << "plot f using 'i0':'i1':'" << (d.evaluate.stability ? "stable_fraction" : "held_fraction")
+        << "' with image notitle\n";
+      const fs::path bscript = dir / "basin.gp";
+      out.add(bscript) << b.str();
+      maps.written.push_back(bscript);
+      scripts.push_back(bscript);
+    }
+  }
+
+  if (random) {
+    std::vector<std::string> xy = d.maps.scatter;
+    if (xy.empty()) {
+      const auto names = d.input_names();
+      if (names.size() >= 2) xy = {names[names.size() - d.random.size()],
+                                   d.random.size() >= 2 ? names[names.size() - d.random.size() + 1] : names[0]};
+      else xy = {names[0], metric};
+    }
+    const fs::path spng = dir / "scatter.png";
+    std::ostringstream s;
+    s << "# " << title << ": samples over " << xy[0] << " and " << xy[1] << ", by outcome. Run: gnuplot scatter.gp\n"
+      << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output " << gq(spng.string() + ".partial") << "\n"
+      << "set datafile separator ','\nf = " << gq(samples.string()) << "\n"
+      << "set title " << gq(title + ": each sample, coloured by outcome") << " noenhanced\n"
+      << "set xlabel " << gq(label(xy[0])) << " noenhanced\nset ylabel " << gq(label(xy[1])) << " noenhanced\n"
+      << "set grid\nset key outside right\n"
+      << "outcome(s, v) = strcol('status') eq s ? v : 1/0\n";
+    const std::vector<std::pair<std::string, std::string>> outcomes = {
+        {"held", "#1b9e77"},     {"contact_lost", "#d95f02"}, {"tip_crushed", "#7570b3"},
+        {"off_face", "#e7298a"}, {"past_rim", "#e6ab02"},     {"failed", "#000000"}};
+    s << "plot ";
+    for (size_t k = 0; k < outcomes.size(); ++k)
+      s << (k ? ", \\\n  " : "") << "f using '" << xy[0] << "':(outcome('" << outcomes[k].first << "', column('"
+        << xy[1] << "'))) with points pt 7 ps 0.6 lc rgb '" << outcomes[k].second << "' title '"
+        << outcomes[k].first << "' noenhanced";
+    if (d.evaluate.stability)
+      s << ", \\\n  f using '" << xy[0] << "':(strcol('verdict') eq 'unstable' ? column('" << xy[1]
+        << "') : 1/0) with points pt 6 ps 1.2 lc rgb 'black' title 'unstable'";
+    s << "\n";
+    const fs::path sscript = dir / "scatter.gp";
+    out.add(sscript) << s.str();
+    maps.written.push_back(sscript);
+    scripts.push_back(sscript);
+  }
+  out.commit();
+
+  if (!draw) return maps;
+  for (const fs::path& script : scripts) {
+    fs::path png = script;
+    png.replace_extension(".png");
+    fs::path partial = png;
+    partial += ".partial";
+    std::string msg;
+    if (!run_gnuplot(script, msg)) {
+      std::error_code ec;
+      fs::remove(partial, ec);
+      maps.message = msg;
+      break;
+    }
+    std::error_code ec;
+    fs::rename(partial, png, ec);
+    if (ec) throw OutputError("cannot rename " + partial.string() + " to " + png.string() + ": " + ec.message());
+    maps.images.push_back(png);
+  }
+  return maps;
+}
+
+}  // namespace softpinch::studies

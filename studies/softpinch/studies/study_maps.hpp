@@ -1,0 +1,32 @@
+// Pictures of a finished study, each with the CSV it is drawn from (docs/studies.md):
+// - map.csv: per grid point, the mean of the chosen metric over its samples, the fraction
+//   held and held at a stable equilibrium (95 % Wilson intervals), and the counts that failed
+//   or were unstable;
+// - map.png: with two axes a heat map of the metric (grid points as cells, ticks at the
+//   axis values, so c_φ = 0 sits beside a log range), failures marked ×, unstable ○; with
+//   one axis the metric against the axis and, with random inputs, the basin fraction with
+//   its interval;
+// - basin.png: with random inputs and two axes, the fraction held (and stable) per cell;
+// - scatter.png: with random inputs, the samples over two inputs, coloured by outcome.
+// Drawn with gnuplot; without it the scripts stay for the user to run.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "softpinch/studies/study_design.hpp"
+
+namespace softpinch::studies {
+
+struct StudyMaps {
+  std::vector<std::filesystem::path> written;  // CSVs and scripts
+  std::vector<std::filesystem::path> images;   // PNGs drawn
+  std::string message;                         // why pictures were not drawn, if not
+};
+
+// Reads DIR/samples.csv (complete) and writes the maps into DIR; draw = false writes only
+// the CSVs and scripts. Throws StudyError and OutputError.
+StudyMaps write_study_maps(const StudyDesign& d, const std::filesystem::path& dir, bool draw = true);
+
+}  // namespace softpinch::studies

@@ -1,0 +1,236 @@
+#include "softpinch/studies/study_sample.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <exception>
+#include <optional>
+
+#include "softpinch/analysis/equilibrium.hpp"
+#include "softpinch/observables.hpp"
+#include "softpinch/studies/initial_state.hpp"
+
+namespace softpinch::studies {
+
+namespace {
+
+// The frame spin rate e_xᵀ R ω at y (as Observables::spin_rate), without the dynamics.
+double spin_rate_at(const Model& m, const StateVector<double>& y, Workspace<double>& ws) {
+  const Configuration<double> X = configuration_of(y);
+  compute_finger_kinematics(m.p, X.q, ws.kin);
+  compute_contact_geometry(m.p, ws.kin, X, ws.geo);
+  const Vec9<double> v = admissible_velocity(m.p, ws.kin, ws.geo, Vec5<double>(y.segment<5>(StateIndex::nu)));
+  return ws.geo.R.row(0).dot(v.tail<3>());
+}
+
+void put_number(std::string& out, double v) {
+  out += ',';
+  if (!std::isfinite(v)) return;
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+void put_text(std::string& out, std::string_view s) {
+  out += ',';
+  out.append(s);
+}
+
+// A CSV field in double quotes, on one line.
+void put_quoted(std::string& out, std::string_view s) {
+  out += ",\"";
+  for (char c : s) {
+    if (c == '"') out += "\"\"";
+    else if (c == '\n' || c == '\r') out += ' ';
+    else out += c;
+  }
+  out += '"';
+}
+
+void fail(SampleResult& r, SampleFailure f, std::string message) {
+  r.failure = f;
+  r.error = std::move(message);
+}
+
+}  // namespace
+
+std::string_view sample_failure_name(SampleFailure f) {
+  switch (f) {
+    case SampleFailure::none: return "";
+    case SampleFailure::bad_input: return "bad_input";
+    case SampleFailure::pose_not_buildable: return "pose_not_buildable";
+    case SampleFailure::integration_failed: return "integration_failed";
+    case SampleFailure::equilibrium_not_converged: return "equilibrium_not_converged";
+  }
+  return "";
+}
+
+std::string_view SampleResult::status_text() const { return simulated ? status_name(status) : "failed"; }
+
+SpinMetrics spin_metrics(const std::vector<double>& t, const std::vector<double>& s) {
+  SpinMetrics m;
+  if (s.empty()) return m;
+  for (double v : s) m.peak = std::max(m.peak, std::abs(v));
+  const double t_last = t.back();
+  double sum = 0;
+  long n = 0;
+  for (size_t k = 0; k < s.size(); ++k)
+    if (t[k] >= t_last - 1.0) {
+      sum += s[k] * s[k];
+      ++n;
+    }
+  m.rms_final = n ? std::sqrt(sum / static_cast<double>(n)) : 0;
+  const double threshold = 0.01 * m.peak;
+  m.t_settle = 0;
+  for (size_t k = s.size(); k-- > 0;)
+    if (std::abs(s[k]) > threshold) {
+      m.t_settle = k + 1 == s.size() ? std::nan("") : t[k];
+      break;
+    }
+  return m;
+}
+
+SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspace& w,
+                             const SampleObserver& observer) noexcept {
+  SampleResult r;
+  try {
+    sample_inputs(d, i, r.inputs);
+    Scenario s;
+    try {
+      s = sample_scenario(d, r.inputs);
+    } catch (const std::exception& e) {
+      fail(r, SampleFailure::bad_input, e.what());
+      return r;
+    }
+    std::optional<InitialState> init;
+    try {
+      validate_scenario(s);  // e.g. Δx_d of a soft tip beyond its radius: no pose to start from
+      init.emplace(initial_state(s));
+    } catch (const std::exception& e) {
+      fail(r, SampleFailure::pose_not_buildable, e.what());
+      return r;
+    }
+    const Model& model = init->model;
+
+    // The run, sampled for the spin metrics (sampling reads the dense output and does not
+    // change the steps, so the end state is that of `simulate` with any dt_out).
+    SimulationOptions opt = s.sim;
+    opt.dt_out = d.evaluate.spin_sample_spacing;
+    w.spin_t.clear();
+    w.spin_v.clear();
+    const SimulationResult run = simulate(model, init->y0, opt, [&](double t, const StateVector<double>& y) {
+      w.spin_t.push_back(t);
+      w.spin_v.push_back(spin_rate_at(model, y, w.ws));
+      if (observer) observer(model, t, y);
+    });
+    r.t_stop = run.t_end;
+    r.final_state = run.final_state;
+    r.energy_identity_error = run.energy_identity_error;
+    r.max_constraint_residual = run.max_constraint_residual;
+    r.spin = spin_metrics(w.spin_t, w.spin_v);
+    if (run.status == Status::integration_failed) {
+      fail(r, SampleFailure::integration_failed, "integration failed at t = " + std::to_string(run.t_end) + " s");
+      return r;
+    }
+    r.simulated = true;
+    r.status = run.status;
+    const Observables fin = observe(model, run.final_state, w.ws);
+    r.dx1 = fin.dx1;
+    r.dx2 = fin.dx2;
+    r.dY = fin.Y1 - fin.Y2;
+    r.dZ = fin.Z1 - fin.Z2;
+    r.M_hat = fin.M_hat;
+    if (!d.evaluate.stability || (run.status != Status::held && d.evaluate.equilibrium == EquilibriumSource::simulation))
+      return r;
+
+    // The equilibrium (study_design.hpp, EquilibriumSource) and its linearisation.
+    analysis::EquilibriumOptions eq_opt;
+    analysis::Equilibrium eq;
+    if (d.evaluate.equilibrium == EquilibriumSource::simulation) {
+      const bool joints_at_rest =
+          run.final_state.segment<3>(StateIndex::nu).cwiseAbs().maxCoeff() < d.evaluate.settled_joint_rate;
+      Configuration<double> X = configuration_of(run.final_state);
+      r.equilibrium_source = "own_run";
+      if (!(r.spin.settled() && joints_at_rest)) {
+        Parameters settle = s.params;
+        settle.c_phi = d.evaluate.settle_c_phi;
+        const Model settle_model(settle, model.q0);  // the same controller reference q(0)
+        SimulationOptions so = s.sim;
+        so.t_end = d.evaluate.settle_time;
+        so.dt_out = 0;
+        const SimulationResult cont = simulate(settle_model, run.final_state, so);
+        if (cont.status != Status::held) {
+          fail(r, SampleFailure::equilibrium_not_converged,
+               "the settling run (c_phi = " + std::to_string(d.evaluate.settle_c_phi) + ") ended with " +
+                   std::string(status_name(cont.status)) + " at t = " + std::to_string(cont.t_end) + " s");
+          return r;
+        }
+        X = configuration_of(cont.final_state);
+        r.equilibrium_source = "settled";
+      }
+      eq = analysis::polish_equilibrium(model, X, eq_opt);
+    } else {
+      eq_opt.solver = d.evaluate.equilibrium == EquilibriumSource::ipopt ? analysis::EquilibriumSolver::ipopt
+                                                                          : analysis::EquilibriumSolver::nlopt;
+      eq = analysis::find_equilibrium(model, init->pose.X, eq_opt);
+      r.equilibrium_source = std::string(equilibrium_source_name(d.evaluate.equilibrium));
+    }
+    r.balance_residual = eq.balance_residual;
+    if (!eq.converged) {
+      fail(r, SampleFailure::equilibrium_not_converged, "equilibrium not converged: " + eq.message);
+      return r;
+    }
+    const analysis::StabilityReport rep = analysis::analyse_stability(model, eq.X);
+    r.has_stability = true;
+    r.verdict = rep.verdict;
+    r.spectral_abscissa = rep.spectral_abscissa;
+    r.spin_frequency_hz = rep.spin.frequency_hz;
+    r.spin_zeta = rep.spin.damping_ratio;
+  } catch (const std::exception& e) {
+    if (r.failure == SampleFailure::none) fail(r, SampleFailure::integration_failed, e.what());
+  } catch (...) {
+    if (r.failure == SampleFailure::none) fail(r, SampleFailure::integration_failed, "unknown error");
+  }
+  return r;
+}
+
+std::string samples_csv_header(const StudyDesign& d) {
+  std::string h = "sample";
+  for (const auto& n : d.input_names()) h += "," + n;
+  h += ",status,failure,t_stop,spin_peak,spin_rms_final,t_spin_settle,dx1,dx2,dY,dZ,M_hat,energy_identity_error,"
+       "max_constraint_residual";
+  if (d.evaluate.stability)
+    h += ",equilibrium_source,verdict,spectral_abscissa,spin_frequency_hz,spin_zeta,balance_residual";
+  h += ",error";
+  return h;
+}
+
+std::string samples_csv_row(const StudyDesign& d, const SampleResult& r) {
+  std::string out = std::to_string(r.inputs.index);
+  for (double v : r.inputs.values) put_number(out, v);
+  const double none = std::nan("");
+  const bool sim = r.simulated;
+  put_text(out, r.status_text());
+  put_text(out, sample_failure_name(r.failure));
+  put_number(out, sim ? r.t_stop : none);
+  put_number(out, sim ? r.spin.peak : none);
+  put_number(out, sim ? r.spin.rms_final : none);
+  put_number(out, sim ? r.spin.t_settle : none);
+  for (double v : {r.dx1, r.dx2, r.dY, r.dZ, r.M_hat, r.energy_identity_error, r.max_constraint_residual})
+    put_number(out, sim ? v : none);
+  if (d.evaluate.stability) {
+    put_text(out, r.equilibrium_source);
+    const bool st = r.has_stability;
+    put_text(out, st ? analysis::verdict_name(r.verdict) : "");
+    put_number(out, st ? r.spectral_abscissa : none);
+    put_number(out, st ? r.spin_frequency_hz : none);
+    put_number(out, st ? r.spin_zeta : none);
+    put_number(out, r.equilibrium_source.empty() ? none : r.balance_residual);
+  }
+  if (r.error.empty()) out += ',';
+  else put_quoted(out, r.error);
+  out += '\n';
+  return out;
+}
+
+}  // namespace softpinch::studies

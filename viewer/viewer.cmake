@@ -1,0 +1,68 @@
+# The 3-D run viewer (viewer/): its page template, with three.js inlined, built by
+# viewer/build.mjs from the npm packages pinned in viewer/package-lock.json, and compiled
+# into softpinch_studies (softpinch/studies/view.hpp). Included from studies/CMakeLists.txt,
+# in its scope, after softpinch_studies is defined.
+#
+# SOFTPINCH_BUILD_VIEWER is on by default when npm and node are found. Without it, the
+# rest builds as before and `softpinch view` says what was missing.
+find_program(SOFTPINCH_NPM_EXECUTABLE npm)
+find_program(SOFTPINCH_NODE_EXECUTABLE NAMES node nodejs)
+if(SOFTPINCH_NPM_EXECUTABLE AND SOFTPINCH_NODE_EXECUTABLE)
+  set(_softpinch_viewer_default ON)
+else()
+  set(_softpinch_viewer_default OFF)
+endif()
+option(SOFTPINCH_BUILD_VIEWER "Build the 3-D run viewer page (needs node and npm, and the npm registry once)"
+       ${_softpinch_viewer_default})
+
+set(_viewer_src ${PROJECT_SOURCE_DIR}/viewer)
+set(SOFTPINCH_VIEWER_BUILD_DIR ${PROJECT_BINARY_DIR}/viewer)
+if(SOFTPINCH_BUILD_VIEWER)
+  if(NOT SOFTPINCH_NPM_EXECUTABLE OR NOT SOFTPINCH_NODE_EXECUTABLE)
+    message(FATAL_ERROR "softpinch: SOFTPINCH_BUILD_VIEWER needs node and npm (scripts/install-deps.sh installs them); "
+                        "configure with -DSOFTPINCH_BUILD_VIEWER=OFF to build without the viewer")
+  endif()
+  set(_dir ${SOFTPINCH_VIEWER_BUILD_DIR})
+  file(MAKE_DIRECTORY ${_dir})
+  # The packages, exactly as locked (three.js, esbuild, playwright-core for the browser
+  # test; no package downloads a browser).
+  add_custom_command(
+    OUTPUT ${_dir}/npm-ci.stamp
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_viewer_src}/package.json ${_viewer_src}/package-lock.json ${_dir}
+    COMMAND ${SOFTPINCH_NPM_EXECUTABLE} ci --no-audit --no-fund --ignore-scripts --prefer-offline --loglevel=error
+    COMMAND ${CMAKE_COMMAND} -E touch ${_dir}/npm-ci.stamp
+    WORKING_DIRECTORY ${_dir}
+    DEPENDS ${_viewer_src}/package.json ${_viewer_src}/package-lock.json
+    COMMENT "viewer: npm ci (packages of viewer/package-lock.json)"
+    VERBATIM)
+  file(GLOB _viewer_js CONFIGURE_DEPENDS ${_viewer_src}/src/*.js)
+  add_custom_command(
+    OUTPUT ${_dir}/view_template.cpp ${_dir}/view_template.html
+    COMMAND ${SOFTPINCH_NODE_EXECUTABLE} ${_viewer_src}/build.mjs --modules ${_dir}/node_modules
+            --html ${_dir}/view_template.html --cpp ${_dir}/view_template.cpp
+    DEPENDS ${_dir}/npm-ci.stamp ${_viewer_src}/build.mjs ${_viewer_src}/index.html ${_viewer_js}
+    COMMENT "viewer: page template (three.js inlined)"
+    VERBATIM)
+  target_sources(softpinch_studies PRIVATE ${_dir}/view_template.cpp)
+  message(STATUS "softpinch: viewer on (npm: ${SOFTPINCH_NPM_EXECUTABLE})")
+else()
+  set(_absent "")
+  if(NOT SOFTPINCH_NPM_EXECUTABLE)
+    list(APPEND _absent npm)
+  endif()
+  if(NOT SOFTPINCH_NODE_EXECUTABLE)
+    list(APPEND _absent node)
+  endif()
+  if(_absent)
+    string(JOIN " and " _absent_text ${_absent})
+    string(CONCAT _missing "this softpinch was built without the viewer: ${_absent_text} not found when it was "
+                  "configured. Install nodejs and npm (scripts/install-deps.sh), then configure and build again")
+  else()
+    string(CONCAT _missing "this softpinch was built without the viewer (SOFTPINCH_BUILD_VIEWER=OFF): "
+                  "configure with -DSOFTPINCH_BUILD_VIEWER=ON and build again")
+  endif()
+  target_sources(softpinch_studies PRIVATE softpinch/studies/view_template_missing.cpp)
+  set_source_files_properties(softpinch/studies/view_template_missing.cpp PROPERTIES
+                              COMPILE_DEFINITIONS "SOFTPINCH_VIEWER_MISSING=\"${_missing}\"")
+  message(STATUS "softpinch: viewer off (${_missing})")
+endif()

@@ -10,7 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SOFTPINCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SOFTPINCH_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 # AddressSanitizer + UndefinedBehaviorSanitizer on everything built here; any finding aborts
-# (CI: .ci/run, with the suppressions of cmake/sanitizer-suppressions/).
+# (CI: .ci/run, with the suppressions of cmake/sanitizers/).
 option(SOFTPINCH_SANITIZE "Build with -fsanitize=address,undefined -fno-sanitize-recover=all" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

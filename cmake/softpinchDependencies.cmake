@@ -12,6 +12,7 @@ set(_softpinch_find_tomlplusplus "find_dependency(tomlplusplus)")
 set(_softpinch_find_NLopt "find_dependency(NLopt)")
 set(_softpinch_find_OpenMP "find_dependency(OpenMP)")
 set(_softpinch_find_Threads "find_dependency(Threads)")
+set(_softpinch_find_MPI "find_dependency(MPI COMPONENTS CXX)")
 # Ipopt has no CMake package on Debian: pkg-config, as analysis/CMakeLists.txt finds it.
 set(_softpinch_find_PkgConfig_IPOPT
     "find_dependency(PkgConfig)\nif(NOT TARGET PkgConfig::IPOPT)\n  pkg_check_modules(IPOPT REQUIRED QUIET IMPORTED_TARGET ipopt)\nendif()")

@@ -11,6 +11,9 @@ export DEBIAN_FRONTEND=noninteractive
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev \
   coinor-libipopt-dev libnlopt-cxx-dev \
   gnuplot-nox
+# Studies across MPI ranks (softpinch study under mpirun; CMake option SOFTPINCH_WITH_MPI):
+# Open MPI. Without it softpinch builds and runs as before, on one machine.
+"${as_root[@]}" apt-get install -y -qq --no-install-recommends libopenmpi-dev openmpi-bin
 # The 3-D viewer (viewer/): Node.js and npm build its page from the npm packages pinned in
 # viewer/package-lock.json (three.js; fetched from the npm registry by the build), and its
 # browser test drives Debian's Chromium, headless. A Node.js that brings its own npm is

@@ -4,6 +4,7 @@ add_library(softpinch_studies
   softpinch/studies/study_design.cpp
   softpinch/studies/study_sample.cpp
   softpinch/studies/study_run.cpp
+  softpinch/studies/study_merge.cpp
   softpinch/studies/study_maps.cpp
   softpinch/studies/trajectory_csv.cpp
   softpinch/studies/json_output.cpp
@@ -51,12 +52,44 @@ add_executable(softpinch
   cli/cmd_equilibrium.cpp
   cli/cmd_study.cpp
   cli/cmd_view.cpp)
+# Studies across MPI ranks (mpirun -n R softpinch study FILE): study_mpi.cpp, in the command
+# only (the installed libraries do not need MPI). Without MPI the command runs as before.
+# MPI comes first on the link line, before Ipopt: Debian's sequential MUMPS (under Ipopt)
+# exports stubs of MPI_Init, MPI_Comm_rank and MPI_Finalize, and the first library loaded
+# that defines a symbol is the one every call gets.
+option(SOFTPINCH_WITH_MPI "Build softpinch study's MPI runner when MPI is found" ON)
+if(SOFTPINCH_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # MPI's C interface only, not the old C++ bindings
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(SOFTPINCH_WITH_MPI AND MPI_CXX_FOUND)
+  target_sources(softpinch PRIVATE softpinch/studies/study_mpi.cpp)
+  target_link_libraries(softpinch PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(softpinch PRIVATE SOFTPINCH_WITH_MPI)
+  set(SOFTPINCH_MPI_BUILT ON PARENT_SCOPE)
+  # For tests/: Open MPI's mpirun wants --allow-run-as-root as root and --oversubscribe for
+  # more ranks than cores.
+  set(_mpiexec_version "")
+  if(MPIEXEC_EXECUTABLE)
+    execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE _mpiexec_version ERROR_QUIET)
+  endif()
+  if(_mpiexec_version MATCHES "Open MPI|OpenRTE")
+    set(SOFTPINCH_MPIRUN_FLAGS "--allow-run-as-root --oversubscribe" PARENT_SCOPE)
+  else()
+    set(SOFTPINCH_MPIRUN_FLAGS "" PARENT_SCOPE)
+  endif()
+  message(STATUS "softpinch: studies across MPI ranks (MPI ${MPI_CXX_VERSION})")
+else()
+  set(SOFTPINCH_MPI_BUILT OFF PARENT_SCOPE)
+  message(STATUS "softpinch: studies without MPI (SOFTPINCH_WITH_MPI=${SOFTPINCH_WITH_MPI}, MPI found: ${MPI_CXX_FOUND})")
+endif()
 target_link_libraries(softpinch PRIVATE softpinch::studies softpinch::analysis CLI11::CLI11)
 # build/softpinch, beside the build's other outputs.
 set_target_properties(softpinch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 install(TARGETS softpinch_studies EXPORT softpinchTargets)
 install(TARGETS softpinch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "study_mpi.hpp" EXCLUDE)  # the MPI runner is the command's, not the libraries'
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/scenarios)
 install(FILES spin_map.toml stiffness_damping_map.toml pose_basin.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)

@@ -82,3 +82,19 @@ add_subdirectory(viewer)
 softpinch_add_test(test_study_cli test_study_cli.cpp)
 target_compile_definitions(test_study_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")
 add_dependencies(test_study_cli softpinch)
+
+# Studies split into shards (--shard I/N, one job of an array each) and merged again.
+softpinch_add_test(test_study_shards test_study_shards.cpp)
+target_link_libraries(test_study_shards PRIVATE softpinch::studies nlohmann_json::nlohmann_json)
+target_compile_definitions(test_study_shards PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")
+add_dependencies(test_study_shards softpinch)
+# Studies across MPI ranks: only when the command is built with MPI and mpirun is there
+# (with SOFTPINCH_MPIRUN_FLAGS, studies/CMakeLists.txt).
+if(SOFTPINCH_MPI_BUILT AND MPIEXEC_EXECUTABLE)
+  softpinch_add_test(test_study_mpi test_study_mpi.cpp)
+  target_link_libraries(test_study_mpi PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_study_mpi PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
+                                                    SOFTPINCH_MPIRUN="${MPIEXEC_EXECUTABLE}"
+                                                    SOFTPINCH_MPIRUN_FLAGS="${SOFTPINCH_MPIRUN_FLAGS}")
+  add_dependencies(test_study_mpi softpinch)
+endif()

@@ -81,10 +81,20 @@ std::map<std::string, std::string> plant_old_outputs(const fs::path& dir, const 
 }
 
 void expect_unchanged(const fs::path& dir, const std::map<std::string, std::string>& old) {
-  for (const auto& [name, text] : old) EXPECT_EQ(slurp(dir / name), text) << name << " changed";
+  for (const auto& [name, text] : old) {
+    // Not read through a link: a renamed link to /dev/full reads as endless zeros.
+    if (!fs::is_regular_file(fs::symlink_status(dir / name))) {
+      ADD_FAILURE() << name << " is no longer the regular file it was";
+      continue;
+    }
+    EXPECT_EQ(slurp(dir / name), text) << name << " changed";
+  }
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_NE(e.path().extension(), ".partial") << "left behind: " << e.path();
 }
+
+// paper's X_d, stored: `stability --at` only polishes it (milliseconds, not a search).
+const std::string kAtEquilibrium = "--at " + std::string(SOFTPINCH_TEST_SCENARIOS) + "/paper_equilibrium.json";
 
 const std::vector<std::string> kSimulateOutputs = {"trajectory.csv", "summary.json", "transients.gp",
                                                    "transients.png"};
@@ -240,7 +250,7 @@ TEST_P(BadInput, ExitsNonZeroWithOneLineAndWritesNothing) {
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find(expected), std::string::npos) << r.out;
   EXPECT_EQ(lines(r.out), 1) << r.out;
-  EXPECT_LT(r.out.size(), 400u) << "a long value is shortened: " << r.out;
+  EXPECT_LT(r.out.size(), 250u) << "a long value is shortened: " << r.out;
   EXPECT_FALSE(fs::exists(dir)) << "wrote output for bad input: " << args;
 }
 
@@ -310,6 +320,12 @@ TEST(ExitCodes, ParserErrorsAreBadInputWithOneLine) {
     EXPECT_EQ(lines(r.out), 1) << cmd << ": " << r.out;
     EXPECT_EQ(r.out.rfind("softpinch: error: ", 0), 0u) << r.out;
   }
+}
+
+// The report on stdout is an output too.
+TEST(ExitCodes, AFullStandardOutputIsAnIoFailure) {
+  EXPECT_EQ(run("desired-compression paper >/dev/full").exit_code, 2);
+  EXPECT_EQ(run("desired-compression paper >/dev/null").exit_code, 0);
 }
 
 TEST(ExitCodes, AMistypedCommandSuggestsTheRightOne) {
@@ -406,6 +422,21 @@ TEST_P(FullDisk, SimulateKeepsEveryEarlierOutput) {
 INSTANTIATE_TEST_SUITE_P(EachOutput, FullDisk,
                          ::testing::Values("trajectory.csv", "summary.json", "transients.gp", "transients.png"));
 
+// A sweep's rows on a full disk: today's code exited 0 with a cut file.
+TEST(FullDisk, StabilitySweepKeepsEveryEarlierOutput) {
+  for (const char* full : {"stability_sweep.csv", "stability_sweep_eigenvalues.csv", "stability.json"}) {
+    const fs::path dir = fresh_dir(std::string("full_") + full);
+    const auto old = plant_old_outputs(dir, {"stability.json", "stability_sweep.csv", "stability_sweep_eigenvalues.csv"});
+    fs::create_symlink("/dev/full", dir / (std::string(full) + ".partial"));
+    const CommandResult r =
+        run("stability paper " + kAtEquilibrium + " --no-plot --sweep c_phi=1e-4:1e-2:40:log --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 2) << full << ": " << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find((dir / full).string()), std::string::npos) << r.out;
+    expect_unchanged(dir, old);
+  }
+}
+
 // The case: a sweep onto a really full file system (a 64 KiB tmpfs).
 TEST(FullDisk, StabilitySweepOntoASmallTmpfs) {
   const fs::path dir = fresh_dir("tmpfs");
@@ -419,7 +450,7 @@ TEST(FullDisk, StabilitySweepOntoASmallTmpfs) {
   } unmount{dir};
   const auto old = plant_old_outputs(dir, {"stability.json", "stability_sweep.csv", "stability_sweep_eigenvalues.csv"});
   const CommandResult r =
-      run("stability paper --solver nlopt --no-plot --sweep c_phi=1e-6:1e-2:400:log --out " + dir.string());
+      run("stability paper " + kAtEquilibrium + " --no-plot --sweep c_phi=1e-6:1e-2:400:log --out " + dir.string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_EQ(lines(r.out), 1) << r.out;
   EXPECT_NE(r.out.find("No space left on device"), std::string::npos) << r.out;
@@ -480,6 +511,11 @@ TEST(Outputs, AFolderWithAQuoteInItsName) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(r.out.find("not drawn"), std::string::npos) << r.out;
   EXPECT_GT(fs::file_size(dir / "transients.png"), 1000u);
+  const CommandResult s =
+      run("stability paper " + kAtEquilibrium + " --sweep c_phi=1e-3:2e-3:2 --out " + shell_quoted(dir.string()));
+  ASSERT_EQ(s.exit_code, 0) << s.out;
+  EXPECT_EQ(s.out.find("not drawn"), std::string::npos) << s.out;
+  EXPECT_GT(fs::file_size(dir / "stability_sweep.png"), 1000u);
 }
 
 // ---- Interrupts: exit 130, earlier outputs kept, no gnuplot left running ----------------
@@ -493,7 +529,7 @@ TEST(Interrupt, DuringThePicture) {
   const fs::path pids = bin / "pids";
   {
     std::ofstream g(bin / "gnuplot");
-    g << "#!/bin/sh\necho $$ > " << shell_quoted(pids.string() + ".tmp") << "\nsleep 300 &\necho $! >> "
+    g << "#!/bin/sh\necho $$ > " << shell_quoted(pids.string() + ".tmp") << "\nsleep 120 &\necho $! >> "
       << shell_quoted(pids.string() + ".tmp") << "\nmv " << shell_quoted(pids.string() + ".tmp") << " "
       << shell_quoted(pids.string()) << "\nwait\n";
   }

@@ -375,8 +375,12 @@ TEST(StudyMaps, WritesTheMapTablesAndScripts) {
   StudyRunOptions o{temp_dir("maps")};
   o.threads = 2;
   run_study(d, o);
-  const StudyMaps maps = write_study_maps(d, o.dir, false);
+  const StudyMaps maps = write_study_maps(d, o.dir, true);
   for (const char* f : {"map.csv", "map.gp", "basin.gp", "scatter.gp"}) EXPECT_TRUE(fs::exists(o.dir / f)) << f;
+  if (maps.message.empty()) {  // gnuplot is there: every picture drawn, complete
+    EXPECT_EQ(maps.images.size(), 3u);
+    for (const auto& png : maps.images) EXPECT_GT(fs::file_size(png), 1000u) << png;
+  }
   std::ifstream in(o.dir / "map.csv");
   std::string header, line;
   std::getline(in, header);

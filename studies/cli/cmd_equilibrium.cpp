@@ -80,7 +80,7 @@ Observables at_rest(const Model& m, const Configuration<double>& X) {
 }
 
 // The simulation ended before its end: the run's own checks failed (exit 3), or the
-// grasp failed (bad input: that scenario has no rest point to reach this way).
+// grasp failed (exit 1: no rest point was reached this way).
 struct RunNotHeld : std::runtime_error {
   RunNotHeld(const std::string& what, bool integration_failed)
       : std::runtime_error(what), integration_failed(integration_failed) {}

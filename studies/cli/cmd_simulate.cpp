@@ -18,6 +18,7 @@
 #include "softpinch/studies/plot.hpp"
 #include "softpinch/studies/progress.hpp"
 #include "softpinch/studies/trajectory_csv.hpp"
+#include "softpinch/studies/view.hpp"
 
 namespace softpinch::cli {
 
@@ -27,7 +28,7 @@ struct SimulateArgs {
   ScenarioArgs scenario;
   std::string t_end, dt_out, out;
   LimitArgs limits;
-  bool no_plot = false, quiet = false;
+  bool no_plot = false, quiet = false, view = false;
 };
 
 void print_summary(const studies::Scenario& s, const SimulationResult& r, const Observables& f,
@@ -118,14 +119,14 @@ studies::Scenario checked_scenario(const SimulateArgs& a) {
   return s;
 }
 
-int run_simulate(const SimulateArgs& a) {
+}  // namespace
+
+int simulate_into(const studies::Scenario& s, const std::filesystem::path& dir, const SimulateOutputs& a) {
   // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
   studies::install_interrupt_handlers();
-  // Everything that can reject the input runs before anything is written.
-  const studies::Scenario s = checked_scenario(a);
+  if (a.view && !studies::viewer_available()) throw studies::ViewError(studies::viewer_missing_reason());
   const studies::InitialState init = studies::initial_state(s);
   const Model& model = init.model;
-  const std::filesystem::path dir = output_directory(a.out, s);
   studies::ensure_writable_directory(dir);
 
   // Every output is staged and renamed at the end, together, or not at all.
@@ -161,12 +162,24 @@ int run_simulate(const SimulateArgs& a) {
   outputs.commit();
 
   print_summary(s, r, fin, model.dxd, dir, plot ? &*plot : nullptr);
+  if (a.view) {
+    const studies::ViewResult v = studies::write_view(dir);
+    std::printf("  view          %s\n", v.file.string().c_str());
+  }
   const std::string failure = failure_line(r, trajectory, non_finite);
   if (!failure.empty()) {
     std::fprintf(stderr, "softpinch: %s\n", failure.c_str());
     return studies::kExitIntegrationFailed;
   }
   return studies::kExitDone;
+}
+
+namespace {
+
+int run_simulate(const SimulateArgs& a) {
+  // Everything that can reject the input runs before anything is written.
+  const studies::Scenario s = checked_scenario(a);
+  return simulate_into(s, output_directory(a.out, s), {a.no_plot, a.quiet, a.view});
 }
 
 }  // namespace
@@ -181,6 +194,7 @@ Command add_simulate_command(CLI::App& app) {
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw transients.png");
   sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  sub->add_flag("--view", args->view, "also write DIR/view.html, the run in 3-D (as softpinch view DIR)");
   add_limit_options(sub, args->limits, true);
   return {sub, [args] { return run_simulate(*args); }};
 }

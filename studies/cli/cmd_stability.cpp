@@ -333,12 +333,12 @@ int run_stability(const StabilityArgs& a) {
     else if (plot) std::printf("  picture       not drawn: %s\n", plot->message.c_str());
   }
   if (!json_non_finite.empty() || num.non_finite > 0) {
-    std::fprintf(stderr, "softpinch: not converged: non-finite numbers in %s%s%s, written as nan/inf%s\n",
-                 json_non_finite.empty() ? "" : ("stability.json (" + json_non_finite.front() +
-                                                 (json_non_finite.size() > 1 ? ", ...)" : ")")).c_str(),
-                 !json_non_finite.empty() && num.non_finite > 0 ? " and " : "",
-                 num.non_finite > 0 ? "the sweep's CSV files" : "",
-                 json_non_finite.empty() ? "" : " (listed under non_finite)");
+    std::string where;
+    if (!json_non_finite.empty())
+      where = "stability.json (" + json_non_finite.front() + (json_non_finite.size() > 1 ? ", ..." : "") +
+              ", listed under non_finite)";
+    if (num.non_finite > 0) where += (where.empty() ? "" : " and ") + std::string("the sweep's CSV files");
+    std::fprintf(stderr, "softpinch: not converged: non-finite numbers in %s, written as nan/inf\n", where.c_str());
     return studies::kExitNotConverged;
   }
   return studies::kExitDone;

@@ -12,6 +12,8 @@
 #include "softpinch/studies/interrupt.hpp"
 #include "softpinch/studies/output_file.hpp"
 #include "softpinch/studies/study_maps.hpp"
+#include "softpinch/studies/study_merge.hpp"
+#include "softpinch/studies/study_mpi.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -25,7 +27,16 @@ struct StudyArgs {
   std::string out;
   int threads = 0;
   long long sample = -1;
-  bool fresh = false, dry_run = false, quiet = false, plot_only = false, no_plot = false;
+  bool fresh = false, dry_run = false, quiet = false, plot_only = false, no_plot = false, view = false;
+  std::string shard;       // --shard I/N
+  int master_threads = -1;  // --master-threads (MPI rank 0)
+};
+
+// softpinch study merge DIR_1 ... DIR_N --out DIR
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string out, study;
+  bool no_plot = false;
 };
 
 std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
@@ -50,12 +61,27 @@ int run_replay(const studies::StudyDesign& d, const StudyArgs& a, const std::fil
   for (size_t k = 0; k < names.size(); ++k)
     std::printf("  %-13s %.17g\n", names[k].c_str(), r.inputs.values[k]);
   std::printf("  row           %s", studies::samples_csv_row(d, r).c_str());
-  (void)dir;
-  return r.simulated ? studies::kExitDone : studies::kExitIntegrationFailed;
+  if (!r.simulated) {
+    std::fprintf(stderr, "softpinch: sample %lld has no run to replay: %s\n", a.sample, r.error.c_str());
+    return r.failure == studies::SampleFailure::integration_failed ? studies::kExitIntegrationFailed
+                                                                  : studies::kExitBadInput;
+  }
+  // The same run as a `softpinch simulate` of the sample's scenario: the same inputs and
+  // steps, so its end state is the row's; trajectory, summary, picture (and view) beside.
+  studies::Scenario s = studies::sample_scenario(d, r.inputs);
+  s.name = d.name + "_sample_" + std::to_string(a.sample);
+  studies::validate_scenario(s);
+  return simulate_into(s, dir / ("sample_" + std::to_string(a.sample)), {a.no_plot, a.quiet, a.view});
 }
 
 int run_study_command(const StudyArgs& a) {
   studies::install_interrupt_handlers();
+  if (a.file.empty())
+    throw studies::StudyError("a study is required: softpinch study FILE [options], or softpinch study merge DIR_1 ... "
+                              "DIR_N --out DIR (softpinch study --help)");
+  const studies::MpiLaunch launch = studies::mpi_launch_from_environment();
+  // Under mpirun, only rank 0 prints a dry run, replays or redraws.
+  if (launch.rank > 0 && (a.dry_run || a.sample >= 0 || a.plot_only)) return studies::kExitDone;
   const studies::StudyDesign d = studies::load_study(a.file, a.sets);
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / d.name : std::filesystem::path(a.out);
   for (const auto& w : d.warnings) std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str());
@@ -64,6 +90,10 @@ int run_study_command(const StudyArgs& a) {
     return studies::kExitDone;
   }
   if (a.sample >= 0) return run_replay(d, a, dir);
+  const studies::StudyShard shard = a.shard.empty() ? studies::StudyShard{} : studies::parse_shard(a.shard);
+  if (a.plot_only && !shard.whole())
+    throw studies::StudyError("--plot-only --shard " + a.shard + ": a shard has no maps; merge the shards (softpinch "
+                              "study merge) and draw those");
   if (a.plot_only) {
     const studies::StudyMaps maps = studies::write_study_maps(d, dir, true);
     std::printf("softpinch study %s  maps redrawn from %s\n", d.name.c_str(), (dir / "samples.csv").string().c_str());
@@ -75,6 +105,9 @@ int run_study_command(const StudyArgs& a) {
   opt.dir = dir;
   opt.threads = a.threads;
   opt.fresh = a.fresh;
+  opt.shard = shard;
+  opt.sets = a.sets;
+  opt.master_threads = a.master_threads;
   const bool tty = isatty(fileno(stderr));
   if (!a.quiet) {
     opt.progress_seconds = tty ? 0.5 : 10.0;
@@ -85,8 +118,28 @@ int run_study_command(const StudyArgs& a) {
                    status_counts(p.counts).c_str(), tty ? "\033[K" : "\n");
     };
   }
+#ifdef SOFTPINCH_WITH_MPI
+  const studies::StudyRunSummary sum = launch.launched ? studies::run_study_mpi(d, opt) : studies::run_study(d, opt);
+#else
+  if (launch.ranks > 1)
+    throw studies::StudyError("this softpinch is built without MPI, so each of the " + std::to_string(launch.ranks) +
+                              " ranks would run the whole study into " + dir.string() +
+                              ": refused; rebuild with MPI (docs/studies.md) or run one process");
   const studies::StudyRunSummary sum = studies::run_study(d, opt);
+#endif
+  if (sum.worker)  // an MPI rank other than 0: rank 0 reports
+    return sum.outcome == studies::StudyOutcome::completed     ? studies::kExitDone
+           : sum.outcome == studies::StudyOutcome::interrupted ? studies::kExitInterrupted
+                                                               : studies::kExitBadInput;
   if (tty && !a.quiet) std::fprintf(stderr, "\n");
+  if (sum.outcome == studies::StudyOutcome::failed) {
+    std::fprintf(stderr,
+                 "softpinch: error: %s; %lld of %lld samples are finished and kept in %s; run the same command again "
+                 "to continue\n",
+                 sum.message.c_str(), static_cast<long long>(sum.resumed + sum.evaluated),
+                 static_cast<long long>(sum.total), (dir / "samples.csv").string().c_str());
+    return studies::kExitBadInput;
+  }
   if (sum.outcome == studies::StudyOutcome::interrupted) {
     std::fprintf(stderr,
                  "softpinch: interrupted: %lld of %lld samples are finished and kept in %s; run the same command "
@@ -96,12 +149,22 @@ int run_study_command(const StudyArgs& a) {
     return studies::kExitInterrupted;
   }
   const auto& st = sum.statistics;
-  std::printf("softpinch study %s  (%s), design %s\n", d.name.c_str(), d.source.string().c_str(),
-              studies::design_hash(d).c_str());
-  std::printf("  samples       %lld (%lld evaluated now, %lld found finished), %d threads, %.3g s, %.1f samples/s\n",
+  std::printf("softpinch study %s  (%s), design %s%s\n", d.name.c_str(), d.source.string().c_str(),
+              studies::design_hash(d).c_str(), shard.whole() ? "" : (", shard " + shard.text()).c_str());
+  const std::string ranks = sum.ranks > 1 ? std::to_string(sum.ranks) + " ranks x " : "";
+  std::printf("  samples       %lld (%lld evaluated now, %lld found finished), %s%d threads, %.3g s, %.1f samples/s\n",
               static_cast<long long>(sum.total), static_cast<long long>(sum.evaluated),
-              static_cast<long long>(sum.resumed), sum.threads, sum.wall_seconds,
+              static_cast<long long>(sum.resumed), ranks.c_str(), sum.threads, sum.wall_seconds,
               sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0);
+  if (!shard.whole()) {
+    std::string counts;
+    for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
+    std::printf("  status        %s\n", counts.c_str());
+    std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+    std::printf("  next          softpinch study merge DIR_1 ... DIR_%lld --out DIR, once every shard is finished\n",
+                static_cast<long long>(shard.count));
+    return studies::kExitDone;
+  }
   std::string counts;
   for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
   std::printf("  status        %s\n", counts.c_str());
@@ -118,6 +181,28 @@ int run_study_command(const StudyArgs& a) {
   return studies::kExitDone;
 }
 
+int run_merge_command(const MergeArgs& a) {
+  studies::install_interrupt_handlers();
+  studies::StudyMergeOptions opt;
+  for (const auto& s : a.shards) opt.shards.emplace_back(s);
+  opt.out = a.out;
+  opt.study_file = a.study;
+  const studies::StudyMergeSummary sum = studies::merge_study_shards(opt);
+  const studies::StudyDesign& d = sum.design;
+  const std::filesystem::path dir(a.out);
+  std::printf("softpinch study merge %s  (%s), design %s\n", d.name.c_str(), d.source.string().c_str(),
+              studies::design_hash(d).c_str());
+  std::printf("  samples       %lld from %lld shards, each sample once, %.3g s\n", static_cast<long long>(sum.samples),
+              static_cast<long long>(sum.shard_count), sum.wall_seconds);
+  const auto& held = sum.statistics["basin_stability"]["held"];
+  std::printf("  basin         held %.4g +- %.2g (95 %% Wilson %.4g to %.4g; %lld of %lld)\n",
+              held["fraction"].get<double>(), held["standard_error"].get<double>(), held["wilson95_low"].get<double>(),
+              held["wilson95_high"].get<double>(), held["successes"].get<long long>(), held["trials"].get<long long>());
+  std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+  if (!a.no_plot) print_maps(studies::write_study_maps(d, dir, true));
+  return studies::kExitDone;
+}
+
 }  // namespace
 
 Command add_study_command(CLI::App& app) {
@@ -125,8 +210,7 @@ Command add_study_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "study", "a parameter study over a grid and/or random inputs, in parallel and resumable; writes "
                "DIR/samples.csv, DIR/study.json and maps (docs/studies.md)");
-  sub->add_option("study", args->file, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path")
-      ->required();
+  sub->add_option("study", args->file, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path");
   sub->add_option("--set", args->sets, "override one setting of the base scenario, NAME=VALUE (repeatable)")
       ->type_name("NAME=VALUE")
       ->allow_extra_args(false);
@@ -134,13 +218,29 @@ Command add_study_command(CLI::App& app) {
   sub->add_option("--threads", args->threads, "threads (default: every core)")->check(CLI::Range(1, 4096));
   sub->add_flag("--fresh", args->fresh, "discard DIR's earlier results and start over");
   sub->add_flag("--dry-run", args->dry_run, "print the resolved design and write nothing");
-  sub->add_option("--sample", args->sample, "replay sample I alone and print its row")
+  sub->add_option("--sample", args->sample, "replay sample I as a simulate run into DIR/sample_I (trajectory, summary, picture) and print its row")
       ->type_name("I")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--view", args->view, "with --sample: also write the replay's view.html (the run in 3-D)");
   sub->add_flag("--plot-only", args->plot_only, "redraw the maps from DIR's finished results");
   sub->add_flag("--no-plot", args->no_plot, "do not draw the maps");
   sub->add_flag("--quiet", args->quiet, "no progress lines");
-  return {sub, [args] { return run_study_command(*args); }};
+  sub->add_option("--shard", args->shard, "run shard I of N only: the samples i with i mod N = I-1 (job arrays)")
+      ->type_name("I/N");
+  sub->add_option("--master-threads", args->master_threads,
+                  "under mpirun: rank 0's evaluating threads (default --threads; 0: rank 0 only hands out work)")
+      ->check(CLI::Range(0, 4096));
+  auto margs = std::make_shared<MergeArgs>();
+  CLI::App* merge = sub->add_subcommand(
+      "merge", "join the finished shards of a study (--shard I/N runs) into one result, checked: one design, "
+               "every sample once; writes DIR/samples.csv, study.json, basin.csv and maps");
+  merge->add_option("shards", margs->shards, "the shards' folders (DIR_1 ... DIR_N, any order)")->required();
+  merge->add_option("--out", margs->out, "the merged result's folder")->required()->type_name("DIR");
+  merge->add_option("--study", margs->study,
+                    "the study file the shards ran (default: the one their design.json names)")
+      ->type_name("FILE");
+  merge->add_flag("--no-plot", margs->no_plot, "do not draw the maps");
+  return {sub, [args, margs, merge] { return merge->parsed() ? run_merge_command(*margs) : run_study_command(*args); }};
 }
 
 }  // namespace softpinch::cli

@@ -41,6 +41,14 @@ struct LimitArgs {
 void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows);
 studies::RunLimits resolve_limits(const LimitArgs& args);
 
+// A `softpinch simulate` run of an already checked scenario into DIR: trajectory.csv,
+// summary.json, transients.png (and view.html), committed together; returns the exit code.
+// Shared by `simulate` and `study --sample I`.
+struct SimulateOutputs {
+  bool no_plot = false, quiet = false, view = false;
+};
+int simulate_into(const studies::Scenario& s, const std::filesystem::path& dir, const SimulateOutputs& outputs);
+
 Command add_simulate_command(CLI::App& app);
 Command add_desired_compression_command(CLI::App& app);
 Command add_parameters_command(CLI::App& app);

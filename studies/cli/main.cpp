@@ -1,6 +1,8 @@
 // softpinch: simulate and analyse 3-D pinching by two soft-tipped fingers.
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 
@@ -62,8 +64,15 @@ int main(int argc, char** argv) {
     return bad_input(studies::shown(e.what(), 300) + " (softpinch " + (known ? first + " " : "") + "--help)");
   }
   try {
-    for (const auto& c : commands)
-      if (c.app->parsed()) return c.run();
+    for (const auto& c : commands) {
+      if (!c.app->parsed()) continue;
+      const int code = c.run();
+      // The report on stdout is an output too: a full disk or a closed pipe under it is an
+      // I/O failure, not "done".
+      if (std::fflush(stdout) != 0 || std::ferror(stdout))
+        return bad_input(std::string("cannot write the standard output: ") + std::strerror(errno));
+      return code;
+    }
   } catch (const studies::Interrupted&) {
     std::fprintf(stderr, "%s\n", studies::kInterruptedMessage);
     return studies::kExitInterrupted;

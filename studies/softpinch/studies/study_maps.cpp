@@ -26,13 +26,6 @@ std::string num(double v) {
   return std::string(buf, res.ptr);
 }
 
-// A gnuplot string literal (double quotes, escaped), safe for any path.
-std::string gq(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return q + "\"";
-}
-
 std::string unit_of(const std::string& name) {
   static const std::map<std::string, std::string> units = {
       {"t_stop", "s"},         {"spin_peak", "rad/s"},        {"spin_rms_final", "rad/s"},
@@ -59,7 +52,7 @@ std::string tics(const GridAxis& ax) {
     if (k % every != 0 && k + 1 != n) continue;
     char buf[48];
     std::snprintf(buf, sizeof buf, "%.3g", ax.values[k]);
-    out += (out.size() > 1 ? ", " : "") + gq(buf) + " " + std::to_string(k);
+    out += (out.size() > 1 ? ", " : "") + gnuplot_quoted(buf) + " " + std::to_string(k);
   }
   return out + ")";
 }
@@ -112,8 +105,16 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
     throw StudyError(samples.string() + " holds " + std::to_string(rows) + " of " + std::to_string(d.sample_count()) +
                      " samples; finish the study (run it again) before drawing its maps");
 
+  struct Picture {
+    fs::path script;
+    std::string comment;
+    bool uses_map;  // reads map.csv (as the gnuplot variable mapdata)
+    fs::path image;
+    std::string body;
+  };
   OutputSet out;
-  std::vector<fs::path> scripts;
+  AtomicFile* map_file = nullptr;
+  std::vector<Picture> pictures;
   const std::string title = "softpinch study " + d.name;
   const std::string metric = d.maps.metric;
   const bool random = !d.random.empty();
@@ -121,6 +122,7 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
 
   if (!d.axes.empty()) {
     AtomicFile& csv = out.add(map_csv);
+    map_file = &csv;
     std::string h = "grid_point";
     for (size_t a = 0; a < d.axes.size(); ++a) h += ",i" + std::to_string(a);
     for (const auto& ax : d.axes) h += "," + ax.name;
@@ -136,24 +138,27 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
         idx[a] = rest % static_cast<std::int64_t>(d.axes[a].values.size());
         rest /= static_cast<std::int64_t>(d.axes[a].values.size());
       }
-      for (auto k : idx) row += "," + std::to_string(k);
-      for (double v : grid_values(d, g)) row += "," + num(v);
+      auto field = [&row](const std::string& v) {
+        row += ',';
+        row += v;
+      };
+      for (auto k : idx) field(std::to_string(k));
+      for (double v : grid_values(d, g)) field(num(v));
       const Proportion held = proportion(c.held, c.samples), stable = proportion(c.stable, c.samples);
-      row += "," + std::to_string(c.samples) + "," +
-             (c.with_metric ? num(c.metric_sum / static_cast<double>(c.with_metric)) : std::string()) + "," +
-             num(held.fraction) + "," + num(held.wilson_low) + "," + num(held.wilson_high) + ",";
-      if (d.evaluate.stability) row += num(stable.fraction) + "," + num(stable.wilson_low) + "," + num(stable.wilson_high);
-      else row += ",,";
-      row += "," + std::to_string(c.failed) + "," + std::to_string(c.unstable);
+      field(std::to_string(c.samples));
+      field(c.with_metric ? num(c.metric_sum / static_cast<double>(c.with_metric)) : std::string());
+      for (double v : {held.fraction, held.wilson_low, held.wilson_high}) field(num(v));
+      for (double v : {stable.fraction, stable.wilson_low, stable.wilson_high})
+        field(d.evaluate.stability ? num(v) : std::string());
+      field(std::to_string(c.failed));
+      field(std::to_string(c.unstable));
       csv << row << "\n";
     }
     maps.written.push_back(map_csv);
 
     std::ostringstream gp;
-    const fs::path png = dir / "map.png";
-    gp << "# " << title << ": " << metric << " per grid point. Run: gnuplot map.gp\n"
-       << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output " << gq(png.string() + ".partial") << "\n"
-       << "set datafile separator ','\nset datafile missing ''\nf = " << gq(map_csv.string()) << "\n";
+    gp << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output image\n"
+       << "set datafile separator ','\nset datafile missing ''\nf = mapdata\n";
     if (d.axes.size() >= 2) {
       const GridAxis& ax = d.axes[0];
       const GridAxis& ay = d.axes[1];
@@ -165,12 +170,12 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
           hi = std::max(hi, m);
         }
       const bool log_cb = lo > 0 && hi / lo > 1e3;
-      gp << "set title " << gq(title + ": " + metric + (d.axes.size() > 2 ? " (first two axes; others pooled)" : "") +
+      gp << "set title " << gnuplot_quoted(title + ": " + metric + (d.axes.size() > 2 ? " (first two axes; others pooled)" : "") +
                                (random ? " (mean over each cell's samples)" : ""))
          << " noenhanced\n"
-         << "set xlabel " << gq(label(ax.name) + (ax.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
-         << "set ylabel " << gq(label(ay.name) + (ay.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
-         << "set cblabel " << gq(label(metric)) << " noenhanced\n"
+         << "set xlabel " << gnuplot_quoted(label(ax.name) + (ax.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
+         << "set ylabel " << gnuplot_quoted(label(ay.name) + (ay.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
+         << "set cblabel " << gnuplot_quoted(label(metric)) << " noenhanced\n"
          << "set xtics " << tics(ax) << "\nset ytics " << tics(ay) << "\n"
          << "set xrange [-0.5:" << ax.values.size() - 0.5 << "]\nset yrange [-0.5:" << ay.values.size() - 0.5 << "]\n"
          << "set palette rgb 33,13,10\n" << (log_cb ? "set logscale cb\nset format cb '%.0e'\n" : "")
@@ -188,12 +193,12 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
       const bool true_log = ax.scale == AxisScale::log && !has_zero;
       const bool cells_axis = ax.scale == AxisScale::log && has_zero;  // 0 beside a log range
       const std::string x = cells_axis ? "'i0'" : "'" + ax.name + "'";
-      gp << "set multiplot layout " << (random ? 2 : 1) << ",1 title " << gq(title) << " noenhanced\n"
-         << "set grid\nset xlabel " << gq(label(ax.name) + (cells_axis ? ", log spacing" : "")) << " noenhanced\n"
+      gp << "set multiplot layout " << (random ? 2 : 1) << ",1 title " << gnuplot_quoted(title) << " noenhanced\n"
+         << "set grid\nset xlabel " << gnuplot_quoted(label(ax.name) + (cells_axis ? ", log spacing" : "")) << " noenhanced\n"
          << (true_log ? "set logscale x\nset format x '%g'\n" : "") << (cells_axis ? "set xtics " + tics(ax) + "\n" : "")
-         << "set ylabel " << gq(label(metric)) << " noenhanced\nset key top left\n"
+         << "set ylabel " << gnuplot_quoted(label(metric)) << " noenhanced\nset key top left\n"
          << "plot f using " << x << ":'" << metric << "_mean' with linespoints pt 7 lw 2 title "
-         << gq(metric + (random ? " (mean)" : "")) << " noenhanced, \\\n"
+         << gnuplot_quoted(metric + (random ? " (mean)" : "")) << " noenhanced, \\\n"
          << "  f using " << x << ":(column('failed') > 0 ? column('" << metric
          << "_mean') : 1/0) with points pt 2 ps 2 lc rgb 'red' title 'some samples not held'";
       if (d.evaluate.stability)
@@ -211,31 +216,25 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
       }
       gp << "unset multiplot\n";
     }
-    const fs::path script = dir / "map.gp";
-    out.add(script) << gp.str();
-    maps.written.push_back(script);
-    scripts.push_back(script);
+    pictures.push_back({dir / "map.gp", "# " + title + ": " + metric + " per grid point.\n", true, dir / "map.png",
+                        gp.str()});
 
     if (random && d.axes.size() >= 2) {
       std::ostringstream b;
-      const fs::path bpng = dir / "basin.png";
       const GridAxis& ax = d.axes[0];
       const GridAxis& ay = d.axes[1];
-      b << "# " << title << ": basin-stability fraction per grid point. Run: gnuplot basin.gp\n"
-        << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output " << gq(bpng.string() + ".partial") << "\n"
-        << "set datafile separator ','\nf = " << gq(map_csv.string()) << "\n"
-        << "set title " << gq(title + ": fraction " + (d.evaluate.stability ? "held at a stable equilibrium" : "held") +
+      b << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output image\n"
+        << "set datafile separator ','\nf = mapdata\n"
+        << "set title " << gnuplot_quoted(title + ": fraction " + (d.evaluate.stability ? "held at a stable equilibrium" : "held") +
                               " of each cell's " + std::to_string(d.replicates) + " samples")
         << " noenhanced\n"
-        << "set xlabel " << gq(label(ax.name)) << " noenhanced\nset ylabel " << gq(label(ay.name)) << " noenhanced\n"
+        << "set xlabel " << gnuplot_quoted(label(ax.name)) << " noenhanced\nset ylabel " << gnuplot_quoted(label(ay.name)) << " noenhanced\n"
         << "set xtics " << tics(ax) << "\nset ytics " << tics(ay) << "\nset cbrange [0:1]\nset cblabel 'fraction'\n"
         << "set xrange [-0.5:" << ax.values.size() - 0.5 << "]\nset yrange [-0.5:" << ay.values.size() - 0.5 << "]\n"
         << "plot f using 'i0':'i1':'" << (d.evaluate.stability ? "stable_fraction" : "held_fraction")
         << "' with image notitle\n";
-      const fs::path bscript = dir / "basin.gp";
-      out.add(bscript) << b.str();
-      maps.written.push_back(bscript);
-      scripts.push_back(bscript);
+      pictures.push_back({dir / "basin.gp", "# " + title + ": basin-stability fraction per grid point.\n", true,
+                          dir / "basin.png", b.str()});
     }
   }
 
@@ -247,13 +246,11 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
                                    d.random.size() >= 2 ? names[names.size() - d.random.size() + 1] : names[0]};
       else xy = {names[0], metric};
     }
-    const fs::path spng = dir / "scatter.png";
     std::ostringstream s;
-    s << "# " << title << ": samples over " << xy[0] << " and " << xy[1] << ", by outcome. Run: gnuplot scatter.gp\n"
-      << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output " << gq(spng.string() + ".partial") << "\n"
-      << "set datafile separator ','\nf = " << gq(samples.string()) << "\n"
-      << "set title " << gq(title + ": each sample, coloured by outcome") << " noenhanced\n"
-      << "set xlabel " << gq(label(xy[0])) << " noenhanced\nset ylabel " << gq(label(xy[1])) << " noenhanced\n"
+    s << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output image\n"
+      << "set datafile separator ','\nf = " << gnuplot_quoted(samples.string()) << "\n"
+      << "set title " << gnuplot_quoted(title + ": each sample, coloured by outcome") << " noenhanced\n"
+      << "set xlabel " << gnuplot_quoted(label(xy[0])) << " noenhanced\nset ylabel " << gnuplot_quoted(label(xy[1])) << " noenhanced\n"
       << "set grid\nset key outside right\n"
       << "outcome(s, v) = strcol('status') eq s ? v : 1/0\n";
     const std::vector<std::pair<std::string, std::string>> outcomes = {
@@ -268,31 +265,22 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
       s << ", \\\n  f using '" << xy[0] << "':(strcol('verdict') eq 'unstable' ? column('" << xy[1]
         << "') : 1/0) with points pt 6 ps 1.2 lc rgb 'black' title 'unstable'";
     s << "\n";
-    const fs::path sscript = dir / "scatter.gp";
-    out.add(sscript) << s.str();
-    maps.written.push_back(sscript);
-    scripts.push_back(sscript);
+    pictures.push_back({dir / "scatter.gp",
+                        "# " + title + ": samples over " + xy[0] + " and " + xy[1] + ", by outcome.\n", false,
+                        dir / "scatter.png", s.str()});
+  }
+  // Every picture is staged with the tables and committed with them, or not at all.
+  for (const Picture& pic : pictures) {
+    if (!draw) continue;
+    std::vector<PlotData> data;
+    if (pic.uses_map) data.push_back({"mapdata", *map_file});
+    const PlotResult r = draw_picture(out, pic.script, pic.comment, data, pic.image, pic.body);
+    maps.written.push_back(pic.script);
+    if (r.drawn) maps.images.push_back(pic.image);
+    else if (maps.message.empty()) maps.message = r.message;
   }
   out.commit();
 
-  if (!draw) return maps;
-  for (const fs::path& script : scripts) {
-    fs::path png = script;
-    png.replace_extension(".png");
-    fs::path partial = png;
-    partial += ".partial";
-    std::string msg;
-    if (!run_gnuplot(script, msg)) {
-      std::error_code ec;
-      fs::remove(partial, ec);
-      maps.message = msg;
-      break;
-    }
-    std::error_code ec;
-    fs::rename(partial, png, ec);
-    if (ec) throw OutputError("cannot rename " + partial.string() + " to " + png.string() + ": " + ec.message());
-    maps.images.push_back(png);
-  }
   return maps;
 }
 

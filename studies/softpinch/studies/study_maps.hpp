@@ -8,7 +8,8 @@
 //   its interval;
 // - basin.png: with random inputs and two axes, the fraction held (and stable) per cell;
 // - scatter.png: with random inputs, the samples over two inputs, coloured by outcome.
-// Drawn with gnuplot; without it the scripts stay for the user to run.
+// Drawn with gnuplot; without it the scripts stay for the user to run, and an earlier
+// picture of the same name is removed so a folder never shows a stale map.
 #pragma once
 
 #include <filesystem>
@@ -25,8 +26,9 @@ struct StudyMaps {
   std::string message;                         // why pictures were not drawn, if not
 };
 
-// Reads DIR/samples.csv (complete) and writes the maps into DIR; draw = false writes only
-// the CSVs and scripts. Throws StudyError and OutputError.
+// Reads DIR/samples.csv (complete) and writes the maps into DIR, tables, scripts and pictures
+// committed together (output_file.hpp, plot.hpp); draw = false writes only the tables.
+// Throws StudyError, OutputError and Interrupted.
 StudyMaps write_study_maps(const StudyDesign& d, const std::filesystem::path& dir, bool draw = true);
 
 }  // namespace softpinch::studies

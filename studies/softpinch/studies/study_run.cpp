@@ -24,19 +24,27 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// The sample index at the start of a samples.csv line, or −1.
-std::int64_t leading_index(std::string_view line) {
-  std::int64_t v = 0;
-  size_t k = 0;
-  for (; k < line.size() && line[k] >= '0' && line[k] <= '9'; ++k) v = v * 10 + (line[k] - '0');
-  return k > 0 && k < line.size() && line[k] == ',' ? v : -1;
+std::int64_t leading_index(std::string_view line) { return samples_csv_index(line); }
+
+std::string shard_phrase(const StudyShard& s) { return s.whole() ? std::string("the whole study") : "shard " + s.text(); }
+
+// The shard a design.json names (1/1 when none).
+StudyShard recorded_shard(const nlohmann::json& j) {
+  StudyShard s;
+  if (j.contains("shard") && j["shard"].is_object()) {
+    s.index = j["shard"].value("index", std::int64_t{1});
+    s.count = j["shard"].value("count", std::int64_t{1});
+  }
+  return s;
 }
 
-// Checks DIR/design.json against the design, or writes it for a new study.
-void claim_directory(const StudyDesign& d, const fs::path& dir, bool fresh) {
+}  // namespace
+
+void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
+  const fs::path& dir = opt.dir;
   const fs::path design = dir / "design.json", samples = dir / "samples.csv";
   const std::string hash = design_hash(d);
-  if (fresh) {
+  if (opt.fresh) {
     for (const char* name : {"samples.csv", "study.json", "basin.csv", "design.json"}) {
       std::error_code ec;
       fs::remove(dir / name, ec);
@@ -56,6 +64,10 @@ void claim_directory(const StudyDesign& d, const fs::path& dir, bool fresh) {
       throw StudyError(dir.string() + " holds results of another design (study '" + j.value("study", std::string("?")) +
                        "', design " + other + "; this one is " + hash +
                        "): use another --out, or --fresh to discard them");
+    const StudyShard held = recorded_shard(j);
+    if (!(held == opt.shard))
+      throw StudyError(dir.string() + " holds " + shard_phrase(held) + " of this design, not " +
+                       shard_phrase(opt.shard) + ": use another --out, or --fresh to discard them");
     return;
   }
   if (fs::exists(samples))
@@ -64,11 +76,19 @@ void claim_directory(const StudyDesign& d, const fs::path& dir, bool fresh) {
   nlohmann::json j = design_json(d);
   j["design_hash"] = hash;
   j["version"] = toolkit_version();
+  std::error_code ec;
+  const fs::path source = fs::absolute(d.source, ec);
+  j["study_file"] = (ec ? d.source : source).lexically_normal().string();
+  j["sets"] = opt.sets;
+  if (!opt.shard.whole()) j["shard"] = {{"index", opt.shard.index}, {"count", opt.shard.count}};
   write_file_atomically(design, j.dump(2) + "\n");
 }
 
+namespace {
+
 // Marks the samples already in samples.csv.
-std::int64_t read_finished(const fs::path& samples, std::int64_t n, std::vector<std::uint8_t>& done) {
+std::int64_t read_finished(const fs::path& samples, std::int64_t n, const StudyShard& shard,
+                           std::vector<std::uint8_t>& done) {
   std::ifstream in(samples);
   std::string line;
   std::getline(in, line);  // header (checked by AppendFile)
@@ -79,6 +99,9 @@ std::int64_t read_finished(const fs::path& samples, std::int64_t n, std::vector<
       throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": not a row of this design (sample " +
                        (i < 0 ? std::string("?") : std::to_string(i)) + " of 0.." + std::to_string(n - 1) +
                        "); --fresh starts over");
+    if (!shard.contains(i))
+      throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": sample " + std::to_string(i) +
+                       " is not of shard " + shard.text() + "; --fresh starts over");
     if (!done[static_cast<size_t>(i)]) ++count;
     done[static_cast<size_t>(i)] = 1;
   }
@@ -214,38 +237,143 @@ nlohmann::json study_statistics(const StudyDesign& d, const fs::path& samples_cs
   return j;
 }
 
+StudyShard parse_shard(std::string_view text) {
+  auto number = [](std::string_view t, std::int64_t& v) {
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    return !t.empty() && r.ec == std::errc() && r.ptr == t.data() + t.size();
+  };
+  const size_t slash = text.find('/');
+  StudyShard s;
+  if (slash == std::string_view::npos || !number(text.substr(0, slash), s.index) ||
+      !number(text.substr(slash + 1), s.count) || s.count < 1 || s.count > 1000000 || s.index < 1 ||
+      s.index > s.count)
+    throw StudyError("--shard " + std::string(text) + ": allowed is I/N with 1 <= I <= N <= 1000000 (shard I of N)");
+  return s;
+}
+
+std::int64_t samples_csv_index(std::string_view line) {
+  std::int64_t v = 0;
+  size_t k = 0;
+  for (; k < line.size() && k < 19 && line[k] >= '0' && line[k] <= '9'; ++k) v = v * 10 + (line[k] - '0');
+  return k > 0 && k < line.size() && line[k] == ',' ? v : -1;
+}
+
+// ---- StudyJournal ---------------------------------------------------------------------
+
+namespace {
+
+// Creates samples.csv with its header, or checks the header and drops a row cut short, before
+// the finished samples are read back.
+const StudyRunOptions& claimed(const StudyDesign& d, const StudyRunOptions& opt) {
+  ensure_writable_directory(opt.dir);
+  claim_study_directory(d, opt);
+  AppendFile check(opt.dir / "samples.csv", samples_csv_header(d));
+  check.close();
+  return opt;
+}
+
+}  // namespace
+
+StudyJournal::StudyJournal(const StudyDesign& d, const StudyRunOptions& opt)
+    : d_(d),
+      opt_(claimed(d, opt)),
+      shard_(opt.shard),
+      status_column_(1 + static_cast<int>(d.input_names().size())),
+      done_(static_cast<size_t>(d.sample_count()), 0),
+      journal_(opt.dir / "samples.csv", samples_csv_header(d)),
+      t0_(Clock::now()),
+      last_sync_(t0_),
+      last_progress_(t0_) {
+  progress_.total = shard_.size(d.sample_count());
+  progress_.resumed = read_finished(opt.dir / "samples.csv", d.sample_count(), shard_, done_);
+  progress_.done = progress_.resumed;
+}
+
+void StudyJournal::add(std::int64_t sample, std::string_view row, std::string_view status) {
+  std::uint8_t& seen = done_[static_cast<size_t>(sample)];
+  if (seen) return;
+  seen = 1;
+  batch_ += row;
+  ++batch_rows_;
+  ++progress_.done;
+  ++progress_.counts[std::string(status)];
+  if (batch_rows_ >= opt_.batch_rows || seconds_since(last_sync_) >= opt_.batch_seconds) sync();
+}
+
+std::int64_t StudyJournal::add_rows(std::string_view rows) {
+  std::int64_t taken = 0;
+  const std::int64_t n = d_.sample_count();
+  while (!rows.empty()) {
+    const size_t end = rows.find('\n');
+    if (end == std::string_view::npos) throw StudyError("a row without its end of line");
+    const std::string_view line = rows.substr(0, end + 1);
+    rows.remove_prefix(end + 1);
+    const std::int64_t i = samples_csv_index(line);
+    if (i < 0 || i >= n || !shard_.contains(i))
+      throw StudyError("not a row of " + shard_phrase(shard_) + ": '" + std::string(line.substr(0, 40)) + "'");
+    // The status: the field after the sample and the inputs (numbers, never quoted).
+    size_t pos = 0;
+    for (int c = 0; c < status_column_ && pos != std::string_view::npos; ++c) {
+      pos = line.find(',', pos);
+      if (pos != std::string_view::npos) ++pos;
+    }
+    if (pos == std::string_view::npos) throw StudyError("a row without its status: '" + std::string(line.substr(0, 40)) + "'");
+    const size_t stop = line.find(',', pos);
+    add(i, line, line.substr(pos, stop == std::string_view::npos ? std::string_view::npos : stop - pos));
+    ++taken;
+  }
+  return taken;
+}
+
+void StudyJournal::sync() {
+  if (batch_rows_ == 0) return;
+  journal_.append(batch_);
+  journal_.sync();
+  batch_.clear();
+  batch_rows_ = 0;
+  last_sync_ = Clock::now();
+}
+
+void StudyJournal::sync_if_due() {
+  if (batch_rows_ > 0 && seconds_since(last_sync_) >= opt_.batch_seconds) sync();
+}
+
+void StudyJournal::close() {
+  journal_.append(batch_);
+  batch_.clear();
+  batch_rows_ = 0;
+  journal_.close();
+}
+
+void StudyJournal::report_progress(bool force) {
+  if (!opt_.progress || (!force && seconds_since(last_progress_) < opt_.progress_seconds)) return;
+  progress_.elapsed = seconds_since(t0_);
+  progress_.rate = static_cast<double>(evaluated()) / std::max(progress_.elapsed, 1e-9);
+  opt_.progress(progress_);
+  last_progress_ = Clock::now();
+}
+
+// ---- Running and finishing -------------------------------------------------------------
+
 StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
   const auto t0 = Clock::now();
   StudyRunSummary sum;
-  sum.total = d.sample_count();
   sum.threads = opt.threads > 0 ? opt.threads : default_thread_count();
-  ensure_writable_directory(opt.dir);
-  claim_directory(d, opt.dir, opt.fresh);
+  sum.shard = opt.shard;
+  StudyJournal journal(d, opt);
+  sum.total = journal.total();
+  sum.resumed = journal.resumed();
 
-  const fs::path samples = opt.dir / "samples.csv";
-  std::vector<std::uint8_t> done(static_cast<size_t>(sum.total), 0);
-  {
-    AppendFile check(samples, samples_csv_header(d));  // creates it, or checks its header and drops a cut row
-    check.close();
-  }
-  sum.resumed = read_finished(samples, sum.total, done);
-
-  if (sum.resumed < sum.total) {
-    AppendFile journal(samples, samples_csv_header(d));
-    std::mutex lock;  // guards everything below it
-    std::string batch;
-    int batch_rows = 0;
-    auto last_sync = Clock::now(), last_progress = Clock::now();
-    StudyProgress progress;
-    progress.total = sum.total;
-    progress.resumed = sum.resumed;
-    progress.done = sum.resumed;
+  if (!journal.complete()) {
+    std::mutex lock;  // guards the journal
     std::exception_ptr failure;
     std::atomic<bool> stop{false};
     std::vector<SampleWorkspace> workspaces(static_cast<size_t>(sum.threads));
+    const StudyShard shard = opt.shard;
 
-    parallel_for_dynamic(sum.total, sum.threads, [&](std::int64_t i, int thread) {
-      if (done[static_cast<size_t>(i)] || stop.load(std::memory_order_relaxed)) return;
+    parallel_for_dynamic(sum.total, sum.threads, [&](std::int64_t k, int thread) {
+      const std::int64_t i = shard.sample(k);
+      if (journal.finished(i) || stop.load(std::memory_order_relaxed)) return;
       if (interrupted()) {
         stop = true;
         return;
@@ -255,69 +383,48 @@ StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
       const std::lock_guard<std::mutex> g(lock);
       if (failure) return;
       try {
-        batch += row;
-        ++batch_rows;
-        ++progress.done;
-        ++progress.counts[std::string(r.status_text())];
-        if (batch_rows >= opt.batch_rows || seconds_since(last_sync) >= opt.batch_seconds) {
-          journal.append(batch);
-          journal.sync();
-          batch.clear();
-          batch_rows = 0;
-          last_sync = Clock::now();
-        }
-        if (opt.progress && seconds_since(last_progress) >= opt.progress_seconds) {
-          progress.elapsed = seconds_since(t0);
-          progress.rate = static_cast<double>(progress.done - progress.resumed) / std::max(progress.elapsed, 1e-9);
-          opt.progress(progress);
-          last_progress = Clock::now();
-        }
+        journal.add(i, row, r.status_text());
+        journal.report_progress();
       } catch (...) {
         failure = std::current_exception();
         stop = true;
       }
     });
     if (failure) std::rethrow_exception(failure);
-    journal.append(batch);
     journal.close();
-    sum.evaluated = progress.done - sum.resumed;
-    if (opt.progress) {
-      progress.elapsed = seconds_since(t0);
-      progress.rate = static_cast<double>(sum.evaluated) / std::max(progress.elapsed, 1e-9);
-      opt.progress(progress);
-    }
-    if (sum.resumed + sum.evaluated < sum.total) {
+    sum.evaluated = journal.evaluated();
+    journal.report_progress(true);
+    if (!journal.complete()) {
       sum.outcome = StudyOutcome::interrupted;
       sum.wall_seconds = seconds_since(t0);
       return sum;
     }
+  } else {
+    journal.close();
   }
-
-  // Complete: sorted samples, statistics, basin table.
-  sort_samples(samples, sum.total);
   sum.wall_seconds = seconds_since(t0);
-  sum.statistics = study_statistics(d, samples);
+  return finish_study(d, opt, sum);
+}
+
+nlohmann::json stage_study_results(const StudyDesign& d, const fs::path& samples, const fs::path& dir,
+                                   nlohmann::json run, OutputSet& out) {
+  nlohmann::json statistics = study_statistics(d, samples);
   nlohmann::json j;
   j["study"] = d.name;
   j["design_hash"] = design_hash(d);
   j["version"] = toolkit_version();
   j["design"] = design_json(d);
-  j["threads"] = sum.threads;
-  j["wall_seconds"] = sum.wall_seconds;
-  j["samples_evaluated"] = sum.evaluated;
-  j["samples_resumed"] = sum.resumed;
-  j["samples_per_second"] = sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0;
-  j["statistics"] = sum.statistics;
-  OutputSet out;
-  out.add(opt.dir / "study.json") << j.dump(2) << "\n";
+  for (auto& [k, v] : run.items()) j[k] = v;
+  j["statistics"] = statistics;
+  out.add(dir / "study.json") << j.dump(2) << "\n";
   if (!d.axes.empty()) {
-    AtomicFile& basin = out.add(opt.dir / "basin.csv");
+    AtomicFile& basin = out.add(dir / "basin.csv");
     std::string h = "grid_point";
     for (const auto& ax : d.axes) h += "," + ax.name;
     h += ",samples,held_fraction,held_se,held_wilson95_low,held_wilson95_high";
     if (d.evaluate.stability) h += ",stable_fraction,stable_se,stable_wilson95_low,stable_wilson95_high";
     basin << h << "\n";
-    for (const auto& p : sum.statistics["per_grid_point"]) {
+    for (const auto& p : statistics["per_grid_point"]) {
       std::string row = std::to_string(p["grid_point"].get<std::int64_t>());
       auto put = [&](double v) {
         char buf[32];
@@ -335,6 +442,41 @@ StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
       }
       basin << row << "\n";
     }
+  }
+  return statistics;
+}
+
+StudyRunSummary finish_study(const StudyDesign& d, const StudyRunOptions& opt, StudyRunSummary sum,
+                             const nlohmann::json& extra) {
+  // Complete: sorted samples, statistics, basin table.
+  const fs::path samples = opt.dir / "samples.csv";
+  sort_samples(samples, sum.total);
+  nlohmann::json run;
+  run["threads"] = sum.threads;
+  if (sum.ranks > 1) run["ranks"] = sum.ranks;
+  run["wall_seconds"] = sum.wall_seconds;
+  run["samples_evaluated"] = sum.evaluated;
+  run["samples_resumed"] = sum.resumed;
+  run["samples_per_second"] = sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0;
+  for (auto& [k, v] : extra.items()) run[k] = v;
+  OutputSet out;
+  if (sum.shard.whole()) {
+    sum.statistics = stage_study_results(d, samples, opt.dir, run, out);
+  } else {
+    // A shard's own study.json: its counts, not basin fractions of a subset (merge them).
+    nlohmann::json all = study_statistics(d, samples);
+    sum.statistics = {{"samples", all["samples"]},
+                      {"counts_by_status", all["counts_by_status"]},
+                      {"counts_by_failure", all["counts_by_failure"]}};
+    if (all.contains("counts_by_verdict")) sum.statistics["counts_by_verdict"] = all["counts_by_verdict"];
+    nlohmann::json j;
+    j["study"] = d.name;
+    j["design_hash"] = design_hash(d);
+    j["version"] = toolkit_version();
+    j["shard"] = {{"index", sum.shard.index}, {"count", sum.shard.count}};
+    for (auto& [k, v] : run.items()) j[k] = v;
+    j["statistics"] = sum.statistics;
+    out.add(opt.dir / "study.json") << j.dump(2) << "\n";
   }
   out.commit();
   return sum;

@@ -1,0 +1,257 @@
+#include "softpinch/studies/study_merge.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "softpinch/studies/output_file.hpp"
+#include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::studies {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ShardFolder {
+  fs::path dir;
+  nlohmann::json design;  // its design.json
+  std::string hash, study;
+  StudyShard shard;
+  // From the scan of its samples.csv.
+  std::int64_t rows = 0;
+  bool sorted = true;
+  std::vector<std::int64_t> missing;  // up to kListed of them
+  std::int64_t missing_count = 0;
+};
+
+constexpr size_t kListed = 10;
+
+std::string quoted(const fs::path& p) { return p.string(); }
+
+// "1, 4, 7" or "1, 4, 7, ... (12 in all)".
+std::string sample_list(const std::vector<std::int64_t>& listed, std::int64_t count) {
+  std::string s;
+  for (std::int64_t i : listed) s += (s.empty() ? "" : ", ") + std::to_string(i);
+  if (count > static_cast<std::int64_t>(listed.size())) s += ", ... (" + std::to_string(count) + " in all)";
+  return s;
+}
+
+nlohmann::json read_design_json(const fs::path& dir) {
+  const fs::path p = dir / "design.json";
+  if (!fs::is_directory(dir)) throw StudyError("merge: " + quoted(dir) + " is not a folder");
+  if (!fs::exists(p)) throw StudyError("merge: " + quoted(dir) + " holds no design.json, so it is not the folder of a study shard");
+  std::ifstream in(p);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw StudyError("merge: " + quoted(p) + " is not readable JSON");
+  }
+}
+
+// Reads the rows of one shard's samples.csv in sample order: straight through when the file
+// is sorted, through an index of the rows' offsets when not.
+class ShardRows {
+ public:
+  ShardRows(const ShardFolder& s, std::int64_t samples, const std::string& header)
+      : in_(s.dir / "samples.csv", std::ios::binary) {
+    std::string line;
+    std::getline(in_, line);
+    (void)header;
+    if (s.sorted) return;
+    offsets_.assign(static_cast<size_t>(s.shard.size(samples)), -1);
+    for (std::streamoff off = in_.tellg(); std::getline(in_, line) && !in_.eof(); off = in_.tellg()) {
+      const std::int64_t i = samples_csv_index(line);
+      offsets_[static_cast<size_t>((i - (s.shard.index - 1)) / s.shard.count)] = off;
+    }
+    in_.clear();
+    indexed_ = true;
+  }
+  const std::string& row(std::int64_t k) {
+    if (indexed_) in_.seekg(offsets_[static_cast<size_t>(k)]);
+    if (!std::getline(in_, line_)) throw OutputError("cannot read back a row of a shard's samples.csv");
+    return line_;
+  }
+
+ private:
+  std::ifstream in_;
+  std::vector<std::streamoff> offsets_;
+  bool indexed_ = false;
+  std::string line_;
+};
+
+}  // namespace
+
+StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (opt.shards.empty()) throw StudyError("merge: no shard folders given (softpinch study merge DIR_1 ... DIR_N --out DIR)");
+  if (opt.out.empty()) throw StudyError("merge: --out DIR is required (the merged result's folder)");
+
+  // 1. The shards' designs: one hash, one count, each shard once.
+  std::vector<ShardFolder> shards;
+  for (const fs::path& dir : opt.shards) {
+    ShardFolder s;
+    s.dir = dir;
+    s.design = read_design_json(dir);
+    s.hash = s.design.value("design_hash", std::string());
+    s.study = s.design.value("study", std::string("?"));
+    if (s.design.contains("shard") && s.design["shard"].is_object()) {
+      s.shard.index = s.design["shard"].value("index", std::int64_t{1});
+      s.shard.count = s.design["shard"].value("count", std::int64_t{1});
+    }
+    std::error_code ec;
+    if (fs::equivalent(dir, opt.out, ec))
+      throw StudyError("merge: --out " + quoted(opt.out) + " is the folder of shard " + s.shard.text() +
+                       "; give the merged result a folder of its own");
+    shards.push_back(std::move(s));
+  }
+  std::map<std::string, int> votes;
+  for (const auto& s : shards) ++votes[s.hash];
+  std::string hash = shards.front().hash;
+  for (const auto& [h, v] : votes)
+    if (v > votes.at(hash)) hash = h;
+  const ShardFolder* reference = nullptr;
+  for (const auto& s : shards)
+    if (s.hash == hash && !reference) reference = &s;
+  std::string foreign;
+  for (const auto& s : shards)
+    if (s.hash != hash)
+      foreign += (foreign.empty() ? "" : "; ") + quoted(s.dir) + " holds design " + s.hash + " (study '" + s.study + "')";
+  if (!foreign.empty())
+    throw StudyError("merge: not shards of one study: " + foreign + ", not design " + hash + " (study '" +
+                     reference->study + "') of " + quoted(reference->dir));
+  const std::int64_t N = reference->shard.count;
+  for (const auto& s : shards)
+    if (s.shard.count != N)
+      throw StudyError("merge: " + quoted(s.dir) + " holds shard " + s.shard.text() + ", but " + quoted(reference->dir) +
+                       " is one of " + std::to_string(N) + " shards");
+  std::vector<const ShardFolder*> by_index(static_cast<size_t>(N), nullptr);
+  for (const auto& s : shards) {
+    const ShardFolder*& slot = by_index[static_cast<size_t>(s.shard.index - 1)];
+    if (slot)
+      throw StudyError("merge: shard " + s.shard.text() + " is given twice: " + quoted(slot->dir) + " and " +
+                       quoted(s.dir));
+    slot = &s;
+  }
+
+  // 2. The design itself, loaded again from the study file the shards ran.
+  std::string file = opt.study_file;
+  if (file.empty()) file = reference->design.value("study_file", std::string());
+  if (file.empty())
+    throw StudyError("merge: " + quoted(reference->dir / "design.json") +
+                     " does not name its study file; give it with --study FILE");
+  std::vector<std::string> sets;
+  if (reference->design.contains("sets") && reference->design["sets"].is_array())
+    for (const auto& v : reference->design["sets"]) sets.push_back(v.get<std::string>());
+  StudyMergeSummary sum;
+  try {
+    sum.design = load_study(file, sets);
+  } catch (const StudyError& e) {
+    throw StudyError(std::string("merge: the shards' study: ") + e.what() + " (--study FILE gives it)");
+  }
+  const StudyDesign& d = sum.design;
+  if (design_hash(d) != hash)
+    throw StudyError("merge: " + file + " now gives design " + design_hash(d) + ", but the shards hold design " + hash +
+                     ": the study file (or its scenario) changed since they ran; give the one they ran with (--study FILE)");
+  const std::int64_t n = d.sample_count();
+  sum.samples = n;
+  sum.shard_count = N;
+
+  // 3. Every shard's samples, each once.
+  std::string not_given;
+  std::int64_t not_given_samples = 0;
+  for (std::int64_t I = 1; I <= N; ++I)
+    if (!by_index[static_cast<size_t>(I - 1)]) {
+      const StudyShard s{I, N};
+      not_given += (not_given.empty() ? "" : ", ") + s.text();
+      not_given_samples += s.size(n);
+    }
+  const std::string header = samples_csv_header(d);
+  std::vector<std::uint8_t> seen(static_cast<size_t>(n), 0);
+  std::string lacking;
+  for (auto& s : shards) {
+    const fs::path csv = s.dir / "samples.csv";
+    std::ifstream in(csv, std::ios::binary);
+    std::string line;
+    if (!in || !std::getline(in, line) || in.eof() || line != header)
+      throw StudyError("merge: " + quoted(csv) + (in ? " does not start with this design's header" : " is missing"));
+    std::int64_t last = -1;
+    for (long lineno = 2; std::getline(in, line); ++lineno) {
+      if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
+      const std::int64_t i = samples_csv_index(line);
+      if (i < 0 || i >= n || !s.shard.contains(i))
+        throw StudyError("merge: " + quoted(csv) + ":" + std::to_string(lineno) + ": not a row of shard " +
+                         s.shard.text() + " of this design ('" + line.substr(0, 30) + "')");
+      if (seen[static_cast<size_t>(i)])
+        throw StudyError("merge: sample " + std::to_string(i) + " appears twice in " + quoted(csv));
+      seen[static_cast<size_t>(i)] = 1;
+      if (i < last) s.sorted = false;
+      last = i;
+      ++s.rows;
+    }
+    const std::int64_t want = s.shard.size(n);
+    if (s.rows < want) {
+      s.missing_count = want - s.rows;
+      for (std::int64_t k = 0; k < want && s.missing.size() < kListed; ++k)
+        if (!seen[static_cast<size_t>(s.shard.sample(k))]) s.missing.push_back(s.shard.sample(k));
+      lacking += (lacking.empty() ? "" : "; ") + std::string("shard ") + s.shard.text() + " (" + quoted(s.dir) +
+                 ") lacks " + std::to_string(s.missing_count) + " of its " + std::to_string(want) + " samples: " +
+                 sample_list(s.missing, s.missing_count);
+    }
+  }
+  if (!not_given.empty() || !lacking.empty()) {
+    std::string m = "merge: samples are missing: ";
+    if (!not_given.empty())
+      m += "shard" + std::string(not_given.find(',') == std::string::npos ? " " : "s ") + not_given + " not given (" +
+           std::to_string(not_given_samples) + " samples)";
+    if (!lacking.empty()) m += (not_given.empty() ? "" : "; ") + lacking + " (run its command again to finish it)";
+    throw StudyError(m);
+  }
+
+  // 4. The merged result: design.json, then samples.csv, study.json and basin.csv together.
+  ensure_writable_directory(opt.out);
+  StudyRunOptions claim;
+  claim.dir = opt.out;
+  claim.sets = sets;
+  claim_study_directory(d, claim);
+  OutputSet out;
+  AtomicFile& csv = out.add(opt.out / "samples.csv");
+  csv << header << "\n";
+  std::vector<std::unique_ptr<ShardRows>> readers;
+  for (std::int64_t I = 1; I <= N; ++I)
+    readers.push_back(std::make_unique<ShardRows>(*by_index[static_cast<size_t>(I - 1)], n, header));
+  for (std::int64_t i = 0; i < n; ++i) {
+    const std::string& row = readers[static_cast<size_t>(i % N)]->row(i / N);
+    if (samples_csv_index(row) != i) throw OutputError("merge: a shard's samples.csv changed while it was read");
+    csv << row << "\n";
+  }
+  readers.clear();
+  csv.close();
+  nlohmann::json run;
+  nlohmann::json from = nlohmann::json::array();
+  for (const ShardFolder* s : by_index) {
+    nlohmann::json f = {{"folder", s->dir.string()}, {"shard", s->shard.text()}, {"samples", s->rows}};
+    std::ifstream sj(s->dir / "study.json");
+    if (sj) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(sj);
+        for (const char* key : {"threads", "ranks", "wall_seconds", "samples_per_second"})
+          if (j.contains(key)) f[key] = j[key];
+      } catch (const nlohmann::json::exception&) {
+      }
+    }
+    from.push_back(f);
+  }
+  run["merged_from"] = from;
+  run["shards"] = N;
+  sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run["wall_seconds"] = sum.wall_seconds;
+  sum.statistics = stage_study_results(d, csv.partial_path(), opt.out, run, out);
+  out.commit();
+  return sum;
+}
+
+}  // namespace softpinch::studies

@@ -1,0 +1,593 @@
+// The MPI runner of study_mpi.hpp; compiled only in builds with MPI (SOFTPINCH_WITH_MPI).
+//
+// Messages (MPI_COMM_WORLD; only the thread that called run_study_mpi calls MPI):
+//   worker -> 0  kHello  text "HASH THREADS HOST"                      once, first
+//   worker -> 0  kWork   int64 want, then rows (samples_csv_row text)  want > 0 asks for a block
+//   0 -> worker  kBlock  int64 pairs [begin, end) of the shard's local indices; none: no more
+//   worker -> 0  kDone   int64 state (0 done, 1 interrupted, 2 failed), then the reason
+// Each kWork with want > 0 gets exactly one kBlock; a worker has at most one outstanding, and
+// sends kDone only once it has its answer, so nothing is left in flight at MPI_Finalize.
+#include "softpinch/studies/study_mpi.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+// MPI's C interface only (not the deprecated C++ bindings).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#include <unistd.h>
+
+#include "softpinch/studies/interrupt.hpp"
+#include "softpinch/studies/parallel_for.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::studies {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Set when rank 0 ends without hearing from every rank (one was killed): MPI_Finalize would
+// wait for it, so the process ends without it (mpirun is ending the job anyway).
+bool g_skip_finalize = false;
+
+// After SIGINT/SIGTERM, how long rank 0 waits for the other ranks' last rows: Open MPI
+// sends SIGKILL one second after SIGTERM when it ends a job.
+constexpr double kInterruptGraceSeconds = 0.5;
+
+enum Tag : int { kHello = 11, kWork = 12, kBlock = 13, kDone = 14 };
+enum State : std::int64_t { kStateDone = 0, kStateInterrupted = 1, kStateFailed = 2 };
+
+// A rank asks for more when its queue holds this many samples per thread or fewer, and asks
+// for at most kWantPerThread per thread at a time.
+constexpr std::int64_t kLowWaterPerThread = 2;
+constexpr std::int64_t kWantPerThread = 8;
+
+// The shard's local indices waiting for a rank's threads.
+class SampleQueue {
+ public:
+  void push(const std::vector<std::int64_t>& runs) {
+    {
+      const std::lock_guard<std::mutex> g(m_);
+      for (size_t r = 0; r + 1 < runs.size(); r += 2)
+        for (std::int64_t k = runs[r]; k < runs[r + 1]; ++k) q_.push_back(k);
+    }
+    cv_.notify_all();
+  }
+  // The next index; none once closed and empty (or cancelled).
+  std::optional<std::int64_t> pop() {
+    std::unique_lock<std::mutex> g(m_);
+    cv_.wait(g, [&] { return !q_.empty() || closed_; });
+    if (q_.empty()) return std::nullopt;
+    const std::int64_t k = q_.front();
+    q_.pop_front();
+    return k;
+  }
+  void close() {
+    {
+      const std::lock_guard<std::mutex> g(m_);
+      closed_ = true;
+    }
+    cv_.notify_all();
+  }
+  void cancel() {  // close, dropping what was not started
+    {
+      const std::lock_guard<std::mutex> g(m_);
+      closed_ = true;
+      q_.clear();
+    }
+    cv_.notify_all();
+  }
+  std::int64_t size() const {
+    const std::lock_guard<std::mutex> g(m_);
+    return static_cast<std::int64_t>(q_.size());
+  }
+  bool closed() const {
+    const std::lock_guard<std::mutex> g(m_);
+    return closed_;
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<std::int64_t> q_;
+  bool closed_ = false;
+};
+
+// A rank's evaluating threads: parallel_for_dynamic over T loops that take indices from the
+// queue until it closes, each with its own workspace, on a thread of their own so that the
+// MPI thread stays free.
+class Team {
+ public:
+  Team(const StudyDesign& d, const StudyShard& shard, int threads, SampleQueue& queue)
+      : d_(d), shard_(shard), queue_(queue), workspaces_(static_cast<size_t>(std::max(threads, 1))) {
+    if (threads <= 0) {
+      finished_ = true;
+      return;
+    }
+    thread_ = std::thread([this, threads] {
+      parallel_for_dynamic(threads, threads, [this](std::int64_t, int t) { loop(t); });
+      finished_ = true;
+    });
+  }
+  Team(const Team&) = delete;
+  Team& operator=(const Team&) = delete;
+  ~Team() {
+    queue_.cancel();
+    join();
+  }
+  void join() {
+    if (thread_.joinable()) thread_.join();
+  }
+  bool finished() const { return finished_; }
+  // The rows finished since the last call.
+  std::string take(std::int64_t& count) {
+    const std::lock_guard<std::mutex> g(m_);
+    std::string out;
+    out.swap(rows_);
+    count = count_;
+    count_ = 0;
+    return out;
+  }
+  bool has_rows() const {
+    const std::lock_guard<std::mutex> g(m_);
+    return count_ > 0;
+  }
+  std::string error() const {
+    const std::lock_guard<std::mutex> g(m_);
+    return error_;
+  }
+
+ private:
+  void loop(int t) {
+    while (const std::optional<std::int64_t> k = queue_.pop()) {
+      if (interrupted()) break;
+      const SampleResult r = evaluate_sample(d_, shard_.sample(*k), workspaces_[static_cast<size_t>(t)]);
+      try {
+        std::string row = samples_csv_row(d_, r);
+        const std::lock_guard<std::mutex> g(m_);
+        rows_ += row;
+        ++count_;
+      } catch (const std::exception& e) {
+        {
+          const std::lock_guard<std::mutex> g(m_);
+          if (error_.empty()) error_ = e.what();
+        }
+        queue_.cancel();
+        break;
+      }
+    }
+  }
+
+  const StudyDesign& d_;
+  const StudyShard shard_;
+  SampleQueue& queue_;
+  std::vector<SampleWorkspace> workspaces_;
+  std::thread thread_;
+  std::atomic<bool> finished_{false};
+  mutable std::mutex m_;
+  std::string rows_, error_;
+  std::int64_t count_ = 0;
+};
+
+// Sleeps a little longer each time nothing happened (50 us up to 2 ms), so that a waiting
+// MPI thread costs next to nothing on a core that evaluates samples.
+class Backoff {
+ public:
+  void active() { us_ = 50; }
+  void idle() {
+    std::this_thread::sleep_for(std::chrono::microseconds(us_));
+    us_ = std::min(us_ * 2, 2000);
+  }
+
+ private:
+  int us_ = 50;
+};
+
+std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "?";
+  return buf;
+}
+
+int threads_of(const StudyRunOptions& opt) { return opt.threads > 0 ? opt.threads : default_thread_count(); }
+
+void send_bytes(const std::string& bytes, int dest, int tag) {
+  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD);
+}
+
+std::string with_int(std::int64_t v, std::string_view text) {
+  std::string m(sizeof v, '\0');
+  std::memcpy(m.data(), &v, sizeof v);
+  m += text;
+  return m;
+}
+
+std::int64_t leading_int(const std::string& m) {
+  std::int64_t v = 0;
+  if (m.size() >= sizeof v) std::memcpy(&v, m.data(), sizeof v);
+  return v;
+}
+
+// ---- rank 0 ----------------------------------------------------------------------------
+
+// Hands out the shard's pending local indices in increasing order, in blocks that shrink as
+// the work runs out (a block is at most about a 1/(2P) share of what is left, P the threads of
+// all ranks), so that the ranks finish together.
+class Dispatcher {
+ public:
+  Dispatcher(const StudyJournal& j, std::int64_t total_threads)
+      : journal_(j), total_(j.total()), left_(j.total() - j.resumed()), threads_(std::max<std::int64_t>(total_threads, 1)) {}
+  std::vector<std::int64_t> take(std::int64_t want, std::int64_t threads) {
+    std::vector<std::int64_t> runs;
+    const auto share = static_cast<std::int64_t>(
+        std::ceil(static_cast<double>(left_) / (2.0 * static_cast<double>(threads_))) * static_cast<double>(threads));
+    std::int64_t n = std::min(want, std::max<std::int64_t>(share, 1));
+    while (n > 0 && cursor_ < total_) {
+      if (journal_.finished(journal_.shard().sample(cursor_))) {
+        ++cursor_;
+        continue;
+      }
+      if (runs.empty() || runs.back() != cursor_) {
+        runs.push_back(cursor_);
+        runs.push_back(cursor_ + 1);
+      } else {
+        ++runs.back();
+      }
+      ++cursor_;
+      --n;
+      --left_;
+    }
+    if (!runs.empty()) ++blocks_;
+    return runs;
+  }
+  void set_total_threads(std::int64_t t) { threads_ = std::max<std::int64_t>(t, 1); }
+  std::int64_t blocks() const { return blocks_; }
+
+ private:
+  const StudyJournal& journal_;
+  std::int64_t total_, cursor_ = 0, left_, threads_, blocks_ = 0;
+};
+
+struct Peer {
+  bool hello = false, done = false;
+  int threads = 0;
+  std::string host;
+  std::int64_t samples = 0;
+};
+
+StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int ranks) {
+  const auto t0 = Clock::now();
+  StudyRunSummary sum;
+  sum.threads = threads_of(opt);
+  sum.ranks = ranks;
+  sum.shard = opt.shard;
+  const int local_threads = opt.master_threads < 0 ? sum.threads : opt.master_threads;
+
+  std::unique_ptr<StudyJournal> journal;
+  std::exception_ptr early;
+  try {
+    journal = std::make_unique<StudyJournal>(d, opt);
+  } catch (...) {
+    early = std::current_exception();
+  }
+  int ok = early ? 0 : 1;
+  MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (early) std::rethrow_exception(early);
+  sum.total = journal->total();
+  sum.resumed = journal->resumed();
+  const std::string hash = design_hash(d);
+
+  std::vector<Peer> peers(static_cast<size_t>(ranks));
+  peers[0] = {true, true, local_threads, host_name(), 0};
+  Dispatcher dispatcher(*journal, static_cast<std::int64_t>(local_threads) + (ranks - 1) * sum.threads);
+  SampleQueue queue;
+  std::unique_ptr<Team> team = std::make_unique<Team>(d, opt.shard, local_threads, queue);
+  if (local_threads <= 0) queue.close();
+
+  struct Pending {
+    std::vector<std::int64_t> runs;
+    MPI_Request request;
+  };
+  std::list<Pending> sends;
+  std::string failure;                 // why the run failed (a rank's message)
+  std::exception_ptr master_failure;   // rank 0's own (its journal could not be written)
+  bool stopping = false, interrupted_run = false;
+  Clock::time_point interrupted_at{};
+  std::int64_t messages = 0, bytes_received = 0, bytes_sent = 0;
+  double busy = 0, handling = 0;  // the MPI thread's time out of sleep; in rounds that had work
+  std::vector<char> buf;
+  Backoff backoff;
+
+  auto stop = [&](bool cancel_local) {
+    stopping = true;
+    if (cancel_local) queue.cancel();
+    else queue.close();
+  };
+  auto journal_rows = [&](std::string_view rows, int rank) {
+    if (rows.empty() || master_failure) return;
+    try {
+      peers[static_cast<size_t>(rank)].samples += journal->add_rows(rows);
+      if (stopping) journal->sync();  // a run that is ending keeps every row it was given
+    } catch (...) {
+      master_failure = std::current_exception();
+      stop(true);
+    }
+  };
+  auto answer = [&](int rank, std::int64_t want) {
+    Pending& p = sends.emplace_back();
+    if (!stopping) p.runs = dispatcher.take(want, peers[static_cast<size_t>(rank)].threads);
+    MPI_Isend(p.runs.data(), static_cast<int>(p.runs.size()), MPI_INT64_T, rank, kBlock, MPI_COMM_WORLD, &p.request);
+    bytes_sent += static_cast<std::int64_t>(p.runs.size() * sizeof(std::int64_t));
+  };
+
+  for (;;) {
+    bool active = false;
+    const auto busy0 = Clock::now();
+    // Rank 0's own threads: keep their queue filled, take their rows.
+    if (!stopping && !queue.closed() && queue.size() <= kLowWaterPerThread * local_threads) {
+      const std::vector<std::int64_t> runs = dispatcher.take(kWantPerThread * local_threads, local_threads);
+      if (runs.empty()) queue.close();
+      else queue.push(runs);
+    }
+    if (team->has_rows()) {
+      std::int64_t count = 0;
+      const std::string rows = team->take(count);
+      journal_rows(rows, 0);
+      active = true;
+    }
+    if (!team->error().empty() && failure.empty()) {
+      failure = "rank 0 (" + peers[0].host + "): " + team->error();
+      stop(true);
+    }
+    // The other ranks' messages.
+    for (int flag = 0;;) {
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) break;
+      int bytes = 0;
+      MPI_Get_count(&st, MPI_BYTE, &bytes);
+      buf.resize(static_cast<size_t>(bytes));
+      MPI_Recv(buf.data(), bytes, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      ++messages;
+      bytes_received += bytes;
+      active = true;
+      const int from = st.MPI_SOURCE;
+      Peer& peer = peers[static_cast<size_t>(from)];
+      const std::string m(buf.begin(), buf.end());
+      if (st.MPI_TAG == kHello) {
+        char other[64] = {}, host[256] = {};
+        int threads = 0;
+        std::sscanf(m.c_str(), "%63s %d %255s", other, &threads, host);
+        peer.hello = true;
+        peer.threads = std::max(threads, 1);
+        peer.host = host;
+        std::int64_t all = 0;
+        for (const Peer& p : peers) all += p.hello ? p.threads : sum.threads;
+        dispatcher.set_total_threads(all);
+        if (hash != other && failure.empty()) {
+          failure = "rank " + std::to_string(from) + " (" + peer.host + ") runs design " + other + ", rank 0 design " +
+                    hash + ": every rank must read the same study file with the same --set";
+          stop(true);
+        }
+      } else if (st.MPI_TAG == kWork) {
+        const std::int64_t want = leading_int(m);
+        journal_rows(std::string_view(m).substr(std::min(m.size(), sizeof want)), from);
+        if (want > 0) answer(from, want);
+      } else if (st.MPI_TAG == kDone) {
+        peer.done = true;
+        const std::int64_t state = leading_int(m);
+        const std::string why = m.substr(std::min(m.size(), sizeof state));
+        if (state == kStateFailed && failure.empty()) {
+          failure = "rank " + std::to_string(from) + " (" + peer.host + "): " + why;
+          stop(true);
+        } else if (state == kStateInterrupted && !stopping) {
+          interrupted_run = true;
+          stop(true);
+        }
+      }
+    }
+    for (auto it = sends.begin(); it != sends.end();) {
+      int flag = 0;
+      MPI_Test(&it->request, &flag, MPI_STATUS_IGNORE);
+      it = flag ? sends.erase(it) : std::next(it);
+    }
+    if (interrupted() && interrupted_at == Clock::time_point{}) {
+      interrupted_run = true;
+      interrupted_at = Clock::now();
+      stop(true);
+    }
+    if (!master_failure) {
+      try {
+        if (stopping) journal->sync();
+        else journal->sync_if_due();
+        journal->report_progress();
+      } catch (...) {
+        master_failure = std::current_exception();
+        stop(true);
+      }
+    }
+    const double spent = seconds_since(busy0);
+    busy += spent;
+    if (active) handling += spent;
+    bool all_done = team->finished() && !team->has_rows();
+    for (const Peer& p : peers) all_done = all_done && p.done;
+    if (all_done) break;
+    if (interrupted_at != Clock::time_point{} && seconds_since(interrupted_at) > kInterruptGraceSeconds &&
+        team->finished()) {
+      g_skip_finalize = true;  // a rank that does not answer (killed): end without it
+      break;
+    }
+    if (active) backoff.active();
+    else backoff.idle();
+  }
+  team->join();
+  if (!g_skip_finalize)
+    for (auto& p : sends) MPI_Wait(&p.request, MPI_STATUS_IGNORE);
+  if (master_failure) std::rethrow_exception(master_failure);
+  journal->close();
+  journal->report_progress(true);
+  sum.evaluated = journal->evaluated();
+  sum.wall_seconds = seconds_since(t0);
+
+  nlohmann::json threads = nlohmann::json::array(), samples = nlohmann::json::array();
+  for (const Peer& p : peers) {
+    threads.push_back(p.threads);
+    samples.push_back(p.samples);
+  }
+  sum.parallel = {{"ranks", ranks},
+                  {"threads_by_rank", threads},
+                  {"samples_by_rank", samples},
+                  {"blocks", dispatcher.blocks()},
+                  {"messages_received", messages},
+                  {"bytes_received", bytes_received},
+                  {"bytes_sent", bytes_sent},
+                  {"master_busy_seconds", busy},
+                  {"master_handling_seconds", handling},
+                  {"master_seconds_per_sample", sum.evaluated > 0 ? handling / static_cast<double>(sum.evaluated) : 0.0},
+                  {"wall_seconds", sum.wall_seconds}};
+  if (!journal->complete()) {
+    if (!failure.empty()) {
+      sum.outcome = StudyOutcome::failed;
+      sum.message = failure;
+    } else {
+      sum.outcome = StudyOutcome::interrupted;
+      (void)interrupted_run;
+    }
+    return sum;
+  }
+  return finish_study(d, opt, sum, {{"mpi", sum.parallel}});
+}
+
+// ---- the other ranks -------------------------------------------------------------------
+
+StudyRunSummary run_worker(const StudyDesign& d, const StudyRunOptions& opt) {
+  StudyRunSummary sum;
+  sum.worker = true;
+  sum.shard = opt.shard;
+  int ok = 0;
+  MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (!ok) {
+    sum.outcome = StudyOutcome::failed;  // rank 0 says why
+    return sum;
+  }
+  const int threads = threads_of(opt);
+  sum.threads = threads;
+  send_bytes(design_hash(d) + " " + std::to_string(threads) + " " + host_name(), 0, kHello);
+
+  std::int64_t state = kStateDone;
+  std::string why;
+  SampleQueue queue;
+  std::vector<std::int64_t> block;
+  MPI_Request request = MPI_REQUEST_NULL;
+  bool outstanding = false, no_more = false;
+  try {
+    Team team(d, opt.shard, threads, queue);
+    auto last_send = Clock::now();
+    Backoff backoff;
+    for (;;) {
+      bool active = false;
+      if (outstanding) {
+        int flag = 0;
+        MPI_Status st;
+        MPI_Test(&request, &flag, &st);
+        if (flag) {
+          outstanding = false;
+          active = true;
+          int count = 0;
+          MPI_Get_count(&st, MPI_INT64_T, &count);
+          block.resize(static_cast<size_t>(count));
+          if (count == 0) {
+            no_more = true;
+            queue.close();
+          } else if (state == kStateDone) {
+            queue.push(block);
+          }
+        }
+      }
+      if (state == kStateDone && interrupted()) {
+        state = kStateInterrupted;
+        queue.cancel();
+      }
+      if (state == kStateDone && !team.error().empty()) {
+        state = kStateFailed;
+        why = team.error();
+        queue.cancel();
+      }
+      const std::int64_t want =
+          !outstanding && !no_more && state == kStateDone && queue.size() <= kLowWaterPerThread * threads
+              ? kWantPerThread * threads
+              : 0;
+      if (want > 0 || (team.has_rows() && seconds_since(last_send) >= opt.batch_seconds)) {
+        if (want > 0) {
+          block.assign(static_cast<size_t>(2 * want), 0);
+          MPI_Irecv(block.data(), static_cast<int>(block.size()), MPI_INT64_T, 0, kBlock, MPI_COMM_WORLD, &request);
+          outstanding = true;
+        }
+        std::int64_t count = 0;
+        const std::string rows = team.take(count);
+        send_bytes(with_int(want, rows), 0, kWork);
+        last_send = Clock::now();
+        active = true;
+      }
+      if (queue.closed() && team.finished() && !outstanding) break;
+      if (active) backoff.active();
+      else backoff.idle();
+    }
+    team.join();
+    std::int64_t count = 0;
+    const std::string rows = team.take(count);
+    if (count > 0) send_bytes(with_int(0, rows), 0, kWork);
+  } catch (const std::exception& e) {
+    state = kStateFailed;
+    why = e.what();
+    if (outstanding) MPI_Wait(&request, MPI_STATUS_IGNORE);
+  }
+  send_bytes(with_int(state, why), 0, kDone);
+  sum.outcome = state == kStateDone ? StudyOutcome::completed
+                : state == kStateInterrupted ? StudyOutcome::interrupted
+                                             : StudyOutcome::failed;
+  sum.message = why;
+  return sum;
+}
+
+}  // namespace
+
+StudyRunSummary run_study_mpi(const StudyDesign& d, const StudyRunOptions& opt) {
+  int provided = 0;
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  struct Finalize {
+    ~Finalize() {
+      if (!g_skip_finalize) MPI_Finalize();
+    }
+  } finalize;
+  int ranks = 1, rank = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  // A library that defines MPI_* stubs of its own (Debian's sequential MUMPS does), loaded
+  // before MPI, would answer rank 0 on every rank: refuse rather than write DIR R times.
+  const MpiLaunch launch = mpi_launch_from_environment();
+  if (launch.ranks > 0 && (launch.ranks != ranks || launch.rank != rank))
+    throw StudyError("MPI says rank " + std::to_string(rank) + " of " + std::to_string(ranks) + ", the launcher rank " +
+                     std::to_string(launch.rank) + " of " + std::to_string(launch.ranks) +
+                     ": the MPI calls reach another library's stubs (link MPI before Ipopt and MUMPS)");
+  if (provided < MPI_THREAD_FUNNELED)
+    throw StudyError("the MPI library offers no threads (MPI_THREAD_FUNNELED); softpinch needs them across ranks");
+  if (ranks == 1) return run_study(d, opt);
+  return rank == 0 ? run_master(d, opt, ranks) : run_worker(d, opt);
+}
+
+}  // namespace softpinch::studies

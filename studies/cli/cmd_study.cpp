@@ -146,6 +146,10 @@ int run_study_command(const StudyArgs& a) {
                  "again to continue\n",
                  static_cast<long long>(sum.resumed + sum.evaluated), static_cast<long long>(sum.total),
                  (dir / "samples.csv").string().c_str());
+    if (sum.abandoned) {  // MPI: a rank is gone (mpirun is ending the job); what is kept is synced
+      std::fflush(nullptr);
+      _exit(studies::kExitInterrupted);
+    }
     return studies::kExitInterrupted;
   }
   const auto& st = sum.statistics;

@@ -158,33 +158,40 @@ StudyMaps write_study_maps(const StudyDesign& d, const fs::path& dir, bool draw)
 
     std::ostringstream gp;
     gp << "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output image\n"
-       << "set datafile separator ','\nset datafile missing ''\nf = mapdata\n";
+       << "set datafile separator ','\nf = mapdata\n";
     if (d.axes.size() >= 2) {
       const GridAxis& ax = d.axes[0];
       const GridAxis& ay = d.axes[1];
-      double lo = INFINITY, hi = -INFINITY;
+      // A metric spanning decades (a damping ratio from 1e-5 to 30, a spin rate from 1e-11
+      // to 20) is coloured by log10 of its magnitude; its sign shows in the markers.
+      double lo = INFINITY, hi = 0;
       for (const Cell& c : cells)
         if (c.with_metric) {
-          const double m = c.metric_sum / static_cast<double>(c.with_metric);
-          lo = std::min(lo, m);
+          const double m = std::abs(c.metric_sum / static_cast<double>(c.with_metric));
+          if (m > 0) lo = std::min(lo, m);
           hi = std::max(hi, m);
         }
-      const bool log_cb = lo > 0 && hi / lo > 1e3;
+      const bool log_cb = lo < INFINITY && hi / lo > 1e3;
+      const std::string col = "'" + metric + "_mean'";
+      const std::string cell_value = "(strcol(" + col + ") eq '' ? NaN : " +
+                                     (log_cb ? "abs(column(" + col + "))" : "column(" + col + ")") + ")";
       gp << "set title " << gnuplot_quoted(title + ": " + metric + (d.axes.size() > 2 ? " (first two axes; others pooled)" : "") +
                                (random ? " (mean over each cell's samples)" : ""))
          << " noenhanced\n"
          << "set xlabel " << gnuplot_quoted(label(ax.name) + (ax.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
          << "set ylabel " << gnuplot_quoted(label(ay.name) + (ay.scale == AxisScale::log ? ", log spacing" : "")) << " noenhanced\n"
-         << "set cblabel " << gnuplot_quoted(label(metric)) << " noenhanced\n"
+         << "set cblabel " << gnuplot_quoted((log_cb ? "|" + metric + "| (log scale)" : metric) +
+                                             (unit_of(metric).empty() ? "" : " [" + unit_of(metric) + "]"))
+         << " noenhanced\n"
          << "set xtics " << tics(ax) << "\nset ytics " << tics(ay) << "\n"
          << "set xrange [-0.5:" << ax.values.size() - 0.5 << "]\nset yrange [-0.5:" << ay.values.size() - 0.5 << "]\n"
          << "set palette rgb 33,13,10\n" << (log_cb ? "set logscale cb\nset format cb '%.0e'\n" : "")
          << "set key outside bottom center horizontal\n"
-         << "plot f using 'i0':'i1':'" << metric << "_mean' with image notitle, \\\n"
+         << "plot f using 'i0':'i1':" << cell_value << " with image notitle, \\\n"
          << "  f using 'i0':(column('failed') > 0 ? column('i1') : 1/0) with points pt 2 ps 1.6 lc rgb 'black' "
             "title 'some samples not held (grasp failed)'"
          << (d.evaluate.stability ? ", \\\n  f using 'i0':(column('unstable') > 0 ? column('i1') : 1/0) with points "
-                                    "pt 6 ps 2 lc rgb 'white' title 'linearisation unstable'"
+                                    "pt 6 ps 2 lw 2 lc rgb 'black' title 'linearisation unstable'"
                                   : "")
          << "\n";
     } else {

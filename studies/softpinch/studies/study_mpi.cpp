@@ -27,6 +27,7 @@
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "softpinch/studies/interrupt.hpp"
@@ -39,6 +40,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// CPU seconds of the calling thread (rank 0's MPI thread: what its bookkeeping costs, not
+// counting the time its core spent on the evaluating threads).
+double thread_cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // Set when rank 0 ends without hearing from every rank (one was killed): MPI_Finalize would
 // wait for it, so the process ends without it (mpirun is ending the job anyway).
@@ -308,7 +317,9 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
   bool stopping = false, interrupted_run = false;
   Clock::time_point interrupted_at{};
   std::int64_t messages = 0, bytes_received = 0, bytes_sent = 0;
-  double busy = 0, handling = 0;  // the MPI thread's time out of sleep; in rounds that had work
+  // The MPI thread's CPU time: in all, and receiving, journaling and answering rows only.
+  double work_cpu = 0;
+  const double cpu0 = thread_cpu_seconds();
   std::vector<char> buf;
   Backoff backoff;
 
@@ -336,7 +347,6 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
 
   for (;;) {
     bool active = false;
-    const auto busy0 = Clock::now();
     // Rank 0's own threads: keep their queue filled, take their rows.
     if (!stopping && !queue.closed() && queue.size() <= kLowWaterPerThread * local_threads) {
       const std::vector<std::int64_t> runs = dispatcher.take(kWantPerThread * local_threads, local_threads);
@@ -344,9 +354,11 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
       else queue.push(runs);
     }
     if (team->has_rows()) {
+      const double c0 = thread_cpu_seconds();
       std::int64_t count = 0;
       const std::string rows = team->take(count);
       journal_rows(rows, 0);
+      work_cpu += thread_cpu_seconds() - c0;
       active = true;
     }
     if (!team->error().empty() && failure.empty()) {
@@ -358,6 +370,7 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
       MPI_Status st;
       MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
       if (!flag) break;
+      const double c0 = thread_cpu_seconds();
       int bytes = 0;
       MPI_Get_count(&st, MPI_BYTE, &bytes);
       buf.resize(static_cast<size_t>(bytes));
@@ -399,6 +412,7 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
           stop(true);
         }
       }
+      work_cpu += thread_cpu_seconds() - c0;
     }
     for (auto it = sends.begin(); it != sends.end();) {
       int flag = 0;
@@ -420,29 +434,33 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
         stop(true);
       }
     }
-    const double spent = seconds_since(busy0);
-    busy += spent;
-    if (active) handling += spent;
     bool all_done = team->finished() && !team->has_rows();
     for (const Peer& p : peers) all_done = all_done && p.done;
     if (all_done) break;
-    if (interrupted_at != Clock::time_point{} && seconds_since(interrupted_at) > kInterruptGraceSeconds &&
-        team->finished()) {
-      g_skip_finalize = true;  // a rank that does not answer (killed): end without it
+    if (interrupted_at != Clock::time_point{} && seconds_since(interrupted_at) > kInterruptGraceSeconds) {
+      g_skip_finalize = true;  // a rank that does not answer (killed), or a sample still running: end without them
       break;
     }
     if (active) backoff.active();
     else backoff.idle();
   }
-  team->join();
-  if (!g_skip_finalize)
+  if (g_skip_finalize) {
+    // The samples still running on rank 0 are given up (their threads run on until the
+    // process ends, which the caller does at once: StudyRunSummary::abandoned).
+    sum.abandoned = true;
+    (void)team.release();
+  } else {
+    team->join();
     for (auto& p : sends) MPI_Wait(&p.request, MPI_STATUS_IGNORE);
+  }
   if (master_failure) std::rethrow_exception(master_failure);
   journal->close();
   journal->report_progress(true);
   sum.evaluated = journal->evaluated();
   sum.wall_seconds = seconds_since(t0);
 
+  const double master_cpu = thread_cpu_seconds() - cpu0;
+  auto per_sample = [&](double s) { return sum.evaluated > 0 ? s / static_cast<double>(sum.evaluated) : 0.0; };
   nlohmann::json threads = nlohmann::json::array(), samples = nlohmann::json::array();
   for (const Peer& p : peers) {
     threads.push_back(p.threads);
@@ -455,9 +473,10 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
                   {"messages_received", messages},
                   {"bytes_received", bytes_received},
                   {"bytes_sent", bytes_sent},
-                  {"master_busy_seconds", busy},
-                  {"master_handling_seconds", handling},
-                  {"master_seconds_per_sample", sum.evaluated > 0 ? handling / static_cast<double>(sum.evaluated) : 0.0},
+                  {"master_cpu_seconds", master_cpu},
+                  {"master_work_cpu_seconds", work_cpu},
+                  {"master_seconds_per_sample", per_sample(work_cpu)},
+                  {"master_cpu_seconds_per_sample", per_sample(master_cpu)},
                   {"wall_seconds", sum.wall_seconds}};
   if (!journal->complete()) {
     if (!failure.empty()) {

@@ -83,6 +83,9 @@ struct StudyRunSummary {
   int threads = 1;                 // per rank
   int ranks = 1;                   // MPI ranks (run_study_mpi)
   bool worker = false;             // an MPI rank other than 0: it wrote nothing and has no results
+  // MPI rank 0 interrupted while another rank did not answer (killed) or a sample was still
+  // running: the caller reports and ends the process at once (_exit), leaving them behind.
+  bool abandoned = false;
   StudyShard shard;
   double wall_seconds = 0;
   std::string message;             // why a run failed

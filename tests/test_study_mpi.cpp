@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,9 +34,14 @@ struct CommandResult {
 };
 
 // MPIRUN_FLAGS: for Open MPI, --allow-run-as-root (CI runs as root) and --oversubscribe
-// (more ranks than cores is fine here).
+// (more ranks than cores is fine here). In a sanitizer build the ranks are checked for
+// memory errors but not for leaks: Open MPI's own allocations outlive MPI_Finalize, in
+// components it has unloaded by then, so no suppression could name them.
 std::string mpirun(int ranks) {
-  return std::string(SOFTPINCH_MPIRUN) + " " + SOFTPINCH_MPIRUN_FLAGS + " -n " + std::to_string(ranks) + " ";
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string options = std::string(asan ? asan : "") + (asan && *asan ? ":" : "") + "detect_leaks=0";
+  return "env 'ASAN_OPTIONS=" + options + "' " + SOFTPINCH_MPIRUN + " " + SOFTPINCH_MPIRUN_FLAGS + " -n " +
+         std::to_string(ranks) + " ";
 }
 
 CommandResult run(const std::string& cmd_line) {

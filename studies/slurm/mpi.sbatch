@@ -1,18 +1,22 @@
 #!/bin/bash
 # A study over MPI ranks: one rank per node, each with every core of its node as threads.
-# Rank 0 writes OUT (samples.csv, synced at most a second apart; study.json, basin.csv and
-# the maps at the end); the others evaluate the blocks of samples it hands out.
+# Rank 0 writes OUT (samples.csv, synced at most a second apart; study.json and basin.csv
+# at the end) and evaluates samples too; the others evaluate the blocks it hands out.
 #
 #   sbatch --nodes=64 studies/slurm/mpi.sbatch spin_map out/spin_map
 #
 # Sizing (docs/studies.md, "Across machines"; reports/studies.md has a worked estimate).
-# With P = nodes x cores evaluating and t seconds per sample (on one core), the run takes
-# about samples * t / P, plus the last blocks (a few samples per thread) and MPI's start
-# (seconds). Rank 0's bookkeeping is some microseconds per sample: one rank 0 keeps up with
-# P / t well beyond 10^5 samples per second, so at t = 20 ms some thousands of cores are
-# fine. If a rank dies (a node fails, the time limit), the job ends; submitting the same
-# script again continues from rank 0's samples.csv, redoing at most the samples that were
-# in flight. Results are the same bits as on a laptop, whatever the node count.
+# With P = nodes x cores evaluating and t seconds of one core per sample (study.json of a
+# small run: threads / samples_per_second), evaluating takes about samples * t / P; add
+# some seconds for mpirun's start and, at the end, rank 0 alone reading back, sorting and
+# counting samples.csv (about 250 bytes a sample; some 40 s for 10^7 samples). Rank 0's
+# bookkeeping is about 2.5 us per sample, so one rank 0 keeps up with about 4*10^5 samples
+# per second (P / t): at t = 17 ms, some 7000 cores. The maps of a large study take minutes
+# on rank 0 while every other node waits: this script leaves them out (--no-plot); draw
+# them afterwards in a one-core job: softpinch study STUDY [the same --set] --out OUT --plot-only
+# If a rank dies (a node fails, the time limit), the job ends; submitting the same script
+# again continues from rank 0's samples.csv, redoing at most the samples that were in
+# flight. Results are the same bits as on a laptop, whatever the node count.
 #
 # Binding: Open MPI binds each rank to one core when it starts one or two ranks, and
 # softpinch's default --threads is the cores a rank may use, so give each rank its node's
@@ -32,4 +36,4 @@ shift 2
 threads=${SLURM_CPUS_PER_TASK:-32}
 # srun --mpi=pmix works as well where Slurm's PMIx plugin matches the Open MPI.
 exec mpirun -n "${SLURM_NNODES}" --map-by "ppr:1:node:PE=${threads}" \
-  softpinch study "$study" "$@" --threads "$threads" --quiet --out "$out"
+  softpinch study "$study" "$@" --threads "$threads" --quiet --no-plot --out "$out"

@@ -303,7 +303,9 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
   std::vector<Peer> peers(static_cast<size_t>(ranks));
   peers[0] = {true, true, local_threads, host_name(), 0};
   Dispatcher dispatcher(*journal, static_cast<std::int64_t>(local_threads) + (ranks - 1) * sum.threads);
-  SampleQueue queue;
+  // On the heap: when rank 0 ends without its threads (abandoned, below), they keep both.
+  auto queue_owner = std::make_unique<SampleQueue>();
+  SampleQueue& queue = *queue_owner;
   std::unique_ptr<Team> team = std::make_unique<Team>(d, opt.shard, local_threads, queue);
   if (local_threads <= 0) queue.close();
 
@@ -449,6 +451,7 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
     // process ends, which the caller does at once: StudyRunSummary::abandoned).
     sum.abandoned = true;
     (void)team.release();
+    (void)queue_owner.release();
   } else {
     team->join();
     for (auto& p : sends) MPI_Wait(&p.request, MPI_STATUS_IGNORE);

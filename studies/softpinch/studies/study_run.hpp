@@ -65,12 +65,12 @@ struct StudyRunOptions {
   int batch_rows = 256;            // rows per synced batch at most ...
   double batch_seconds = 1.0;      // ... and seconds between syncs at most
   // Called between samples from one thread at a time, about every progress_seconds.
-  std::function<void(const StudyProgress&)> progress;
+  std::function<void(const StudyProgress&)> progress{};
   double progress_seconds = 0.5;
-  StudyShard shard;                // the samples this run owns (default: all)
+  StudyShard shard{};              // the samples this run owns (default: all)
   // The --set overrides the design was loaded with, recorded with the study file's path in
   // design.json so that `softpinch study merge` can load the same design again.
-  std::vector<std::string> sets;
+  std::vector<std::string> sets{};
 };
 
 // failed: an MPI rank failed (StudyRunSummary::message says which and why); what finished

@@ -19,16 +19,16 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "command_support.hpp"
 #include <nlohmann/json.hpp>
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CommandResult {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
+using namespace softpinch;
+using test::CommandResult;
+using test::read_file;
 
 std::string shell_quoted(const std::string& s) {
   std::string q = "'";
@@ -38,15 +38,7 @@ std::string shell_quoted(const std::string& s) {
 
 // ENV ("NAME=VALUE ...", for env(1)) then softpinch ARGS, through the shell.
 CommandResult run(const std::string& args, const std::string& env = "") {
-  const std::string cmd = (env.empty() ? "" : "env " + env + " ") + std::string(SOFTPINCH_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  CommandResult r{-1, ""};
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), buf.size(), pipe)) r.out += buf.data();
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return test::run_command((env.empty() ? "" : "env " + env + " ") + std::string(SOFTPINCH_EXE) + " " + args);
 }
 
 fs::path fresh_dir(const std::string& name) {
@@ -58,11 +50,6 @@ fs::path fresh_dir(const std::string& name) {
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
   return nlohmann::json::parse(in);
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 long lines(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
@@ -87,7 +74,7 @@ void expect_unchanged(const fs::path& dir, const std::map<std::string, std::stri
       ADD_FAILURE() << name << " is no longer the regular file it was";
       continue;
     }
-    EXPECT_EQ(slurp(dir / name), text) << name << " changed";
+    EXPECT_EQ(read_file(dir / name), text) << name << " changed";
   }
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_NE(e.path().extension(), ".partial") << "left behind: " << e.path();
@@ -290,11 +277,7 @@ TEST(Cli, RerunsAreBitIdentical) {
   const fs::path a = fresh_dir("rerun_a"), b = fresh_dir("rerun_b");
   ASSERT_EQ(run("simulate paper --t-end 0.5 --no-plot --out " + a.string()).exit_code, 0);
   ASSERT_EQ(run("simulate paper --t-end 0.5 --no-plot --out " + b.string()).exit_code, 0);
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-  };
-  EXPECT_EQ(slurp(a / "trajectory.csv"), slurp(b / "trajectory.csv"));
+  EXPECT_EQ(read_file(a / "trajectory.csv"), read_file(b / "trajectory.csv"));
   nlohmann::json ja = read_json(a / "summary.json"), jb = read_json(b / "summary.json");
   ja.erase("wall_seconds");
   jb.erase("wall_seconds");
@@ -354,7 +337,7 @@ TEST(ExitCodes, NonFiniteNumbersAreFlagged) {
   const fs::path dir = fresh_dir("non_finite");
   const CommandResult r = run("simulate paper --t-end 0.1 --no-plot --set M_hat0=1e300 --out " + dir.string());
   EXPECT_EQ(r.exit_code, 3) << r.out;
-  const std::string text = slurp(dir / "summary.json");
+  const std::string text = read_file(dir / "summary.json");
   EXPECT_EQ(text.find("null"), std::string::npos) << text;
   const nlohmann::json j = nlohmann::json::parse(text);
   ASSERT_TRUE(j.contains("non_finite") && !j["non_finite"].empty()) << text;

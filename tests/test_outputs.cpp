@@ -13,6 +13,8 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "command_support.hpp"
 #include <nlohmann/json.hpp>
 
 #include "softpinch/studies/input_text.hpp"
@@ -27,6 +29,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using softpinch::test::read_file;
 using namespace softpinch::studies;
 
 fs::path fresh_dir(const std::string& name) {
@@ -34,11 +37,6 @@ fs::path fresh_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 void put(const fs::path& p, const std::string& text) {
@@ -63,11 +61,11 @@ TEST(AtomicFile, AppearsOnlyOnCommit) {
   {
     AtomicFile f(dir / "a.txt");
     f << "new " << std::string(200000, 'x');  // past the buffer: some bytes reach the .partial early
-    EXPECT_EQ(slurp(dir / "a.txt"), "old");
+    EXPECT_EQ(read_file(dir / "a.txt"), "old");
     EXPECT_TRUE(fs::exists(dir / "a.txt.partial"));
     f.commit();
   }
-  EXPECT_EQ(slurp(dir / "a.txt").substr(0, 4), "new ");
+  EXPECT_EQ(read_file(dir / "a.txt").substr(0, 4), "new ");
   EXPECT_EQ(fs::file_size(dir / "a.txt"), 200004u);
   EXPECT_FALSE(partial_left(dir));
 }
@@ -80,7 +78,7 @@ TEST(AtomicFile, AnUncommittedFileLeavesTheOldOneAndNoPartial) {
     f << "new";
     f.close();
   }
-  EXPECT_EQ(slurp(dir / "a.txt"), "old");
+  EXPECT_EQ(read_file(dir / "a.txt"), "old");
   EXPECT_FALSE(partial_left(dir));
 }
 
@@ -98,7 +96,7 @@ TEST(AtomicFile, AFullDiskThrowsNamingTheFile) {
     EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
   }
-  EXPECT_EQ(slurp(dir / "a.txt"), "old");
+  EXPECT_EQ(read_file(dir / "a.txt"), "old");
   EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "a.txt.partial")));
 }
 
@@ -121,8 +119,8 @@ TEST(OutputSet, FilesChangeTogetherOrNotAtAll) {
     EXPECT_THROW(set.commit(), OutputError);
   }
   // b failed, so a, although complete, was not renamed either.
-  EXPECT_EQ(slurp(dir / "a.csv"), "old a");
-  EXPECT_EQ(slurp(dir / "b.json"), "old b");
+  EXPECT_EQ(read_file(dir / "a.csv"), "old a");
+  EXPECT_EQ(read_file(dir / "b.json"), "old b");
   EXPECT_FALSE(partial_left(dir));
   EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "b.json.partial")));
 
@@ -130,8 +128,8 @@ TEST(OutputSet, FilesChangeTogetherOrNotAtAll) {
   set.add(dir / "a.csv") << "new a";
   set.add(dir / "b.json") << "new b";
   set.commit();
-  EXPECT_EQ(slurp(dir / "a.csv"), "new a");
-  EXPECT_EQ(slurp(dir / "b.json"), "new b");
+  EXPECT_EQ(read_file(dir / "a.csv"), "new a");
+  EXPECT_EQ(read_file(dir / "b.json"), "new b");
 }
 
 TEST(OutputSet, RetiredAndDiscardedFiles) {
@@ -154,8 +152,8 @@ TEST(OutputSet, RetiredAndDiscardedFiles) {
   set.add(dir / "a.csv") << "a";
   set.commit();
   EXPECT_FALSE(fs::exists(dir / "old.png"));
-  EXPECT_EQ(slurp(dir / "keep.png"), "kept");
-  EXPECT_EQ(slurp(dir / "a.csv"), "a");
+  EXPECT_EQ(read_file(dir / "keep.png"), "kept");
+  EXPECT_EQ(read_file(dir / "a.csv"), "a");
   EXPECT_FALSE(partial_left(dir));
 }
 
@@ -178,22 +176,22 @@ TEST(AppendFile, HeaderJournalAndACutLastLine) {
     f.sync();
     f.append("2,3.5\n");  // not synced: dropped by the destructor
   }
-  EXPECT_EQ(slurp(p), "i,x\n0,1.5\n1,2.5\n");
+  EXPECT_EQ(read_file(p), "i,x\n0,1.5\n1,2.5\n");
   put(p, "i,x\n0,1.5\n1,2.");  // a kill cut the last row short
   {
     AppendFile f(p, "i,x");
-    EXPECT_EQ(slurp(p), "i,x\n0,1.5\n");
+    EXPECT_EQ(read_file(p), "i,x\n0,1.5\n");
     f.append("1,2.5\n");
     f.close();
   }
-  EXPECT_EQ(slurp(p), "i,x\n0,1.5\n1,2.5\n");
+  EXPECT_EQ(read_file(p), "i,x\n0,1.5\n1,2.5\n");
   put(p, "i,y\n0,1\n");
   EXPECT_THROW(AppendFile(p, "i,x"), OutputError);
   put(p, "i,");  // even the header was cut short: start again
   {
     AppendFile f(p, "i,x");
   }
-  EXPECT_EQ(slurp(p), "i,x\n");
+  EXPECT_EQ(read_file(p), "i,x\n");
 }
 
 TEST(AppendFile, AFullDiskThrows) {
@@ -302,13 +300,13 @@ TEST(NonFinite, JsonNumbersBecomeNamedStrings) {
   const fs::path dir = fresh_dir("json");
   const std::vector<std::string> found = write_json_file(dir / "x.json", j);
   EXPECT_EQ(found, (std::vector<std::string>{"/b", "/c/d~1e", "/f/1"}));
-  const nlohmann::json back = nlohmann::json::parse(slurp(dir / "x.json"));
+  const nlohmann::json back = nlohmann::json::parse(read_file(dir / "x.json"));
   EXPECT_EQ(back["b"], "nan");
   EXPECT_EQ(back["c"]["d/e"], "-inf");
   EXPECT_EQ(back["f"][1], "inf");
   EXPECT_EQ(back["a"], 1.0);
   EXPECT_EQ(back["non_finite"], nlohmann::json(found));
-  EXPECT_EQ(slurp(dir / "x.json").find("null"), std::string::npos);
+  EXPECT_EQ(read_file(dir / "x.json").find("null"), std::string::npos);
 }
 
 TEST(NonFinite, TrajectoryRowsAreCounted) {
@@ -326,7 +324,7 @@ TEST(NonFinite, TrajectoryRowsAreCounted) {
   EXPECT_EQ(w.non_finite_rows(), 1);
   EXPECT_EQ(w.first_non_finite_t(), 0.5);
   EXPECT_EQ(w.non_finite_columns(), (std::set<std::string>{"E", "f1"}));
-  const std::string text = slurp(dir / "trajectory.csv");
+  const std::string text = read_file(dir / "trajectory.csv");
   EXPECT_NE(text.find(",inf,"), std::string::npos);
   EXPECT_EQ(text.find("-nan"), std::string::npos);  // one spelling: nan
 }

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "command_support.hpp"
+
 #include "softpinch/observables.hpp"
 #include "softpinch/studies/initial_state.hpp"
 #include "softpinch/studies/study_design.hpp"
@@ -20,6 +22,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using softpinch::test::read_file;
 using namespace softpinch;
 using namespace softpinch::studies;
 
@@ -36,13 +39,6 @@ fs::path write_study(const std::string& name, const std::string& text) {
   const fs::path p = dir / (name + ".toml");
   std::ofstream(p) << text;
   return p;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A small map: c_phi ∈ {0, 1e-3} × spin_rate0 ∈ {0, 5}, 1.5 s runs, plus 3 random samples per

@@ -17,51 +17,23 @@
 
 #include <gtest/gtest.h>
 
-extern char** environ;
+#include "command_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using namespace softpinch;
 
-struct CommandResult {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
+using test::CommandResult;
+using test::read_file;
 
-CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(SOFTPINCH_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  CommandResult r{-1, ""};
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), buf.size(), pipe)) r.out += buf.data();
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandResult run(const std::string& args) { return test::run_command(std::string(SOFTPINCH_EXE) + " " + args); }
 
 // Starts softpinch with ARGS in the background (output to LOG); returns its pid.
 pid_t start(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> argv_s = {SOFTPINCH_EXE};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  posix_spawn(&pid, SOFTPINCH_EXE, &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string cmd = SOFTPINCH_EXE;
+  for (const auto& a : args) cmd += " '" + a + "'";
+  return test::start_command(cmd, log);
 }
 
 long data_rows(const fs::path& csv) {

@@ -20,18 +20,14 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
-extern char** environ;
+#include "command_support.hpp"
+#include <nlohmann/json.hpp>
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CommandResult {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
+using namespace softpinch;
 
 // MPIRUN_FLAGS: for Open MPI, --allow-run-as-root (CI runs as root) and --oversubscribe
 // (more ranks than cores is fine here). In a sanitizer build the ranks are checked for
@@ -44,39 +40,13 @@ std::string mpirun(int ranks) {
          std::to_string(ranks) + " ";
 }
 
-CommandResult run(const std::string& cmd_line) {
-  FILE* pipe = popen((cmd_line + " 2>&1").c_str(), "r");
-  CommandResult r{-1, ""};
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), buf.size(), pipe)) r.out += buf.data();
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using test::CommandResult;
+using test::read_file;
+
+CommandResult run(const std::string& cmd_line) { return test::run_command(cmd_line); }
 
 // Starts `sh -c CMD` in the background (output to LOG); returns its pid.
-pid_t start(const std::string& cmd, const fs::path& log) {
-  std::vector<std::string> argv_s = {"/bin/sh", "-c", "exec " + cmd};
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  posix_spawn(&pid, "/bin/sh", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+pid_t start(const std::string& cmd, const fs::path& log) { return test::start_command(cmd, log); }
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);

@@ -12,6 +12,8 @@
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
+
+#include "command_support.hpp"
 #include <nlohmann/json.hpp>
 
 #include "softpinch/studies/study_design.hpp"
@@ -20,31 +22,13 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace softpinch;
 using namespace softpinch::studies;
 
-struct CommandResult {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
+using test::CommandResult;
+using test::read_file;
 
-CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(SOFTPINCH_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  CommandResult r{-1, ""};
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), buf.size(), pipe)) r.out += buf.data();
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+CommandResult run(const std::string& args) { return test::run_command(std::string(SOFTPINCH_EXE) + " " + args); }
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);

@@ -1,7 +1,6 @@
 #include "softpinch/studies/study_design.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "softpinch/studies/input_text.hpp"
 #include "softpinch/studies/json_output.hpp"
 
 #ifndef SOFTPINCH_SOURCE_STUDY_DIR
@@ -26,12 +26,6 @@
 namespace softpinch::studies {
 
 namespace {
-
-std::string number_text(double v) {
-  char buf[32];  // shortest text that reads back as v
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 std::string join(const std::vector<std::string>& items, std::string_view sep) {
   std::string out;
@@ -83,7 +77,7 @@ class Reader {
       throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
     const double v = *n->value<double>();
     if (!std::isfinite(v) || !ok(v))
-      throw error(table + " " + std::string(key) + " = " + number_text(v) + ": allowed is " + allowed);
+      throw error(table + " " + std::string(key) + " = " + format_number(v) + ": allowed is " + allowed);
     return v;
   }
 
@@ -145,10 +139,10 @@ class Reader {
     for (const auto& n : names) {
       Scenario tmp = base;
       try {
-        apply_setting(tmp, n + "=" + number_text(v));
+        apply_setting(tmp, n + "=" + format_number(v));
       } catch (const ScenarioError&) {
         const Setting* st = find_setting(n);
-        throw error(table + " " + n + " takes the value " + number_text(v) + ": allowed is " +
+        throw error(table + " " + n + " takes the value " + format_number(v) + ": allowed is " +
                     std::string(bound_text(st ? st->bound : Bound::Any)));
       }
     }
@@ -211,7 +205,7 @@ GridAxis read_axis(const Reader& rd, const toml::table& t, const Scenario& base,
     const std::string scale = rd.choice(t, table, "scale", "lin", {"lin", "log"});
     ax.scale = scale == "log" ? AxisScale::log : AxisScale::lin;
     if (ax.scale == AxisScale::log && !(from > 0 && to > 0))
-      throw rd.error(table + " from = " + number_text(from) + ", to = " + number_text(to) +
+      throw rd.error(table + " from = " + format_number(from) + ", to = " + format_number(to) +
                      ": a log scale needs from > 0 and to > 0 (add 0 with values = [0.0])");
     if (n == 1 && from != to) throw rd.error(table + " n = 1: from and to must then be equal");
     for (std::int64_t k = 0; k < n; ++k) {
@@ -271,9 +265,9 @@ RandomInput read_random_input(const Reader& rd, const toml::table& t, const Scen
     in.a = rd.real(t, table, "low", 0, "a finite number", any);
     in.b = rd.real(t, table, "high", 1, "a finite number", any);
     if (!(in.a < in.b))
-      throw rd.error(table + " low = " + number_text(in.a) + ", high = " + number_text(in.b) + ": allowed is low < high");
+      throw rd.error(table + " low = " + format_number(in.a) + ", high = " + format_number(in.b) + ": allowed is low < high");
     if (in.distribution == Distribution::log_uniform && !(in.a > 0))
-      throw rd.error(table + " low = " + number_text(in.a) + ": a log-uniform input needs low > 0");
+      throw rd.error(table + " low = " + format_number(in.a) + ": a log-uniform input needs low > 0");
     // Draws lie strictly inside (low, high): an open end at a bound of the setting is fine.
     rd.check_value(base, table, names, in.b);
     rd.check_value(base, table, names, in.value(0.5));
@@ -299,11 +293,11 @@ void read_evaluate(const Reader& rd, const toml::table& t, StudyDesign& d) {
   e.spin_sample_spacing =
       rd.real(t, table, "spin_sample_spacing", e.spin_sample_spacing, "a number of seconds > 0", positive);
   if (e.spin_sample_spacing > d.base.sim.t_end)
-    throw rd.error(table + " spin_sample_spacing = " + number_text(e.spin_sample_spacing) +
-                   ": allowed is at most the run's t_end = " + number_text(d.base.sim.t_end));
+    throw rd.error(table + " spin_sample_spacing = " + format_number(e.spin_sample_spacing) +
+                   ": allowed is at most the run's t_end = " + format_number(d.base.sim.t_end));
   if (d.base.sim.t_end / e.spin_sample_spacing > 1e7)
-    throw rd.error(table + " spin_sample_spacing = " + number_text(e.spin_sample_spacing) + ": more than 1e7 spin samples "
-                   "per run (t_end = " + number_text(d.base.sim.t_end) + " s); allowed is t_end / spacing <= 1e7");
+    throw rd.error(table + " spin_sample_spacing = " + format_number(e.spin_sample_spacing) + ": more than 1e7 spin samples "
+                   "per run (t_end = " + format_number(d.base.sim.t_end) + " s); allowed is t_end / spacing <= 1e7");
 }
 
 void read_maps(const Reader& rd, const toml::table& t, StudyDesign& d) {
@@ -423,7 +417,7 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
       std::string text;
       if (v.is_string()) text = *v.value<std::string>();
       else if (v.is_boolean()) text = *v.value<bool>() ? "true" : "false";
-      else if (v.is_integer() || v.is_floating_point()) text = number_text(*v.value<double>());
+      else if (v.is_integer() || v.is_floating_point()) text = format_number(*v.value<double>());
       else throw rd.error("[set] " + std::string(k.str()) + " = " + node_text(v) + ": allowed is a number, string or boolean");
       try {
         apply_setting(d.base, std::string(k.str()) + "=" + text);
@@ -597,7 +591,7 @@ void sample_inputs(const StudyDesign& d, std::int64_t i, SampleInputs& out) {
 Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in) {
   Scenario s = d.base;
   auto set_all = [&](const std::string& name, const std::vector<std::string>& tied, double v) {
-    const std::string text = number_text(v);
+    const std::string text = format_number(v);
     apply_setting(s, name + "=" + text);
     for (const auto& t : tied) apply_setting(s, t + "=" + text);
   };
@@ -625,10 +619,10 @@ std::string describe_design(const StudyDesign& d) {
     os << "  axis          " << ax.name;
     for (const auto& t : ax.tied) os << " (= " << t << ")";
     os << ": " << ax.values.size() << " values, " << axis_scale_name(ax.scale) << ", from "
-       << number_text(ax.values.front()) << " to " << number_text(ax.values.back());
+       << format_number(ax.values.front()) << " to " << format_number(ax.values.back());
     if (ax.values.size() <= 12) {
       os << " [";
-      for (size_t k = 0; k < ax.values.size(); ++k) os << (k ? ", " : "") << number_text(ax.values[k]);
+      for (size_t k = 0; k < ax.values.size(); ++k) os << (k ? ", " : "") << format_number(ax.values[k]);
       os << "]";
     }
     os << "\n";
@@ -639,19 +633,19 @@ std::string describe_design(const StudyDesign& d) {
       os << "  input         " << in.name;
       for (const auto& t : in.tied) os << " (= " << t << ")";
       if (in.distribution == Distribution::normal)
-        os << ": normal, mean " << number_text(in.a) << ", sd " << number_text(in.b) << "\n";
+        os << ": normal, mean " << format_number(in.a) << ", sd " << format_number(in.b) << "\n";
       else
-        os << ": " << distribution_name(in.distribution) << " on (" << number_text(in.a) << ", " << number_text(in.b)
+        os << ": " << distribution_name(in.distribution) << " on (" << format_number(in.a) << ", " << format_number(in.b)
            << ")\n";
     }
   }
-  os << "  evaluates     simulation of " << number_text(d.base.sim.t_end) << " s (spin sampled every "
-     << number_text(d.evaluate.spin_sample_spacing) << " s)";
+  os << "  evaluates     simulation of " << format_number(d.base.sim.t_end) << " s (spin sampled every "
+     << format_number(d.evaluate.spin_sample_spacing) << " s)";
   if (d.evaluate.stability) {
     os << "; equilibrium from " << equilibrium_source_name(d.evaluate.equilibrium);
     if (d.evaluate.equilibrium == EquilibriumSource::simulation)
-      os << " (unsettled runs continued " << number_text(d.evaluate.settle_time) << " s at c_phi = "
-         << number_text(d.evaluate.settle_c_phi) << ", then polished)";
+      os << " (unsettled runs continued " << format_number(d.evaluate.settle_time) << " s at c_phi = "
+         << format_number(d.evaluate.settle_c_phi) << ", then polished)";
     os << "; linearised stability at the sample's own parameters";
   }
   os << "\n";

@@ -1,12 +1,12 @@
 #include "softpinch/studies/study_maps.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "softpinch/studies/input_text.hpp"
 #include "softpinch/studies/output_file.hpp"
 #include "softpinch/studies/plot.hpp"
 #include "softpinch/studies/statistics.hpp"
@@ -19,12 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+// A CSV number: shortest round-trip text, empty for none (NaN) or non-finite.
+std::string num(double v) { return std::isfinite(v) ? format_number(v) : std::string(); }
 
 std::string unit_of(const std::string& name) {
   static const std::map<std::string, std::string> units = {

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <vector>
 
+#include "softpinch/studies/input_text.hpp"
 #include "softpinch/studies/interrupt.hpp"
 #include "softpinch/studies/output_file.hpp"
 #include "softpinch/studies/parallel_for.hpp"
@@ -427,10 +428,8 @@ nlohmann::json stage_study_results(const StudyDesign& d, const fs::path& samples
     for (const auto& p : statistics["per_grid_point"]) {
       std::string row = std::to_string(p["grid_point"].get<std::int64_t>());
       auto put = [&](double v) {
-        char buf[32];
-        const auto res = std::to_chars(buf, buf + sizeof buf, v);
         row += ',';
-        row.append(buf, res.ptr);
+        row += format_number(v);
       };
       for (const auto& ax : d.axes) put(p[ax.name].get<double>());
       row += ',';

@@ -1,7 +1,6 @@
 #include "softpinch/studies/study_sample.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <exception>
 #include <optional>
@@ -9,6 +8,7 @@
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/studies/initial_state.hpp"
+#include "softpinch/studies/input_text.hpp"
 
 namespace softpinch::studies {
 
@@ -25,10 +25,7 @@ double spin_rate_at(const Model& m, const StateVector<double>& y, Workspace<doub
 
 void put_number(std::string& out, double v) {
   out += ',';
-  if (!std::isfinite(v)) return;
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, res.ptr);
+  if (std::isfinite(v)) out += format_number(v);
 }
 
 void put_text(std::string& out, std::string_view s) {

@@ -4,6 +4,7 @@ find_package(NLopt REQUIRED)
 
 add_library(softpinch_analysis
   softpinch/analysis/equilibrium.cpp
+  softpinch/analysis/equilibrium_branch.cpp
   softpinch/analysis/equilibrium_ipopt.cpp
   softpinch/analysis/equilibrium_nlopt.cpp
   softpinch/analysis/stability.cpp)

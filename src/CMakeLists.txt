@@ -1,6 +1,5 @@
 add_library(softpinch_core
   softpinch/parameters.cpp
-  softpinch/desired_compression.cpp
   softpinch/model.cpp
   softpinch/pose.cpp
   softpinch/observables.cpp

@@ -22,6 +22,7 @@ softpinch_add_test(test_constraints test_constraints.cpp)
 softpinch_add_test(test_dynamics test_dynamics.cpp)
 softpinch_add_test(test_energy test_energy.cpp)
 softpinch_add_test(test_desired_compression test_desired_compression.cpp)
+softpinch_add_test(test_parameter_derivatives test_parameter_derivatives.cpp)
 softpinch_add_test(test_pose test_pose.cpp)
 softpinch_add_test(test_integrator test_integrator.cpp)
 softpinch_add_test(test_simulator test_simulator.cpp)
@@ -48,6 +49,8 @@ target_link_libraries(test_outputs PRIVATE softpinch::studies)
 # Linearised stability.
 softpinch_add_test(test_stability test_stability.cpp)
 target_link_libraries(test_stability PRIVATE softpinch::analysis)
+softpinch_add_test(test_equilibrium_branch test_equilibrium_branch.cpp)
+target_link_libraries(test_equilibrium_branch PRIVATE softpinch::analysis)
 
 # Equilibria: minimising movement (Ipopt, NLopt), Newton polish, exact derivatives.
 softpinch_add_test(test_equilibrium test_equilibrium.cpp)

@@ -39,8 +39,8 @@ StateVector<S> make_state(const Configuration<S>& X, const Vec5<S>& nu, const S&
 }
 
 // Evaluates positions, v = N ν and the forward dynamics of y into ws.
-template <class S>
-void evaluate_state(const Model& m, const StateVector<S>& y, Workspace<S>& ws) {
+template <class S, class T>
+void evaluate_state(const BasicModel<T>& m, const StateVector<S>& y, Workspace<S>& ws) {
   const Configuration<S> X = configuration_of(y);
   compute_positions(m, X, ws);
   const Vec9<S> v = admissible_velocity(m.p, ws.kin, ws.geo, Vec5<S>(y.template segment<5>(StateIndex::nu)));
@@ -48,8 +48,8 @@ void evaluate_state(const Model& m, const StateVector<S>& y, Workspace<S>& ws) {
 }
 
 // ẏ = f(y).
-template <class S>
-void closed_loop_rhs(const Model& m, const StateVector<S>& y, Workspace<S>& ws, StateVector<S>& ydot) {
+template <class S, class T>
+void closed_loop_rhs(const BasicModel<T>& m, const StateVector<S>& y, Workspace<S>& ws, StateVector<S>& ydot) {
   evaluate_state(m, y, ws);
   const Vec9<S>& v = ws.v;
   const Vec3<S> xd = v.template segment<3>(3);

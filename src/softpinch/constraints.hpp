@@ -14,8 +14,8 @@
 namespace softpinch {
 
 // A(X), 4×9.
-template <class S>
-void compute_rolling_rows(const Parameters& p, const FingerKinematics<S>& k,
+template <class S, class T>
+void compute_rolling_rows(const BasicParameters<T>& p, const FingerKinematics<S>& k,
                           const ContactGeometry<S>& c, Mat49<S>& A) {
   const auto rY = c.R.col(1);
   const auto rZ = c.R.col(2);
@@ -40,8 +40,8 @@ void compute_rolling_rows(const Parameters& p, const FingerKinematics<S>& k,
 }
 
 // v = N(X) ν: the admissible velocity with free part ν (A v = 0 to rounding).
-template <class S>
-Vec9<S> admissible_velocity(const Parameters& p, const FingerKinematics<S>& k,
+template <class S, class T>
+Vec9<S> admissible_velocity(const BasicParameters<T>& p, const FingerKinematics<S>& k,
                             const ContactGeometry<S>& c, const Vec5<S>& nu) {
   const auto rY = c.R.col(1);
   const auto rZ = c.R.col(2);
@@ -55,7 +55,7 @@ Vec9<S> admissible_velocity(const Parameters& p, const FingerKinematics<S>& k,
   const S cY2 = rY.dot(xd02) + c.rho2 * rZ.dot(wf2) + c.Z2 * wX;
   const S cZ1 = rZ.dot(xd01) - c.rho1 * rY.dot(wf1) - c.Y1 * wX;
   const S cZ2 = rZ.dot(xd02) - c.rho2 * rY.dot(wf2) - c.Y2 * wX;
-  const double inv_l = 1.0 / (p.l1 + p.l2);
+  const T inv_l = 1.0 / (p.l1 + p.l2);
   const S wZ = (cY2 - cY1) * inv_l;
   const S wY = (cZ1 - cZ2) * inv_l;
   const S uY = cY1 + p.l1 * wZ;
@@ -68,8 +68,8 @@ Vec9<S> admissible_velocity(const Parameters& p, const FingerKinematics<S>& k,
 }
 
 // N(X), 9×5, column j = admissible_velocity(e_j).
-template <class S>
-Mat95<S> null_space_basis(const Parameters& p, const FingerKinematics<S>& k, const ContactGeometry<S>& c) {
+template <class S, class T>
+Mat95<S> null_space_basis(const BasicParameters<T>& p, const FingerKinematics<S>& k, const ContactGeometry<S>& c) {
   Mat95<S> N;
   for (int j = 0; j < kNfree; ++j) N.col(j) = admissible_velocity(p, k, c, Vec5<S>(Vec5<S>::Unit(j)));
   return N;
@@ -96,8 +96,8 @@ struct ContactRates {
   Vec4<S> Adot_v;       // Ȧ(X, v) v, rows (Y1, Z1, Y2, Z2)
 };
 
-template <class S>
-void compute_contact_rates(const Parameters& p, const FingerKinematics<S>& k, const ContactGeometry<S>& c,
+template <class S, class T>
+void compute_contact_rates(const BasicParameters<T>& p, const FingerKinematics<S>& k, const ContactGeometry<S>& c,
                            const Vec9<S>& v, ContactRates<S>& r) {
   const auto rY = c.R.col(1);
   const auto rZ = c.R.col(2);

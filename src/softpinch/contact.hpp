@@ -24,8 +24,8 @@ struct ContactGeometry {
   Row9<S> G1, G2;         // ∂Δx_i/∂v (1×9): Δẋ_i = G_i v, and finger/object normal forces −f_i G_iᵀ
 };
 
-template <class S>
-void compute_contact_geometry(const Parameters& p, const FingerKinematics<S>& k,
+template <class S, class T>
+void compute_contact_geometry(const BasicParameters<T>& p, const FingerKinematics<S>& k,
                               const Configuration<S>& X, ContactGeometry<S>& c) {
   c.R = rotation_matrix(X.quat);
   const auto rX = c.R.col(0);
@@ -56,9 +56,9 @@ void compute_contact_geometry(const Parameters& p, const FingerKinematics<S>& k,
 // The margins of the physical conditions of §4, all > 0 while the grasp holds, in the order
 // Δx_i, r_i − Δx_i, h/2 ∓ Y_i, d/2 ∓ Z_i, cos θ_i (i = 1, 2 within each pair).
 inline constexpr int kNumMargins = 14;
-template <class S>
-Eigen::Matrix<S, kNumMargins, 1> contact_margins(const Parameters& p, const ContactGeometry<S>& c) {
-  const double hh = 0.5 * p.h, hd = 0.5 * p.d;
+template <class S, class T>
+Eigen::Matrix<S, kNumMargins, 1> contact_margins(const BasicParameters<T>& p, const ContactGeometry<S>& c) {
+  const T hh = 0.5 * p.h, hd = 0.5 * p.d;
   Eigen::Matrix<S, kNumMargins, 1> g;
   g << c.dx1, c.dx2, p.r1 - c.dx1, p.r2 - c.dx2, hh - c.Y1, hh + c.Y1, hh - c.Y2, hh + c.Y2, hd - c.Z1,
       hd + c.Z1, hd - c.Z2, hd + c.Z2, c.cos_rim1, c.cos_rim2;

@@ -19,26 +19,26 @@ struct ControllerOutput {
 };
 
 // Finger gravity torques ∂(P1 + P2)/∂q, P1 = −m11 g (l11/2) c11, P2 = −m21 g (l21/2) c21 c20.
-template <class S>
-Vec3<S> finger_gravity_gradient(const Parameters& p, const FingerKinematics<S>& k) {
-  const double w1 = p.m11 * p.g * 0.5 * p.l11;
-  const double w2 = p.m21 * p.g * 0.5 * p.l21;
+template <class S, class T>
+Vec3<S> finger_gravity_gradient(const BasicParameters<T>& p, const FingerKinematics<S>& k) {
+  const T w1 = p.m11 * p.g * 0.5 * p.l11;
+  const T w2 = p.m21 * p.g * 0.5 * p.l21;
   return Vec3<S>(w1 * k.s11, w2 * k.c21 * k.s20, w2 * k.s21 * k.c20);
 }
 
-template <class S>
-void compute_estimates(const Model& m, const FingerKinematics<S>& k, const Vec3<S>& q, ControllerOutput<S>& out) {
-  const Parameters& p = m.p;
+template <class S, class T>
+void compute_estimates(const BasicModel<T>& m, const FingerKinematics<S>& k, const Vec3<S>& q, ControllerOutput<S>& out) {
+  const auto& p = m.p;
   out.M_hat = p.M_hat0 + (p.g / (2.0 * p.gamma_M)) * (k.x01[1] + k.x02[1] - m.y0_sum0);
   out.N_hat1 = p.N_hat1_0 + (p.r1 / p.gamma_N1) * (q[0] - m.q0[0]);
   out.N_hat02 = p.N_hat02_0 + (p.r2 / p.gamma_N02) * (q[1] - m.q0[1]);
   out.N_hat2 = p.N_hat2_0 + (p.r2 / p.gamma_N2) * (q[2] - m.q0[2]);
 }
 
-template <class S>
-void compute_control(const Model& m, const FingerKinematics<S>& k, const Vec3<S>& q, const Vec3<S>& qd,
+template <class S, class T>
+void compute_control(const BasicModel<T>& m, const FingerKinematics<S>& k, const Vec3<S>& q, const Vec3<S>& qd,
                      ControllerOutput<S>& out) {
-  const Parameters& p = m.p;
+  const auto& p = m.p;
   compute_estimates(m, k, q, out);
   const Vec3<S> d12 = k.x01 - k.x02;
   const S half_Mg = 0.5 * p.g * out.M_hat;

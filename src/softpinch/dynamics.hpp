@@ -16,17 +16,17 @@
 namespace softpinch {
 
 // Position-level stage: kinematics, contact geometry, rolling rows.
-template <class S>
-void compute_positions(const Model& m, const Configuration<S>& X, Workspace<S>& ws) {
+template <class S, class T>
+void compute_positions(const BasicModel<T>& m, const Configuration<S>& X, Workspace<S>& ws) {
   compute_finger_kinematics(m.p, X.q, ws.kin);
   compute_contact_geometry(m.p, ws.kin, X, ws.geo);
   compute_rolling_rows(m.p, ws.kin, ws.geo, ws.A);
 }
 
 // Diagonal of the mass matrix and the bias b(X, v).
-template <class S>
-void compute_mass_and_bias(const Model& m, const Workspace<S>& ws, const Vec9<S>& v, Vec9<S>& mass, Vec9<S>& bias) {
-  const Parameters& p = m.p;
+template <class S, class T>
+void compute_mass_and_bias(const BasicModel<T>& m, const Workspace<S>& ws, const Vec9<S>& v, Vec9<S>& mass, Vec9<S>& bias) {
+  const auto& p = m.p;
   const S s21 = ws.kin.s21, c21 = ws.kin.c21;
   const S H2a = m.Ip * c21 * c21 + p.I_XX21 * s21 * s21;
   const S dH2a = 2.0 * (p.I_XX21 - m.Ip) * s21 * c21;  // ∂H2a/∂q21
@@ -70,9 +70,9 @@ Vec4<S> cholesky4_solve(const Mat4<S>& L, Vec4<S> b) {
 }
 
 // Applied generalised forces τ(X, v, u). Needs positions and contact rates.
-template <class S>
-void compute_applied_forces(const Model& m, const Configuration<S>& X, Workspace<S>& ws) {
-  const Parameters& p = m.p;
+template <class S, class T>
+void compute_applied_forces(const BasicModel<T>& m, const Configuration<S>& X, Workspace<S>& ws) {
+  const auto& p = m.p;
   const ContactGeometry<S>& c = ws.geo;
   const Vec9<S>& v = ws.v;
   ws.f1 = p.k1 * c.dx1 * c.dx1 + p.c_delta1 * c.dx1 * ws.rates.ddx1;
@@ -87,8 +87,8 @@ void compute_applied_forces(const Model& m, const Configuration<S>& X, Workspace
 }
 
 // Velocity-level stage and the constrained solve. compute_positions must have run on X.
-template <class S>
-void compute_forward_dynamics(const Model& m, const Configuration<S>& X, const Vec9<S>& v, Workspace<S>& ws) {
+template <class S, class T>
+void compute_forward_dynamics(const BasicModel<T>& m, const Configuration<S>& X, const Vec9<S>& v, Workspace<S>& ws) {
   ws.v = v;
   compute_contact_rates(m.p, ws.kin, ws.geo, v, ws.rates);
   compute_applied_forces(m, X, ws);

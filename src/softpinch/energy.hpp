@@ -18,9 +18,9 @@ S kinetic_energy(const Vec9<S>& mass_diagonal, const Vec9<S>& v) {
 }
 
 // V(X) = E − K. Needs compute_positions on X.
-template <class S>
-S potential_energy(const Model& m, const Configuration<S>& X, const Workspace<S>& ws) {
-  const Parameters& p = m.p;
+template <class S, class T>
+S potential_energy(const BasicModel<T>& m, const Configuration<S>& X, const Workspace<S>& ws) {
+  const auto& p = m.p;
   const ContactGeometry<S>& c = ws.geo;
   const FingerKinematics<S>& k = ws.kin;
   ControllerOutput<S> est;
@@ -39,9 +39,9 @@ S potential_energy(const Model& m, const Configuration<S>& X, const Workspace<S>
 }
 
 // D(X, v) ≥ 0. Needs compute_forward_dynamics (or compute_contact_rates) on X, v.
-template <class S>
-S dissipation(const Model& m, const Workspace<S>& ws) {
-  const Parameters& p = m.p;
+template <class S, class T>
+S dissipation(const BasicModel<T>& m, const Workspace<S>& ws) {
+  const auto& p = m.p;
   const Vec9<S>& v = ws.v;
   const S wx = ws.rates.omega_s[0];
   return p.c_phi * wx * wx + p.c1 * v[0] * v[0] + p.c20 * v[1] * v[1] + p.c2 * v[2] * v[2] +
@@ -50,9 +50,9 @@ S dissipation(const Model& m, const Workspace<S>& ws) {
 }
 
 // The paper's ΔP + W (Eq. 54–55), reported beside E; not monotone (MODEL.md §10).
-template <class S>
-S paper_potential(const Model& m, const Configuration<S>& X, const Workspace<S>& ws) {
-  const Parameters& p = m.p;
+template <class S, class T>
+S paper_potential(const BasicModel<T>& m, const Configuration<S>& X, const Workspace<S>& ws) {
+  const auto& p = m.p;
   const ContactGeometry<S>& c = ws.geo;
   ControllerOutput<S> est;
   compute_estimates(m, ws.kin, X.q, est);

@@ -25,8 +25,8 @@ struct FingerKinematics {
 };
 
 // Positions and Jacobians from q = (q11, q20, q21).
-template <class S>
-void compute_finger_kinematics(const Parameters& p, const Vec3<S>& q, FingerKinematics<S>& k) {
+template <class S, class T>
+void compute_finger_kinematics(const BasicParameters<T>& p, const Vec3<S>& q, FingerKinematics<S>& k) {
   using std::cos; using std::sin;
   k.s11 = sin(q[0]); k.c11 = cos(q[0]);
   k.s20 = sin(q[1]); k.c20 = cos(q[1]);
@@ -54,13 +54,13 @@ Vec3<S> tip_angular_velocity_2(const FingerKinematics<S>& k, const Vec3<S>& qd) 
 }
 
 // J̇01 q̇1 and J̇02 q̇2: the tip-centre accelerations at zero joint acceleration.
-template <class S>
-Vec3<S> tip_bias_acceleration_1(const Parameters& p, const FingerKinematics<S>& k, const Vec3<S>& qd) {
+template <class S, class T>
+Vec3<S> tip_bias_acceleration_1(const BasicParameters<T>& p, const FingerKinematics<S>& k, const Vec3<S>& qd) {
   return (-p.l11 * qd[0] * qd[0]) * k.a1;
 }
 
-template <class S>
-Vec3<S> tip_bias_acceleration_2(const Parameters& p, const FingerKinematics<S>& k, const Vec3<S>& qd) {
+template <class S, class T>
+Vec3<S> tip_bias_acceleration_2(const BasicParameters<T>& p, const FingerKinematics<S>& k, const Vec3<S>& qd) {
   const S w0 = qd[1], w1 = qd[2];
   // Second derivatives of a2: ∂²/∂q20², ∂²/∂q20∂q21, ∂²/∂q21².
   const Vec3<S> a00(S(0), -k.c21 * k.c20, -k.c21 * k.s20);

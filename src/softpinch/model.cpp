@@ -1,18 +1,27 @@
 #include "softpinch/model.hpp"
 
+#include <type_traits>
+
+#include "softpinch/dual.hpp"
 #include "softpinch/kinematics.hpp"
 
 namespace softpinch {
 
-Model::Model(const Parameters& params, const Vec3<double>& q_initial) : p(params), q0(q_initial) {
-  validate(p);
+template <class T>
+BasicModel<T>::BasicModel(const BasicParameters<T>& params, const Vec3<double>& q_initial)
+    : p(params), q0(q_initial) {
+  if constexpr (std::is_same_v<T, double>) validate(p);
   H1 = p.I_YY11 + p.m11 * 0.25 * p.l11 * p.l11;
   Ip = p.I_YY21 + p.m21 * 0.25 * p.l21 * p.l21;
   fd_over_r = p.f_d / (p.r1 + p.r2);
-  FingerKinematics<double> k;
-  compute_finger_kinematics(p, q0, k);
+  FingerKinematics<T> k;
+  compute_finger_kinematics(p, Vec3<T>(q0.cast<T>()), k);
   y0_sum0 = k.x01[1] + k.x02[1];
   dxd = desired_compression(p);
 }
+
+template struct BasicModel<double>;
+template struct BasicModel<Dual<double>>;
+template struct BasicModel<Dual<Dual<double>>>;
 
 }  // namespace softpinch

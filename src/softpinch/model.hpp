@@ -12,17 +12,29 @@
 
 namespace softpinch {
 
-struct Model {
-  // Validates p (throws InvalidValue). q0 = (q11, q20, q21) at t = 0.
-  explicit Model(const Parameters& p, const Vec3<double>& q0 = Vec3<double>::Zero());
+// T is double except in analyses that differentiate with respect to a parameter, which
+// build a BasicModel of dual numbers from a valid Model (cast_model).
+template <class T>
+struct BasicModel {
+  // Validates p when T is double (throws InvalidValue). q0 = (q11, q20, q21) at t = 0.
+  explicit BasicModel(const BasicParameters<T>& p, const Vec3<double>& q0 = Vec3<double>::Zero());
 
-  Parameters p;
+  BasicParameters<T> p;
   Vec3<double> q0 = Vec3<double>::Zero();  // joint angles at t = 0 (the estimators' reference) [rad]
-  double H1 = 0;          // inertia of finger 1 about its joint, I_YY11 + m11 (l11/2)²
-  double Ip = 0;          // I_YY21 + m21 (l21/2)²
-  double fd_over_r = 0;   // f_d/(r1 + r2)
-  double y0_sum0 = 0;     // y01(0) + y02(0) [m]
-  DesiredCompression dxd; // Δx_di of §11
+  T H1 = 0;          // inertia of finger 1 about its joint, I_YY11 + m11 (l11/2)²
+  T Ip = 0;          // I_YY21 + m21 (l21/2)²
+  T fd_over_r = 0;   // f_d/(r1 + r2)
+  T y0_sum0 = 0;     // y01(0) + y02(0) [m]
+  BasicDesiredCompression<T> dxd;  // Δx_di of §11
 };
+using Model = BasicModel<double>;
+
+// The model m with its parameters as S (derived constants recomputed in S, q0 kept).
+template <class S, class T>
+BasicModel<S> cast_model(const BasicModel<T>& m) {
+  return BasicModel<S>(cast_parameters<S>(m.p), m.q0);
+}
+
+extern template struct BasicModel<double>;
 
 }  // namespace softpinch

@@ -1,0 +1,106 @@
+#include "softpinch/analysis/equilibrium_branch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "softpinch/analysis/stability.hpp"
+#include "softpinch/simulator.hpp"
+
+namespace softpinch::analysis {
+
+namespace {
+
+std::string allowed_names() {
+  std::string s = "k (k1 = k2)";
+  for (const ParameterInfo& info : parameter_table()) s += ", " + std::string(info.name);
+  return s;
+}
+
+std::string shortest(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+BranchParameter parse_branch_parameter(std::string_view name) {
+  if (name == "k") return {"k", {"k1", "k2"}, "N/m^2"};
+  for (const ParameterInfo& info : parameter_table())
+    if (info.name == name) return {std::string(name), {std::string(name)}, std::string(info.unit)};
+  throw InvalidValue("--param", std::string(name), "one of " + allowed_names());
+}
+
+double parameter_value(const Model& m, const BranchParameter& param) {
+  double value = 0;
+  bool first = true;
+  for (const std::string& f : param.fields) {
+    double v = 0;
+    for_each_parameter(m.p, [&](std::string_view n, const double& x) {
+      if (n == f) v = x;
+    });
+    if (!first && v != value)
+      throw InvalidValue(param.name, param.fields.front() + " = " + shortest(value) + ", " + f + " = " + shortest(v),
+                         "equal values (" + param.name + " sets them together)");
+    value = v;
+    first = false;
+  }
+  return value;
+}
+
+EquilibriumBranchProblem::EquilibriumBranchProblem(const Model& base, BranchParameter param, double length_scale)
+    : base_(base), param_(std::move(param)), length_scale_(length_scale) {}
+
+Configuration<double> EquilibriumBranchProblem::retract(const Point& base, const Eigen::VectorXd& w) const {
+  Configuration<double> X = analysis::retract(base, Vec9<double>(w.head<kNv>()));
+  X.quat.normalize();
+  return X;
+}
+
+Eigen::VectorXd EquilibriumBranchProblem::scales() const {
+  Eigen::VectorXd s = Eigen::VectorXd::Ones(kNv);
+  s.segment<3>(3).setConstant(length_scale_);
+  return s;
+}
+
+Model EquilibriumBranchProblem::model_at(double p) const {
+  return Model(parameters_at<double>(base_.p, param_, p), base_.q0);
+}
+
+Eigen::VectorXcd EquilibriumBranchProblem::spectrum(const Point& X, double p) const {
+  const Matrix14 J = closed_loop_jacobian(model_at(p), X);
+  return Eigen::EigenSolver<Matrix14>(J, false).eigenvalues();
+}
+
+std::string EquilibriumBranchProblem::stop_reason(const Point& X, double p) const {
+  try {
+    const Model m = model_at(p);
+    Workspace<double> ws;
+    compute_positions(m, X, ws);
+    const Margins mg = physical_margins(m, ws.geo);
+    for (int j = 0; j < kNumMargins; ++j)
+      if (!(mg.value[j] > 0)) return std::string(status_name(Margins::status_of(j)));
+    return "";
+  } catch (const InvalidValue& e) {
+    return e.what();
+  }
+}
+
+double EquilibriumBranchProblem::residual_norm(const Point& X, double p) const {
+  return balance_residual(model_at(p), X);
+}
+
+bool parameter_moves_equilibrium(const EquilibriumBranchProblem& problem, const Configuration<double>& X,
+                                 double value) {
+  using D = Dual<double>;
+  const Eigen::Matrix<D, Eigen::Dynamic, 1> w = Eigen::Matrix<D, Eigen::Dynamic, 1>::Zero(kNv);
+  const Eigen::Matrix<D, Eigen::Dynamic, 1> r = problem.residual<D>(X, w, D(value, 1.0));
+  for (int a = 0; a < r.size(); ++a)
+    if (r[a].der != 0) return true;
+  return false;
+}
+
+}  // namespace softpinch::analysis

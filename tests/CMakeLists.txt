@@ -49,6 +49,10 @@ target_link_libraries(test_outputs PRIVATE softpinch::studies)
 softpinch_add_test(test_stability test_stability.cpp)
 target_link_libraries(test_stability PRIVATE softpinch::analysis)
 
+# Continuation of equilibrium families (header-only; analytic problems, no model needed).
+softpinch_add_test(test_continuation test_continuation.cpp)
+target_include_directories(test_continuation PRIVATE ${PROJECT_SOURCE_DIR}/analysis)
+
 # Equilibria: minimising movement (Ipopt, NLopt), Newton polish, exact derivatives.
 softpinch_add_test(test_equilibrium test_equilibrium.cpp)
 target_link_libraries(test_equilibrium PRIVATE softpinch::analysis softpinch::studies)

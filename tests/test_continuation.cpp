@@ -1,0 +1,592 @@
+// Pseudo-arclength continuation (analysis/softpinch/analysis/continuation.hpp) on problems
+// whose branches, folds and Hopf points are known in closed form.
+//
+// Tolerances, stated once:
+//   kRefine   special points and condition boundaries: the engine's refine_tolerance (1e-10,
+//             relative in p; X in scaled units)
+//   kOnBranch |F| at a converged point and closed-form coordinates of branch points (rounding
+//             is ~1e-16; Newton stops at updates ≤ 1e-9 whose square is far below this)
+//   kFd       exact derivative vs central differences with h = 1e-6: O(h²) truncation plus
+//             O(ε/h) rounding, relative to the largest entry
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+#include "softpinch/analysis/continuation.hpp"
+
+namespace softpinch::analysis {
+namespace {
+
+constexpr double kRefine = 1e-10;
+constexpr double kOnBranch = 1e-12;
+constexpr double kFd = 1e-8;
+
+template <class S>
+using VecS = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+
+// Problems on Rⁿ (X ⊞ w = X + w). Derived provides field(x, p) (the balance F) and
+// spectrum_at(x, p) (the linearised dynamics' eigenvalues).
+template <class Derived, int N, int M>
+struct VectorProblem {
+  using Point = Eigen::VectorXd;
+  Eigen::VectorXd W = Eigen::VectorXd::Ones(N);
+  std::function<std::string(const Point&, double)> stop;
+
+  int dimension() const { return N; }
+  int equations() const { return M; }
+  template <class S>
+  VecS<S> residual(const Point& base, const VecS<S>& w, const S& p) const {
+    return static_cast<const Derived&>(*this).field(VecS<S>(base.template cast<S>() + w), p);
+  }
+  Point retract(const Point& base, const Eigen::VectorXd& w) const { return base + w; }
+  Eigen::VectorXd scales() const { return W; }
+  Eigen::VectorXcd spectrum(const Point& X, double p) const {
+    return static_cast<const Derived&>(*this).spectrum_at(X, p);
+  }
+  std::string stop_reason(const Point& X, double p) const { return stop ? stop(X, p) : std::string(); }
+  double residual_norm(const Point& X, double p) const {
+    return static_cast<const Derived&>(*this).field(X, p).template lpNorm<Eigen::Infinity>();
+  }
+};
+
+// F = x² + p − c; ẋ = −F, λ = −2x. Fold at p = c, x = 0.
+struct Parabola : VectorProblem<Parabola, 1, 1> {
+  double c = 1;
+  double throw_above = std::numeric_limits<double>::infinity();  // the residual throws for p above this
+  bool spectrum_throws = false;
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    if (value_of(p) > throw_above) throw std::runtime_error("outside the model");
+    VecS<S> F(1);
+    F[0] = x[0] * x[0] + p - c;
+    return F;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double) const {
+    if (spectrum_throws) throw std::runtime_error("no spectrum here");
+    return Eigen::VectorXcd::Constant(1, -2 * x[0]);
+  }
+};
+
+// F = (y − x², p + y − 1): y = 1 − p, x = ±√(1 − p); F_w = [[−2x, 1], [0, 1]] loses one rank
+// at the fold p = 1, X = 0. ẋ = −F: spectrum {2x, −1}.
+struct TwoEquationFold : VectorProblem<TwoEquationFold, 2, 2> {
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(2);
+    F[0] = x[1] - x[0] * x[0];
+    F[1] = p + x[1] - 1.0;
+    return F;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double) const {
+    Eigen::VectorXcd l(2);
+    l << 2 * x[0], -1.0;
+    return l;
+  }
+};
+
+// F = x² + y² + p − 1: at fixed p a circle of equilibria; p|M has its maximum 1 at the origin.
+// Gradient dynamics ẋ = −F_wᵀF: spectrum {0, −4r²}.
+struct Paraboloid : VectorProblem<Paraboloid, 2, 1> {
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(1);
+    F[0] = x[0] * x[0] + x[1] * x[1] + p - 1.0;
+    return F;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double) const {
+    Eigen::VectorXcd l(2);
+    l << 0.0, -4 * x.squaredNorm();
+    return l;
+  }
+};
+
+// F = (x² + y² − (1 + p)², z − p²): at fixed p the circle of radius 1 + p at height p².
+// Gradient dynamics ẋ = −F_wᵀF: spectrum eig(−F_wᵀF_w) = {0, −4r², −1}.
+struct CircleFamily : VectorProblem<CircleFamily, 3, 2> {
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(2);
+    F[0] = x[0] * x[0] + x[1] * x[1] - (1.0 + p) * (1.0 + p);
+    F[1] = x[2] - p * p;
+    return F;
+  }
+  static Eigen::Matrix<double, 2, 3> F_w(const Eigen::VectorXd& x) {
+    Eigen::Matrix<double, 2, 3> J;
+    J << 2 * x[0], 2 * x[1], 0, 0, 0, 1;
+    return J;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double) const {
+    const Eigen::Matrix<double, 2, 3> J = F_w(x);
+    const Eigen::Matrix3d A = -J.transpose() * J;
+    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvalues().cast<std::complex<double>>();
+  }
+};
+
+// The Brusselator with a = 2 and b = p: equilibrium (a, p/a), Jacobian
+// [[p − 1, a²], [−p, −a²]]: trace p − 1 − a², determinant a². Hopf at p = 1 + a² = 5 with
+// eigenvalues ±i a = ±2i. The spectrum comes from the Jacobian at the point, not the closed form.
+// Family (N = 3): a third coordinate z the balance does not see (ż = 0): one zero eigenvalue.
+template <int N>
+struct Brusselator : VectorProblem<Brusselator<N>, N, 2> {
+  static constexpr double a = 2;
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(2);
+    F[0] = a - (p + 1.0) * x[0] + x[0] * x[0] * x[1];
+    F[1] = p * x[0] - x[0] * x[0] * x[1];
+    return F;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double p) const {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(N, N);
+    J(0, 0) = -(p + 1) + 2 * x[0] * x[1];
+    J(0, 1) = x[0] * x[0];
+    J(1, 0) = p - 2 * x[0] * x[1];
+    J(1, 1) = -x[0] * x[0];
+    return Eigen::EigenSolver<Eigen::MatrixXd>(J, false).eigenvalues();
+  }
+};
+
+// A point on the circle, stored as the unit vector (cos φ, sin φ); X ⊞ w rotates it by w.
+// F = cos φ − (1 − p); φ̇ = −F, λ = sin φ. Folds at p = 0 (φ = 0) and p = 2 (φ = π).
+struct CircleFold {
+  using Point = Eigen::Vector2d;
+  int dimension() const { return 1; }
+  int equations() const { return 1; }
+  template <class S>
+  VecS<S> residual(const Point& base, const VecS<S>& w, const S& p) const {
+    using std::cos;
+    using std::sin;
+    VecS<S> F(1);
+    F[0] = base[0] * cos(w[0]) - base[1] * sin(w[0]) - (1.0 - p);
+    return F;
+  }
+  Point retract(const Point& base, const Eigen::VectorXd& w) const {
+    const double c = std::cos(w[0]), s = std::sin(w[0]);
+    return Point(base[0] * c - base[1] * s, base[1] * c + base[0] * s);
+  }
+  Eigen::VectorXd scales() const { return Eigen::VectorXd::Constant(1, 0.5); }
+  Eigen::VectorXcd spectrum(const Point& X, double) const { return Eigen::VectorXcd::Constant(1, X[1]); }
+  std::string stop_reason(const Point&, double) const { return {}; }
+  double residual_norm(const Point& X, double p) const { return std::abs(X[0] - (1 - p)); }
+};
+
+// Transcendental in x and p, for the derivative check.
+struct Mixed : VectorProblem<Mixed, 3, 2> {
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    using std::exp;
+    using std::sin;
+    using std::sqrt;
+    VecS<S> F(2);
+    F[0] = sin(p * x[0]) * x[1] + exp(p * x[2]) - p * p;
+    F[1] = x[0] * x[1] * x[2] * p + sqrt(1.0 + p * p * x[0] * x[0]);
+    return F;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd&, double) const { return Eigen::VectorXcd::Zero(3); }
+};
+
+static_assert(ContinuationProblem<Parabola>);
+static_assert(ContinuationProblem<CircleFold>);
+static_assert(ContinuationProblem<Brusselator<3>>);
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd x(static_cast<Eigen::Index>(v.size()));
+  int i = 0;
+  for (double d : v) x[i++] = d;
+  return x;
+}
+
+template <class Point>
+void expect_arclength_order(const Branch<Point>& b) {
+  for (std::size_t i = 1; i < b.points.size(); ++i) EXPECT_GT(b.points[i].arclength, b.points[i - 1].arclength);
+  for (std::size_t i = 1; i < b.special.size(); ++i) EXPECT_GE(b.special[i].arclength, b.special[i - 1].arclength);
+  for (const auto& s : b.special) {
+    ASSERT_GE(s.after_point, 0);
+    ASSERT_LT(s.after_point + 1, static_cast<int>(b.points.size()));
+    EXPECT_GE(s.arclength, b.points[s.after_point].arclength);
+    EXPECT_LE(s.arclength, b.points[s.after_point + 1].arclength);
+  }
+}
+
+TEST(Continuation, FoldOfParabolaIsRefinedAndTheBranchTurns) {
+  const Parabola problem;
+  ContinuationOptions opt;
+  opt.ds = 0.05;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0}), 0.0, 2.0, opt);
+  ASSERT_EQ(b.end, BranchEnd::returned_to_start) << b.end_detail;
+  expect_arclength_order(b);
+
+  ASSERT_EQ(b.special.size(), 1u);
+  const SpecialPoint<Eigen::VectorXd>& f = b.special[0];
+  EXPECT_EQ(f.type, SpecialPointType::fold);
+  EXPECT_TRUE(f.refined);
+  EXPECT_NEAR(f.p, 1.0, kRefine);
+  EXPECT_NEAR(f.X[0], 0.0, kRefine);
+  EXPECT_LE(f.precision, kRefine);
+  EXPECT_GT(f.iterations, 0);
+  // The non-zero spectrum's real eigenvalue −2x crosses zero there.
+  EXPECT_EQ(f.eigenvalue.imag(), 0.0);
+  EXPECT_LT(std::abs(f.eigenvalue), 2 * kRefine);
+
+  // Before the fold: x > 0, p rising, stable. After: x < 0, p falling, unstable.
+  for (const auto& pt : b.points) {
+    EXPECT_LT(std::abs(pt.X[0] * pt.X[0] + pt.p - 1), kOnBranch);
+    EXPECT_NEAR(pt.tangent.norm(), 1.0, 1e-14);
+    const bool after = pt.arclength > f.arclength;
+    EXPECT_EQ(pt.X[0] < 0, after) << "p = " << pt.p;
+    EXPECT_EQ(pt.tangent[1] < 0, after) << "p = " << pt.p;
+    EXPECT_EQ(pt.stable, !after) << "p = " << pt.p;
+  }
+  // Ends exactly at p_start on the other half of the branch.
+  EXPECT_EQ(b.points.back().p, 0.0);
+  EXPECT_NEAR(b.points.back().X[0], -1.0, kOnBranch);
+  EXPECT_GE(b.points.size(), 10u);
+}
+
+TEST(Continuation, FoldOfATwoEquationSystem) {
+  TwoEquationFold problem;
+  problem.W = vec({0.5, 2.0});
+  ContinuationOptions opt;
+  opt.ds = 0.05;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0, 1.0}), 0.0, 2.0, opt);
+  ASSERT_EQ(b.end, BranchEnd::returned_to_start) << b.end_detail;
+  ASSERT_EQ(b.special.size(), 1u);
+  const auto& f = b.special[0];
+  EXPECT_EQ(f.type, SpecialPointType::fold);
+  EXPECT_TRUE(f.refined);
+  EXPECT_NEAR(f.p, 1.0, kRefine);
+  EXPECT_NEAR(f.X[0], 0.0, kRefine);
+  EXPECT_NEAR(f.X[1], 0.0, kRefine);
+  EXPECT_LT(std::abs(f.eigenvalue), 2 * kRefine);  // 2x, not the −1
+  for (const auto& pt : b.points) {
+    EXPECT_LT(problem.residual_norm(pt.X, pt.p), kOnBranch);
+    EXPECT_EQ(pt.tangent[2] < 0, pt.arclength > f.arclength);
+  }
+  EXPECT_EQ(b.points.back().p, 0.0);
+  EXPECT_NEAR(b.points.back().X[0], -1.0, kOnBranch);
+  EXPECT_NEAR(b.points.back().X[1], 1.0, kOnBranch);
+}
+
+TEST(Continuation, FoldOnTheCircleThroughANonlinearRetraction) {
+  const CircleFold problem;
+  ContinuationOptions opt;
+  opt.ds = 0.1;
+  const Eigen::Vector2d X0(0, 1);  // φ = π/2 at p = 1
+  const Branch<Eigen::Vector2d> b = continue_branch(problem, X0, 1.0, 3.0, opt);
+  ASSERT_EQ(b.end, BranchEnd::returned_to_start) << b.end_detail;
+  expect_arclength_order(b);
+  ASSERT_EQ(b.special.size(), 1u);
+  const auto& f = b.special[0];
+  EXPECT_EQ(f.type, SpecialPointType::fold);
+  EXPECT_NEAR(f.p, 2.0, kRefine * 2.0);
+  EXPECT_NEAR(f.X[0], -1.0, kRefine);
+  EXPECT_NEAR(f.X[1], 0.0, kRefine);
+  EXPECT_LT(std::abs(f.eigenvalue), kRefine);
+  for (const auto& pt : b.points) {
+    EXPECT_LT(problem.residual_norm(pt.X, pt.p), kOnBranch);
+    // λ = sin φ: unstable on (0, π), stable past the fold on (π, 2π).
+    EXPECT_EQ(pt.stable, pt.arclength > f.arclength) << "p = " << pt.p;
+  }
+  // Back at p = 1 with φ = 3π/2.
+  EXPECT_EQ(b.points.back().p, 1.0);
+  EXPECT_NEAR(b.points.back().X[0], 0.0, kOnBranch);
+  EXPECT_NEAR(b.points.back().X[1], -1.0, kOnBranch);
+
+  // Without the stop at p_start the branch goes round and round: folds alternate at p = 2
+  // (φ = π) and p = 0 (φ = 2π), each continued past, in order of arclength.
+  opt.stop_at_start = false;
+  opt.max_steps = 150;
+  const Branch<Eigen::Vector2d> round = continue_branch(problem, X0, 1.0, 3.0, opt);
+  EXPECT_EQ(round.end, BranchEnd::max_steps) << round.end_detail;
+  expect_arclength_order(round);
+  ASSERT_GE(round.special.size(), 4u);
+  for (std::size_t i = 0; i < round.special.size(); ++i) {
+    const auto& s = round.special[i];
+    const double p_fold = i % 2 == 0 ? 2.0 : 0.0;
+    EXPECT_EQ(s.type, SpecialPointType::fold);
+    EXPECT_NEAR(s.p, p_fold, kRefine * 2.0) << "fold " << i;
+    EXPECT_NEAR(s.X[0], 1.0 - p_fold, kRefine) << "fold " << i;
+    EXPECT_NEAR(s.X[1], 0.0, kRefine) << "fold " << i;
+  }
+}
+
+TEST(Continuation, FoldOfAFamilyThroughItsCriticalPoint) {
+  // From a point of the circle at p = 0 the phase condition keeps the step radial: the branch
+  // follows the diameter through the origin, where p has its maximum 1, and turns.
+  const Paraboloid problem;
+  const double theta = 0.6;
+  ContinuationOptions opt;
+  opt.ds = 0.05;
+  const Branch<Eigen::VectorXd> b =
+      continue_branch(problem, vec({std::cos(theta), std::sin(theta)}), 0.0, 2.0, opt);
+  ASSERT_EQ(b.end, BranchEnd::returned_to_start) << b.end_detail;
+  ASSERT_EQ(b.special.size(), 1u);
+  const auto& f = b.special[0];
+  EXPECT_EQ(f.type, SpecialPointType::fold);
+  EXPECT_NEAR(f.p, 1.0, kRefine);
+  EXPECT_LT(f.X.norm(), kRefine);
+  for (const auto& pt : b.points) {
+    EXPECT_LT(problem.residual_norm(pt.X, pt.p), kOnBranch);
+    EXPECT_LT(std::abs(pt.X[0] * std::sin(theta) - pt.X[1] * std::cos(theta)), kOnBranch);  // on the diameter
+    EXPECT_EQ(pt.zero_eigenvalues.size(), 1);
+    EXPECT_EQ(pt.eigenvalues.size(), 1);
+  }
+  EXPECT_EQ(b.points.back().p, 0.0);
+  EXPECT_NEAR(b.points.back().X[0], -std::cos(theta), kOnBranch);
+  EXPECT_NEAR(b.points.back().X[1], -std::sin(theta), kOnBranch);
+}
+
+TEST(Continuation, FamilyDoesNotDriftWithIsotropicScales) {
+  // The family at fixed p is a circle; the step is orthogonal to its tangent e_θ, so the
+  // angle θ of the start is kept exactly and the end is known.
+  const CircleFamily problem;
+  const double theta = 0.7;
+  const Branch<Eigen::VectorXd> b =
+      continue_branch(problem, vec({std::cos(theta), std::sin(theta), 0.0}), 0.0, 1.0);
+  ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+  EXPECT_TRUE(b.special.empty());
+  ASSERT_GE(b.points.size(), 5u);
+  for (const auto& pt : b.points) {
+    EXPECT_LT(problem.residual_norm(pt.X, pt.p), kOnBranch);
+    EXPECT_NEAR(std::atan2(pt.X[1], pt.X[0]), theta, kOnBranch);
+    ASSERT_EQ(pt.zero_eigenvalues.size(), 1);
+    EXPECT_TRUE(pt.zeros_ok);
+    EXPECT_LE(pt.zero_ratio, 1e-9);
+    ASSERT_EQ(pt.eigenvalues.size(), 2);
+    EXPECT_GE(pt.eigenvalues[0].real(), pt.eigenvalues[1].real());
+    EXPECT_TRUE(pt.stable);
+    EXPECT_NEAR(pt.spectral_abscissa, std::max(-1.0, -4 * (1 + pt.p) * (1 + pt.p)), 1e-12);
+  }
+  const auto& last = b.points.back();
+  EXPECT_EQ(last.p, 1.0);
+  EXPECT_NEAR(last.X[0], 2 * std::cos(theta), kOnBranch);
+  EXPECT_NEAR(last.X[1], 2 * std::sin(theta), kOnBranch);
+  EXPECT_NEAR(last.X[2], 1.0, kOnBranch);
+}
+
+TEST(Continuation, PhaseConditionAndTangentInScaledUnits) {
+  // With anisotropic scales W the family's tangent in scaled units is W⁻¹e_θ, so each step
+  // ΔX satisfies e_θ(X_k)ᵀ W⁻² ΔX = 0 (the drift along the family the phase condition
+  // allows), the tangent is a unit null vector of [F_w W  σF_p; (W⁻¹e_θ)ᵀ 0], and the step
+  // is the pseudo-arclength: t_kᵀ (W⁻¹ΔX, Δp/σ) = ds.
+  CircleFamily problem;
+  problem.W = vec({1.0, 0.25, 2.0});
+  ContinuationOptions opt;
+  opt.parameter_scale = 0.5;
+  const double sigma = 0.5;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({std::cos(0.7), std::sin(0.7), 0.0}), 0.0, 1.5, opt);
+  ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+  EXPECT_EQ(b.parameter_scale, sigma);
+  ASSERT_GE(b.points.size(), 5u);
+  const Eigen::VectorXd Winv = problem.W.cwiseInverse();
+  double drift = 0;
+  for (std::size_t k = 0; k + 1 < b.points.size(); ++k) {
+    const auto& a = b.points[k];
+    const auto& c = b.points[k + 1];
+    EXPECT_LT(problem.residual_norm(c.X, c.p), kOnBranch);
+    const Eigen::Vector3d e_theta(-a.X[1], a.X[0], 0);
+    const Eigen::VectorXd dX = c.X - a.X;
+    const Eigen::VectorXd u = Winv.cwiseProduct(dX);
+    const Eigen::VectorXd T = Winv.cwiseProduct(e_theta);
+    EXPECT_LT(std::abs(T.dot(u)), 1e-13 * T.norm() * u.norm()) << "step " << k;
+    Eigen::VectorXd y(4);
+    y << u, (c.p - a.p) / sigma;
+    EXPECT_NEAR(a.tangent.dot(y), c.step, 1e-13) << "step " << k;
+    EXPECT_GT(c.step, 0);
+    // The tangent at a: unit, in the kernel of the scaled Jacobian, orthogonal to the family.
+    Eigen::Matrix<double, 2, 4> J;
+    J.leftCols(3) = CircleFamily::F_w(a.X) * problem.W.asDiagonal();
+    J.col(3) = sigma * Eigen::Vector2d(-2 * (1 + a.p), -2 * a.p);
+    EXPECT_NEAR(a.tangent.norm(), 1.0, 1e-14);
+    EXPECT_LT((J * a.tangent).norm(), 1e-13 * J.norm());
+    EXPECT_LT(std::abs(T.dot(a.tangent.head(3))), 1e-13 * T.norm());
+    EXPECT_GT(a.tangent[3], 0);  // p rises along this branch
+    drift = std::max(drift, std::abs(std::atan2(c.X[1], c.X[0]) - 0.7));
+  }
+  // The scaled metric lets θ move (W is not isotropic in the plane): the check above is not empty.
+  EXPECT_GT(drift, 1e-3);
+  EXPECT_EQ(b.points.back().p, 1.5);
+}
+
+TEST(Continuation, ZeroCheckFailsWhenTheFamilyHasNoZero) {
+  // The same family with a spectrum shifted by −0.5: no eigenvalue is zero, and the check says so.
+  struct Shifted : CircleFamily {
+    Eigen::VectorXcd spectrum(const Point& X, double p) const {
+      return (CircleFamily::spectrum_at(X, p).array() - 0.5).matrix();
+    }
+  };
+  const Shifted problem;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0, 0.0, 0.0}), 0.0, 0.2);
+  ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+  for (const auto& pt : b.points) {
+    EXPECT_FALSE(pt.zeros_ok);
+    ASSERT_EQ(pt.zero_eigenvalues.size(), 1);
+    EXPECT_NEAR(pt.zero_eigenvalues[0].real(), -0.5, 1e-12);
+  }
+}
+
+TEST(Continuation, HopfOfTheBrusselator) {
+  const Brusselator<2> problem;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({2.0, 1.5}), 3.0, 7.0);
+  ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+  expect_arclength_order(b);
+  ASSERT_EQ(b.special.size(), 1u);
+  const auto& h = b.special[0];
+  EXPECT_EQ(h.type, SpecialPointType::hopf);
+  EXPECT_TRUE(h.refined);
+  EXPECT_NEAR(h.p, 5.0, kRefine * 5.0);
+  EXPECT_NEAR(h.eigenvalue.imag(), 2.0, kRefine * 2.0);
+  EXPECT_LT(std::abs(h.eigenvalue.real()), kRefine);
+  EXPECT_LE(h.precision, kRefine);
+  EXPECT_NEAR(h.X[0], 2.0, kOnBranch);
+  EXPECT_NEAR(h.X[1], 2.5, kRefine * 2.5);
+  for (const auto& pt : b.points) {
+    EXPECT_LT(problem.residual_norm(pt.X, pt.p), kOnBranch);
+    EXPECT_EQ(pt.stable, pt.p < 5.0) << "p = " << pt.p;
+    EXPECT_NEAR(pt.spectral_abscissa, (pt.p - 5.0) / 2, 1e-12);
+  }
+  EXPECT_EQ(b.points.back().p, 7.0);
+  EXPECT_NEAR(b.points.back().X[1], 3.5, kOnBranch);
+}
+
+TEST(Continuation, DownwardsOverAFamilyEndsExactlyAtStop) {
+  // START above STOP: p falls from 7 to 3. The third coordinate z is the family (one zero
+  // eigenvalue); the phase condition keeps it.
+  const Brusselator<3> problem;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({2.0, 3.5, 0.3}), 7.0, 3.0);
+  ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+  ASSERT_EQ(b.special.size(), 1u);
+  EXPECT_EQ(b.special[0].type, SpecialPointType::hopf);
+  EXPECT_NEAR(b.special[0].p, 5.0, kRefine * 7.0);
+  EXPECT_NEAR(b.special[0].eigenvalue.imag(), 2.0, kRefine * 2.0);
+  for (std::size_t k = 1; k < b.points.size(); ++k) EXPECT_LT(b.points[k].p, b.points[k - 1].p);
+  for (const auto& pt : b.points) {
+    EXPECT_LT(pt.tangent[3], 0);
+    ASSERT_EQ(pt.zero_eigenvalues.size(), 1);
+    EXPECT_TRUE(pt.zeros_ok);
+    EXPECT_EQ(pt.eigenvalues.size(), 2);
+    EXPECT_EQ(pt.stable, pt.p < 5.0);
+    EXPECT_NEAR(pt.X[2], 0.3, kOnBranch);
+  }
+  const auto& last = b.points.back();
+  EXPECT_EQ(last.p, 3.0);
+  EXPECT_NEAR(last.X[0], 2.0, kOnBranch);
+  EXPECT_NEAR(last.X[1], 1.5, kOnBranch);
+}
+
+TEST(Continuation, StopsAtAConditionByName) {
+  // y = p/2 along the branch; "y_limit" fails beyond y = 3.1, i.e. past p = 6.2.
+  Brusselator<2> problem;
+  problem.stop = [](const Eigen::VectorXd& X, double) { return X[1] > 3.1 ? std::string("y_limit") : std::string(); };
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({2.0, 1.5}), 3.0, 7.0);
+  ASSERT_EQ(b.end, BranchEnd::stopped_at_condition) << b.end_detail;
+  EXPECT_EQ(b.end_detail, "y_limit");
+  const auto& last = b.points.back();
+  EXPECT_LE(last.X[1], 3.1);
+  EXPECT_NEAR(last.p, 6.2, kRefine * std::max(6.2, b.parameter_scale));
+  ASSERT_EQ(b.special.size(), 1u);  // the Hopf at 5 lies before the boundary
+  EXPECT_NEAR(b.special[0].p, 5.0, kRefine * 5.0);
+}
+
+TEST(Continuation, MaxStepsAndInterrupt) {
+  const Brusselator<2> problem;
+  ContinuationOptions opt;
+  opt.max_steps = 3;
+  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({2.0, 1.5}), 3.0, 7.0, opt);
+  EXPECT_EQ(b.end, BranchEnd::max_steps);
+  EXPECT_EQ(b.steps, 3);
+  EXPECT_EQ(b.points.size(), 4u);
+  EXPECT_LT(b.points.back().p, 7.0);
+
+  int calls = 0;
+  const Branch<Eigen::VectorXd> c =
+      continue_branch(problem, vec({2.0, 1.5}), 3.0, 7.0, {}, [&](const BranchPoint<Eigen::VectorXd>&) {
+        return ++calls < 2;
+      });
+  EXPECT_EQ(c.end, BranchEnd::interrupted);
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(c.points.size(), 2u);
+}
+
+TEST(Continuation, FailuresEndTheBranchWithAReason) {
+  ContinuationOptions opt;
+  opt.ds = 0.1;
+  {  // The residual throws past p = 0.5 and no condition names it: the steps shrink to ds_min.
+    Parabola problem;
+    problem.throw_above = 0.5;
+    const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0}), 0.0, 2.0, opt);
+    EXPECT_EQ(b.end, BranchEnd::corrector_failed);
+    EXPECT_NE(b.end_detail.find("outside the model"), std::string::npos) << b.end_detail;
+    EXPECT_GT(b.points.back().p, 0.4);
+    for (const auto& pt : b.points) EXPECT_LE(pt.p, 0.5);
+  }
+  {  // An exception outside a corrector solve.
+    Parabola problem;
+    problem.spectrum_throws = true;
+    const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0}), 0.0, 2.0, opt);
+    EXPECT_EQ(b.end, BranchEnd::error);
+    EXPECT_EQ(b.end_detail, "no spectrum here");
+  }
+  {  // x² + p + 1 = 0 has no solution: the start is not an equilibrium.
+    Parabola problem;
+    problem.c = -1;
+    const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0}), 0.0, 2.0, opt);
+    EXPECT_EQ(b.end, BranchEnd::invalid_input);
+    EXPECT_TRUE(b.points.empty());
+  }
+  {  // Scales of the wrong size.
+    CircleFamily problem;
+    problem.W = vec({1.0, 1.0});
+    const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({1.0, 0.0, 0.0}), 0.0, 1.0);
+    EXPECT_EQ(b.end, BranchEnd::invalid_input);
+  }
+  {  // A start outside the admissible set.
+    Brusselator<2> problem;
+    problem.stop = [](const Eigen::VectorXd&, double) { return std::string("tip_crushed"); };
+    const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({2.0, 1.5}), 3.0, 7.0);
+    EXPECT_EQ(b.end, BranchEnd::stopped_at_condition);
+    EXPECT_EQ(b.end_detail, "tip_crushed");
+  }
+}
+
+TEST(Continuation, ExactDerivativesMatchCentralDifferences) {
+  const Mixed problem;
+  const Eigen::VectorXd base = vec({0.3, -0.7, 0.5});
+  const Eigen::VectorXd w = vec({0.01, 0.02, -0.03});
+  const double p = 0.8, h = 1e-6;
+  const ChartDerivatives d = chart_derivatives(problem, base, w, p);
+  ASSERT_TRUE(d.valid) << d.detail;
+  EXPECT_LT((d.F - problem.residual(base, w, p)).norm(), 1e-15);
+  const Eigen::VectorXd Fp_fd = (problem.residual(base, w, p + h) - problem.residual(base, w, p - h)) / (2 * h);
+  EXPECT_LT((d.F_p - Fp_fd).lpNorm<Eigen::Infinity>(), kFd * std::max(1.0, d.F_p.lpNorm<Eigen::Infinity>()));
+  EXPECT_GT(d.F_p.lpNorm<Eigen::Infinity>(), 0.1);  // not trivially zero
+  for (int j = 0; j < 3; ++j) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(3);
+    e[j] = h;
+    const Eigen::VectorXd col = (problem.residual(base, Eigen::VectorXd(w + e), p) -
+                                 problem.residual(base, Eigen::VectorXd(w - e), p)) / (2 * h);
+    EXPECT_LT((d.F_w.col(j) - col).lpNorm<Eigen::Infinity>(), kFd * std::max(1.0, d.F_w.lpNorm<Eigen::Infinity>()));
+  }
+  // Through a nonlinear retraction too.
+  const CircleFold circle;
+  const Eigen::Vector2d X(std::cos(2.0), std::sin(2.0));
+  const ChartDerivatives c = chart_derivatives(circle, X, vec({0.1}), 0.4);
+  ASSERT_TRUE(c.valid);
+  EXPECT_NEAR(c.F_w(0, 0), -std::sin(2.1), 1e-15);
+  EXPECT_NEAR(c.F_p[0], 1.0, 1e-15);
+}
+
+TEST(Continuation, NamesOfEndsAndTypes) {
+  EXPECT_EQ(branch_end_name(BranchEnd::stopped_at_condition), "stopped_at_condition");
+  EXPECT_EQ(branch_end_name(BranchEnd::returned_to_start), "returned_to_start");
+  EXPECT_EQ(special_point_type_name(SpecialPointType::hopf), "hopf");
+  EXPECT_EQ(special_point_type_name(SpecialPointType::fold), "fold");
+}
+
+}  // namespace
+}  // namespace softpinch::analysis

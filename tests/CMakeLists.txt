@@ -52,6 +52,10 @@ target_link_libraries(test_stability PRIVATE softpinch::analysis)
 softpinch_add_test(test_equilibrium_branch test_equilibrium_branch.cpp)
 target_link_libraries(test_equilibrium_branch PRIVATE softpinch::analysis)
 
+# Continuation of equilibrium families (header-only; analytic problems, no model needed).
+softpinch_add_test(test_continuation test_continuation.cpp)
+target_include_directories(test_continuation PRIVATE ${PROJECT_SOURCE_DIR}/analysis)
+
 # Equilibria: minimising movement (Ipopt, NLopt), Newton polish, exact derivatives.
 softpinch_add_test(test_equilibrium test_equilibrium.cpp)
 target_link_libraries(test_equilibrium PRIVATE softpinch::analysis softpinch::studies)

@@ -6,6 +6,8 @@ add_library(softpinch_studies
   softpinch/studies/study_run.cpp
   softpinch/studies/study_merge.cpp
   softpinch/studies/study_maps.cpp
+  softpinch/studies/continuation_run.cpp
+  softpinch/studies/continuation_outputs.cpp
   softpinch/studies/trajectory_csv.cpp
   softpinch/studies/json_output.cpp
   softpinch/studies/sampling.cpp
@@ -49,6 +51,7 @@ add_executable(softpinch
   cli/cmd_desired_compression.cpp
   cli/cmd_parameters.cpp
   cli/cmd_stability.cpp
+  cli/cmd_continuation.cpp
   cli/cmd_equilibrium.cpp
   cli/cmd_study.cpp
   cli/cmd_view.cpp)

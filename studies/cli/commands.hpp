@@ -56,5 +56,6 @@ Command add_stability_command(CLI::App& app);
 Command add_equilibrium_command(CLI::App& app);
 Command add_study_command(CLI::App& app);
 Command add_view_command(CLI::App& app);
+Command add_continuation_command(CLI::App& app);
 
 }  // namespace softpinch::cli

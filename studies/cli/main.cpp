@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   const std::vector<cli::Command> commands = {cli::add_simulate_command(app), cli::add_desired_compression_command(app),
                                               cli::add_parameters_command(app),
                                               cli::add_stability_command(app), cli::add_equilibrium_command(app),
-                                              cli::add_study_command(app), cli::add_view_command(app)};
+                                              cli::add_study_command(app), cli::add_view_command(app),
+                                              cli::add_continuation_command(app)};
   std::vector<std::string> names;
   std::string name_list;
   for (const auto& c : commands) {

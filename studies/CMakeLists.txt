@@ -6,6 +6,7 @@ add_library(softpinch_studies
   softpinch/studies/study_run.cpp
   softpinch/studies/study_merge.cpp
   softpinch/studies/study_maps.cpp
+  softpinch/studies/hopf_outputs.cpp
   softpinch/studies/trajectory_csv.cpp
   softpinch/studies/json_output.cpp
   softpinch/studies/sampling.cpp

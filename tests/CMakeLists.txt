@@ -98,3 +98,10 @@ if(SOFTPINCH_MPI_BUILT AND MPIEXEC_EXECUTABLE)
                                                     SOFTPINCH_MPIRUN_FLAGS="${SOFTPINCH_MPIRUN_FLAGS}")
   add_dependencies(test_study_mpi softpinch)
 endif()
+
+# The Hopf point of the spin mode in c_phi, at an equilibrium and along a stiffness branch.
+softpinch_add_test(test_hopf test_hopf.cpp)
+target_link_libraries(test_hopf PRIVATE softpinch::analysis softpinch::studies nlohmann_json::nlohmann_json)
+target_compile_definitions(test_hopf PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
+                                             SOFTPINCH_TEST_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+add_dependencies(test_hopf softpinch)

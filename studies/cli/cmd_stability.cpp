@@ -1,5 +1,6 @@
-// softpinch stability: the linearised closed loop at an equilibrium (MODEL.md §13), and
-// sweeps of a dynamics-only parameter (V does not contain it, so the equilibrium stays put).
+// softpinch stability: the linearised closed loop at an equilibrium (MODEL.md §13), sweeps
+// of a dynamics-only parameter (V does not contain it, so the equilibrium stays put), and the
+// Hopf point c_phi* of the spin mode (analysis/hopf.hpp).
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -14,9 +15,11 @@
 
 #include "commands.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
+#include "softpinch/analysis/hopf.hpp"
 #include "softpinch/analysis/stability.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/hopf_outputs.hpp"
 #include "softpinch/studies/initial_state.hpp"
 #include "softpinch/studies/input_text.hpp"
 #include "softpinch/studies/interrupt.hpp"
@@ -31,7 +34,7 @@ namespace {
 
 struct StabilityArgs {
   ScenarioArgs scenario;
-  std::string at, out, sweep, solver = "ipopt";
+  std::string at, out, sweep, hopf, solver = "ipopt";
   bool no_plot = false, quiet = false;
 };
 
@@ -40,6 +43,42 @@ constexpr std::string_view kSweepable[] = {"c_phi", "c1", "c2", "c20", "c_delta1
                                            "I_XX", "I_YY", "I_ZZ", "I_XX21", "I_YY11", "I_YY21"};
 
 constexpr int kMaxSweepValues = 100000;
+
+// Damping parameters whose Hopf point --hopf locates: the closed loop is affine in each, and
+// the spin mode's crossing is what is asked for.
+constexpr std::string_view kHopfParameters[] = {"c_phi"};
+
+// --hopf NAME checked against kHopfParameters.
+void check_hopf_parameter(const std::string& name) {
+  for (auto n : kHopfParameters)
+    if (n == name) return;
+  std::string list;
+  for (auto n : kHopfParameters) list += (list.empty() ? "" : ", ") + std::string(n);
+  throw studies::ScenarioError("--hopf " + studies::shown(name) + ": no Hopf point is located in '" +
+                               studies::shown(name) + "'; allowed is " + list);
+}
+
+void print_hopf(const analysis::DampingHopf& h) {
+  using analysis::HopfStatus;
+  switch (h.status) {
+    case HopfStatus::located:
+      std::printf("  hopf c_phi    c_phi* = %.10g N m s: the spin mode at %.6g %+.6gi 1/s (f = %.6g Hz), "
+                  "dRe/dc = %.6g 1/(s N m s); |dc|/c = %.2g (rounding floor %.2g), %d eigenvalue problems\n",
+                  h.c_star, h.eigenvalue.real(), h.eigenvalue.imag(), h.frequency_hz, h.re_derivative,
+                  h.relative_precision, h.rounding_floor, h.iterations);
+      std::printf("                the spin grows below c_phi* (Re lambda = %.6g 1/s at c_phi = 0) and decays above\n",
+                  h.re_at_zero);
+      break;
+    case HopfStatus::spin_stable_without_damping:
+      std::printf("  hopf c_phi    none: the spin mode is stable without damping (Re lambda = %.6g 1/s at c_phi = 0)\n",
+                  h.re_at_zero);
+      break;
+    case HopfStatus::no_crossing_found:
+    case HopfStatus::failed:
+      std::printf("  hopf c_phi    %s: %s\n", std::string(analysis::hopf_status_name(h.status)).c_str(), h.message.c_str());
+      break;
+  }
+}
 
 struct Sweep {
   std::string name;
@@ -252,6 +291,7 @@ int run_stability(const StabilityArgs& a) {
   // its values), the output folder, the equilibrium.
   const studies::Scenario s = resolve_scenario(a.scenario);
   const Sweep sweep = a.sweep.empty() ? Sweep{} : parse_sweep(a.sweep, s);
+  if (!a.hopf.empty()) check_hopf_parameter(a.hopf);
   analysis::EquilibriumOptions eq_opt;
   eq_opt.solver = analysis::parse_solver(a.solver);
   const Pose pose = build_initial_pose(s.params, studies::resolved_pose(s));
@@ -279,6 +319,12 @@ int run_stability(const StabilityArgs& a) {
   j["equilibrium"]["balance_residual"] = eq.balance_residual;
   j["equilibrium"]["source"] = a.at.empty() ? "minimising movement (" + eq.solver + ")" : a.at;
   j["parameters"] = studies::parameters_json(s);
+  // The Hopf point at the same equilibrium (V has no c_phi: X stays an equilibrium for all).
+  std::optional<analysis::DampingHopf> hopf;
+  if (!a.hopf.empty()) {
+    hopf = analysis::locate_damping_hopf(model, eq.X);
+    j["hopf"] = studies::hopf_json(*hopf);
+  }
   const std::vector<std::string> json_non_finite = studies::write_json(outputs.add(dir / "stability.json"), j);
 
   // The sweep: rows are staged as they are computed.
@@ -325,6 +371,7 @@ int run_stability(const StabilityArgs& a) {
   std::printf("  equilibrium   %s, balance residual %.3g\n", std::string(j["equilibrium"]["source"]).c_str(),
               eq.balance_residual);
   print_report(base);
+  if (hopf) print_hopf(*hopf);
   std::printf("  wrote         %s\n", (dir / "stability.json").string().c_str());
   if (!a.sweep.empty()) {
     std::printf("  sweep         %s over [%g, %g], %d values%s: %s, %s\n", sweep.name.c_str(), sweep.start, sweep.stop,
@@ -341,6 +388,11 @@ int run_stability(const StabilityArgs& a) {
     std::fprintf(stderr, "softpinch: not converged: non-finite numbers in %s, written as nan/inf\n", where.c_str());
     return studies::kExitNotConverged;
   }
+  if (hopf && hopf->status == analysis::HopfStatus::failed) {
+    std::fprintf(stderr, "softpinch: not converged: the Hopf point in c_phi (%s); stability.json says so\n",
+                 hopf->message.c_str());
+    return studies::kExitNotConverged;
+  }
   return studies::kExitDone;
 }
 
@@ -349,7 +401,9 @@ int run_stability(const StabilityArgs& a) {
 Command add_stability_command(CLI::App& app) {
   auto args = std::make_shared<StabilityArgs>();
   CLI::App* sub = app.add_subcommand(
-      "stability", "eigenvalues of the linearised closed loop at an equilibrium, the spin mode, and c_phi sweeps");
+      "stability",
+      "eigenvalues of the linearised closed loop at an equilibrium, the spin mode, c_phi sweeps, and the Hopf point "
+      "c_phi* of the spin mode");
   add_scenario_args(sub, args->scenario);
   sub->add_option("--at", args->at,
                   "a stored equilibrium (equilibrium.json, or a summary.json's final state), polished before use")
@@ -361,6 +415,10 @@ Command add_stability_command(CLI::App& app) {
                   "sweep a dynamics-only parameter at the fixed equilibrium: NAME=START:STOP:N[:log], e.g. "
                   "c_phi=1e-5:1e-2:31:log")
       ->type_name("SPEC");
+  sub->add_option("--hopf", args->hopf,
+                  "locate the Hopf point in NAME at the equilibrium: the value where the spin mode crosses the "
+                  "imaginary axis (allowed: c_phi), written to stability.json under \"hopf\"")
+      ->type_name("NAME");
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw the sweep picture");
   sub->add_flag("--quiet", args->quiet, "no progress on stderr");

@@ -9,7 +9,9 @@
 #include "commands.hpp"
 #include "softpinch/studies/continuation_outputs.hpp"
 #include "softpinch/studies/continuation_run.hpp"
+#include "softpinch/analysis/hopf.hpp"
 #include "softpinch/studies/exit_codes.hpp"
+#include "softpinch/studies/hopf_outputs.hpp"
 #include "softpinch/studies/input_text.hpp"
 #include "softpinch/studies/interrupt.hpp"
 #include "softpinch/studies/output_file.hpp"
@@ -21,7 +23,7 @@ namespace {
 
 struct ContinuationArgs {
   ScenarioArgs scenario;
-  std::string param, ds, ds_max, max_steps, out, solver = "ipopt", observable = "dx1";
+  std::string param, ds, ds_max, max_steps, out, solver = "ipopt", observable = "dx1", hopf_curve, over;
   bool no_plot = false, quiet = false;
 };
 
@@ -40,9 +42,16 @@ int run_continuation_command(const ContinuationArgs& a) {
   req.scenario = resolve_scenario(a.scenario);
   if (a.param.empty()) throw studies::ScenarioError("--param: missing; allowed is NAME=START:STOP, e.g. k=3e5:2e4");
   studies::parse_parameter_range(a.param, req.scenario, req);
-  if (!a.ds.empty()) req.options.ds = positive_option("--ds", a.ds);
   if (!a.ds_max.empty()) req.options.ds_max = positive_option("--ds-max", a.ds_max);
-  if (req.options.ds > req.options.ds_max) req.options.ds_max = req.options.ds;
+  if (!a.ds.empty()) {
+    req.options.ds = positive_option("--ds", a.ds);
+    if (!a.ds_max.empty() && req.options.ds > req.options.ds_max)
+      throw studies::ScenarioError("--ds = " + studies::shown(a.ds) + ": allowed is at most --ds-max = " +
+                                   studies::shown(a.ds_max));
+    req.options.ds_max = std::max(req.options.ds_max, req.options.ds);
+  } else {
+    req.options.ds = std::min(req.options.ds, req.options.ds_max);
+  }
   if (!a.max_steps.empty()) {
     const std::optional<long long> n = studies::parse_count(a.max_steps);
     if (!n || *n < 1 || *n > 1000000)
@@ -57,6 +66,14 @@ int run_continuation_command(const ContinuationArgs& a) {
     for (const auto& o : obs) list += (list.empty() ? "" : ", ") + o;
     throw studies::ScenarioError("--observable = " + studies::shown(a.observable) + ": allowed is one of " + list);
   }
+  if (!a.hopf_curve.empty() && a.hopf_curve != "c_phi")
+    throw studies::ScenarioError("--hopf-curve " + studies::shown(a.hopf_curve) +
+                                 ": no Hopf curve is located in it; allowed is c_phi");
+  if (!a.over.empty() && a.hopf_curve.empty())
+    throw studies::ScenarioError("--over " + studies::shown(a.over) + ": draws the Hopf curve over a study; it needs "
+                                 "--hopf-curve c_phi");
+  // The study is read (and its axes checked) before anything runs.
+  if (!a.over.empty()) studies::read_stiffness_damping_map(a.over, req.parameter.name);
   const std::filesystem::path dir = output_directory(a.out, req.scenario);
   studies::ensure_writable_directory(dir);
 
@@ -90,6 +107,22 @@ int run_continuation_command(const ContinuationArgs& a) {
   std::optional<studies::PlotResult> plot;
   if (a.no_plot) studies::retire_picture(outputs, dir / "bifurcation.gp", dir / "bifurcation.png");
   else plot = studies::plot_bifurcation(outputs, files, dir, req, result, a.observable);
+  // The two-parameter curve c_φ*(p): the Hopf point in c_φ at every branch point (the
+  // branch does not depend on c_φ, which V does not contain).
+  std::vector<analysis::HopfCurvePoint> curve;
+  std::vector<analysis::HopfCurveZero> zeros;
+  std::optional<studies::HopfCurveFiles> curve_files;
+  if (!a.hopf_curve.empty()) {
+    const analysis::EquilibriumBranchProblem problem(result.base_model, req.parameter);
+    std::vector<analysis::CurveInput> inputs;
+    for (const auto& pt : result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
+    curve = analysis::damping_hopf_curve(inputs);
+    zeros = analysis::hopf_curve_zeros(curve);
+    curve_files = studies::stage_hopf_curve(
+        outputs, dir, req.parameter.name, curve, zeros,
+        a.over.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.over), !a.no_plot,
+        "softpinch continuation " + req.scenario.name + ": c_phi*(" + req.parameter.name + ")");
+  }
   studies::throw_if_interrupted();
   outputs.commit();
 
@@ -114,6 +147,18 @@ int run_continuation_command(const ContinuationArgs& a) {
               (dir / "branch.json").string().c_str());
   if (plot && plot->drawn) std::printf("  picture       %s\n", plot->image.string().c_str());
   else if (plot) std::printf("  picture       not drawn: %s\n", plot->message.c_str());
+  if (curve_files) {
+    int located = 0;
+    for (const auto& c : curve) located += c.hopf.status == analysis::HopfStatus::located ? 1 : 0;
+    std::printf("  hopf curve    c_phi* located at %d of %zu branch points\n", located, curve.size());
+    for (const auto& z : zeros)
+      std::printf("  c_phi* = 0    between %s = %s and %s (secant estimate %s); the branch at c_phi = 0 has its Hopf "
+                  "point there\n",
+                  req.parameter.name.c_str(), studies::format_number(z.low).c_str(),
+                  studies::format_number(z.high).c_str(), studies::format_number(z.parameter).c_str());
+    for (const auto& f : curve_files->written) std::printf("  wrote         %s\n", f.string().c_str());
+    if (!curve_files->message.empty()) std::printf("  picture       not drawn: %s\n", curve_files->message.c_str());
+  }
   if (!files.json_non_finite.empty() || files.csv_non_finite > 0) {
     std::fprintf(stderr, "softpinch: not converged: non-finite numbers in the outputs, written as nan/inf\n");
     return studies::kExitNotConverged;
@@ -147,6 +192,13 @@ Command add_continuation_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--observable", args->observable, "what the bifurcation picture shows of X_d (a column of branch.csv)")
       ->capture_default_str();
+  sub->add_option("--hopf-curve", args->hopf_curve,
+                  "also locate the Hopf point in c_phi at every branch point: the two-parameter curve c_phi*(setting) "
+                  "(hopf_curve.csv, hopf_curve.png)")
+      ->type_name("c_phi");
+  sub->add_option("--over", args->over,
+                  "draw the Hopf curve over this stiffness_damping_map study result (its folder); needs --hopf-curve")
+      ->type_name("STUDY_DIR");
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw the bifurcation picture");
   sub->add_flag("--quiet", args->quiet, "no progress on stderr");

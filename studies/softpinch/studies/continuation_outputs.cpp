@@ -202,7 +202,8 @@ PlotResult plot_bifurcation(OutputSet& set, ContinuationFiles& files, const std:
     << gnuplot_quoted("softpinch continuation " + request.scenario.name + ": X_d along " + pname + " (" +
                       std::string(analysis::branch_end_name(result.branch.end)) + ")")
     << " noenhanced\nset grid\n"
-    << (logx ? "set logscale x\nset format x '%g'\n" : "") << "set xlabel " << gnuplot_quoted(xlabel)
+    << (logx ? "set logscale x\nset format x '%g'\n" : "") << "set xrange [" << format_number(lo) << ":"
+    << format_number(hi) << "]\nset lmargin 12\nset rmargin 30\nset xlabel " << gnuplot_quoted(xlabel)
     << " noenhanced\nset key outside right\n"
     // Solid where stable, dashed where not; each segment runs to its neighbour's first point.
     << "set ylabel " << gnuplot_quoted(observable) << " noenhanced\n"

@@ -57,12 +57,17 @@ void parse_parameter_range(const std::string& spec, const Scenario& s, Continuat
   if (!start || !std::isfinite(*start)) throw bad("START '" + shown(range.substr(0, colon)) + "' is not a finite number");
   if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + shown(range.substr(colon + 1)) + "' is not a finite number");
   if (*start == *stop) throw bad("START = STOP");
-  for (double v : {*start, *stop}) {
-    try {
-      validate_scenario(with_value(s, request.parameter, v));
-    } catch (const ScenarioError& e) {
-      throw ScenarioError(shown_spec + ": " + (v == *start ? "START" : "STOP") + ", " + e.what());
-    }
+  // START builds the initial pose, so the whole scenario must hold there; along the branch
+  // and at STOP only the parameters' own ranges apply (the §4 conditions end the branch).
+  try {
+    validate_scenario(with_value(s, request.parameter, *start));
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(shown_spec + ": START, " + e.what());
+  }
+  try {
+    validate(with_value(s, request.parameter, *stop).params);
+  } catch (const InvalidValue& e) {
+    throw ScenarioError(shown_spec + ": STOP, " + e.what());
   }
   request.start = *start;
   request.stop = *stop;

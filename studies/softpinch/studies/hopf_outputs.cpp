@@ -211,7 +211,7 @@ StudyMapGrid read_stiffness_damping_map(const fs::path& dir, const std::string& 
   return g;
 }
 
-HopfCurveFiles write_hopf_curve(const fs::path& dir, const std::string& parameter,
+HopfCurveFiles stage_hopf_curve(OutputSet& out, const fs::path& dir, const std::string& parameter,
                                 const std::vector<analysis::HopfCurvePoint>& curve,
                                 const std::vector<analysis::HopfCurveZero>& zeros,
                                 const std::optional<fs::path>& study, bool draw, const std::string& title) {
@@ -223,7 +223,6 @@ HopfCurveFiles write_hopf_curve(const fs::path& dir, const std::string& paramete
   ensure_writable_directory(dir);
 
   HopfCurveFiles files;
-  OutputSet out;
   AtomicFile& csv = out.add(dir / "hopf_curve.csv");
   csv << parameter
       << ",status,c_phi_star,frequency_hz,dre_dc,re_at_zero,im_at_zero,spin_share,relative_precision,"
@@ -339,6 +338,15 @@ HopfCurveFiles write_hopf_curve(const fs::path& dir, const std::string& paramete
     out.retire(dir / "hopf_over_study.csv");
     retire_picture(out, dir / "hopf_over_study.gp", dir / "hopf_over_study.png");
   }
+  return files;
+}
+
+HopfCurveFiles write_hopf_curve(const fs::path& dir, const std::string& parameter,
+                                const std::vector<analysis::HopfCurvePoint>& curve,
+                                const std::vector<analysis::HopfCurveZero>& zeros,
+                                const std::optional<fs::path>& study, bool draw, const std::string& title) {
+  OutputSet out;
+  HopfCurveFiles files = stage_hopf_curve(out, dir, parameter, curve, zeros, study, draw, title);
   out.commit();
   return files;
 }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "softpinch/analysis/hopf.hpp"
+#include "softpinch/studies/output_file.hpp"
 
 namespace softpinch::studies {
 
@@ -57,6 +58,12 @@ struct HopfCurveFiles {
 // The study is read and checked before anything is written. draw = false writes the CSVs
 // only. Throws StudyError, OutputError and Interrupted.
 HopfCurveFiles write_hopf_curve(const std::filesystem::path& dir, const std::string& parameter,
+                                const std::vector<analysis::HopfCurvePoint>& curve,
+                                const std::vector<analysis::HopfCurveZero>& zeros,
+                                const std::optional<std::filesystem::path>& study = std::nullopt, bool draw = true,
+                                const std::string& title = "softpinch Hopf curve");
+// The same files staged in OUT (a command's OutputSet), committed by the caller.
+HopfCurveFiles stage_hopf_curve(OutputSet& out, const std::filesystem::path& dir, const std::string& parameter,
                                 const std::vector<analysis::HopfCurvePoint>& curve,
                                 const std::vector<analysis::HopfCurveZero>& zeros,
                                 const std::optional<std::filesystem::path>& study = std::nullopt, bool draw = true,

@@ -112,3 +112,11 @@ target_link_libraries(test_hopf PRIVATE softpinch::analysis softpinch::studies n
 target_compile_definitions(test_hopf PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
                                              SOFTPINCH_TEST_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 add_dependencies(test_hopf softpinch)
+
+# Continuation of X_d on the pinch, and the continuation command.
+softpinch_add_test(test_continuation_pinch test_continuation_pinch.cpp)
+target_link_libraries(test_continuation_pinch PRIVATE softpinch::analysis softpinch::studies)
+softpinch_add_test(test_continuation_cli test_continuation_cli.cpp)
+target_link_libraries(test_continuation_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_continuation_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")
+add_dependencies(test_continuation_cli softpinch)

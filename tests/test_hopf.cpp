@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_support.hpp"
+#include "spin_envelope.hpp"
 #include "softpinch/analysis/chart.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/analysis/hopf.hpp"
@@ -31,6 +32,9 @@ namespace {
 namespace fs = std::filesystem;
 using namespace softpinch;
 using namespace softpinch::analysis;
+using softpinch::test::slope;
+using softpinch::test::spin_envelope;
+using softpinch::test::SpinEnvelope;
 
 // The paper scenario and the polished end of a long run from its pose: an exact rest point
 // whose undamped spin mode grows (Re λ ≈ 1.8e-3 /s).
@@ -207,61 +211,6 @@ TEST(Hopf, StatusesWithoutACrossing) {
 }
 
 // ---- Simulations on both sides -----------------------------------------------------------------
-
-// Peaks of the frame spin rate e_xᵀω_s over a run (a parabola through three samples each).
-struct SpinEnvelope {
-  std::vector<double> t, log_amplitude;
-  Status status = Status::held;
-};
-
-// A run at c_φ = c from X displaced along the spin mode: z0 = a Re(v), v the eigenvector with
-// its ω_X component 1, so ω_X(0) = a. The velocity part is ν, the free velocities, so the
-// rolling constraints hold exactly at t = 0; the configuration part is the chart X ⊞ δ.
-SpinEnvelope spin_envelope(const Model& model, const Configuration<double>& X, double c, double a, double t_end) {
-  const Model m = with_spin_damping(model, c);
-  const StabilityReport r = analyse_stability(m, X);
-  ComplexVector14 v = r.eigenvectors.col(r.spin.index);
-  v /= v[kNz - 1];
-  const Vector14 z = a * v.real();
-  const Configuration<double> X0 = retract(X, Vec9<double>(z.head<9>()));
-  SimulationOptions opt;
-  opt.t_end = t_end;
-  opt.dt_out = 1e-3;
-  opt.control.rtol = 1e-11;
-  opt.control.atol = 1e-15;
-  std::vector<double> ts, w;
-  Workspace<double> ws;
-  const SimulationResult run = simulate(m, make_state(X0, Vec5<double>(z.tail<5>())), opt,
-                                        [&](double t, const StateVector<double>& y) {
-                                          evaluate_state(m, y, ws);
-                                          ts.push_back(t);
-                                          w.push_back(ws.rates.omega_s[0]);
-                                        });
-  SpinEnvelope env;
-  env.status = run.status;
-  for (size_t i = 1; i + 1 < w.size(); ++i) {
-    if (w[i] > w[i - 1] && w[i] >= w[i + 1]) {
-      const double p = 0.5 * (w[i - 1] - 2 * w[i] + w[i + 1]), q = 0.5 * (w[i + 1] - w[i - 1]);
-      const double s = -q / (2 * p);
-      env.t.push_back(ts[i] + s * (ts[i + 1] - ts[i]));
-      env.log_amplitude.push_back(std::log(w[i] + q * s + p * s * s));
-    }
-  }
-  return env;
-}
-
-// Least-squares slope of y on x.
-double slope(const std::vector<double>& x, const std::vector<double>& y) {
-  const double n = static_cast<double>(x.size());
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    sx += x[i];
-    sy += y[i];
-    sxx += x[i] * x[i];
-    sxy += x[i] * y[i];
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
 
 // At c*(1 ∓ ε), ε = 0.5, the spin mode's rate is ±ε c*|dRe λ/dc| ≈ ±9e-4 /s: over 100 s
 // (200 periods) its amplitude changes by ±9 %. Started along the mode, nothing else is

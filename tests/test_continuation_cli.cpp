@@ -1,0 +1,106 @@
+// `softpinch continuation`: the files it writes and what they say, the Hopf curve, and its
+// refusals (one line naming the option, the value and what is allowed; exit 2; nothing
+// written).
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "command_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kExe = SOFTPINCH_EXE;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("softpinch_test_continuation_cli_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+long count_lines(const fs::path& p) {
+  const std::string text = softpinch::test::read_file(p);
+  return std::count(text.begin(), text.end(), '\n');
+}
+
+TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
+  const fs::path dir = fresh_dir("hopf");
+  const auto r = softpinch::test::run_command(kExe + " continuation paper --set c_phi=0 --param k=3e5:1.2e5 "
+                                              "--solver nlopt --ds-max 0.05 --hopf-curve c_phi --quiet --out " +
+                                              dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("hopf          k = "), std::string::npos) << r.out;
+  std::ifstream in(dir / "branch.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["parameter"]["name"], "k");
+  EXPECT_EQ(j["parameter"]["sets"], nlohmann::json::array({"k1", "k2"}));
+  EXPECT_EQ(j["end"]["reason"], "reached_end");
+  EXPECT_TRUE(j["non_finite"].empty());
+  EXPECT_NE(j["start"]["starting_point"].get<std::string>().find("initial pose"), std::string::npos);
+  ASSERT_EQ(j["special_points"].size(), 1u);
+  const nlohmann::json& h = j["special_points"][0];
+  EXPECT_EQ(h["type"], "hopf");
+  EXPECT_LE(h["precision"].get<double>(), 1e-10);
+  EXPECT_GT(h["frequency_hz"].get<double>(), 1.5);  // the spin mode, ~2 Hz
+  EXPECT_LT(h["frequency_hz"].get<double>(), 2.5);
+  EXPECT_LE(j["checks"]["max_balance_residual"].get<double>(), 1e-10);
+  EXPECT_EQ(j["checks"]["points_with_zero_check_failed"], 0);
+  // One row per branch point (plus the header), ten eigenvalues each.
+  const long points = j["points"].get<long>();
+  EXPECT_EQ(count_lines(dir / "branch.csv"), points + 1);
+  EXPECT_EQ(count_lines(dir / "branch_eigenvalues.csv"), 10 * points + 1);
+  EXPECT_EQ(count_lines(dir / "special_points.csv"), 2);
+  EXPECT_EQ(count_lines(dir / "hopf_curve.csv"), points + 1);
+  EXPECT_TRUE(fs::exists(dir / "bifurcation.gp"));
+  if (have_gnuplot()) {
+    EXPECT_GT(fs::file_size(dir / "bifurcation.png"), 10000u);
+    EXPECT_GT(fs::file_size(dir / "hopf_curve.png"), 10000u);
+  }
+  // Nothing staged is left behind.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_NE(e.path().extension(), ".partial") << e.path();
+}
+
+TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
+  const fs::path dir = fresh_dir("bad");
+  struct Case {
+    std::string args, expect;
+  };
+  const Case cases[] = {
+      {"--param stiffness=1:2", "--param = stiffness"},
+      {"--param k=3e5", "expected START:STOP"},
+      {"--param k=3e5:3e5", "START = STOP"},
+      {"--param k=1e3:3e5", "START"},
+      {"--param k=3e5:2e5 --ds 0", "--ds = 0"},
+      {"--param k=3e5:2e5 --max-steps 0", "--max-steps = 0"},
+      {"--param k=3e5:2e5 --observable speed", "--observable = speed"},
+      {"--param k=3e5:2e5 --hopf-curve c1", "--hopf-curve c1"},
+      {"--param k=3e5:2e5 --over somewhere", "needs --hopf-curve"},
+      {"", "--param: missing"},
+  };
+  for (const Case& c : cases) {
+    const auto r = softpinch::test::run_command(kExe + " continuation paper " + c.args + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << ": " << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << ": " << r.out;
+    EXPECT_FALSE(fs::exists(dir / "branch.json")) << c.args;
+  }
+  // A setting that does not move X_d is computed (its start) but refused before writing.
+  const auto r = softpinch::test::run_command(kExe + " continuation paper --param c_phi=1e-3:1 --solver nlopt --out " +
+                                              dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("does not enter the balance"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "branch.json"));
+  const auto help = softpinch::test::run_command(kExe + " continuation --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--param"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--hopf-curve"), std::string::npos) << help.out;
+}
+
+}  // namespace

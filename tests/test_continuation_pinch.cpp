@@ -1,0 +1,160 @@
+// Continuation of the pinch's X_d (studies/continuation_run.hpp on analysis/continuation.hpp
+// and analysis/equilibrium_branch.hpp): branch points against independent polishes and the
+// starting solve, the family's four zero eigenvalues, the Hopf point of the undamped spin
+// along the stiffness against the linearisation, the c_φ*(k) curve and two simulations that
+// straddle it, and a branch that ends, named, at a §4 condition.
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/analysis/hopf.hpp"
+#include "softpinch/studies/continuation_run.hpp"
+#include "spin_envelope.hpp"
+
+namespace softpinch {
+namespace {
+
+using namespace softpinch::analysis;
+using studies::ContinuationRequest;
+using studies::ContinuationResult;
+
+// Scaled size of δ: radians, and metres / 1 cm (the branch's own scales).
+double scaled(const Vec9<double>& d) {
+  return std::max({d.head<3>().cwiseAbs().maxCoeff(), d.segment<3>(3).cwiseAbs().maxCoeff() / 0.01,
+                   d.tail<3>().cwiseAbs().maxCoeff()});
+}
+
+ContinuationRequest request(const std::string& spec, const std::vector<std::string>& sets = {}) {
+  ContinuationRequest r;
+  r.scenario = studies::load_scenario("paper");
+  for (const auto& s : sets) studies::apply_setting(r.scenario, s);
+  studies::validate_scenario(r.scenario);
+  studies::parse_parameter_range(spec, r.scenario, r);
+  r.equilibrium.solver = EquilibriumSolver::nlopt;
+  r.options.ds_max = 0.05;
+  return r;
+}
+
+// The undamped stiffness branch from the paper's X_d down to k = 1.2e5: the spin mode turns
+// from growing (Re λ ≈ +2e-3 /s at 3e5) to decaying on the way.
+const ContinuationResult& stiffness_branch() {
+  static const ContinuationResult r = studies::run_continuation(request("k=3e5:1.2e5", {"c_phi=0"}));
+  return r;
+}
+
+TEST(ContinuationPinch, BranchPointsAreEquilibriaThatPolishesKeep) {
+  const ContinuationResult& r = stiffness_branch();
+  ASSERT_EQ(r.status, studies::ContinuationStatus::done) << r.message;
+  ASSERT_EQ(r.branch.end, BranchEnd::reached_end) << r.branch.end_detail;
+  ASSERT_GE(r.branch.points.size(), 5u);
+  EXPECT_EQ(r.branch.points.back().p, 1.2e5);
+  const EquilibriumBranchProblem problem(r.base_model, parse_branch_parameter("k"));
+  // The first point is the starting solve.
+  EXPECT_LT(scaled(local_difference(r.start.X, r.branch.points.front().X)), 1e-9);
+  for (const auto& pt : r.branch.points) {
+    const Model m = problem.model_at(pt.p);
+    const Equilibrium e = polish_equilibrium(m, pt.X);
+    EXPECT_TRUE(e.converged) << "k = " << pt.p;
+    EXPECT_LT(scaled(local_difference(pt.X, e.X)), 1e-9) << "k = " << pt.p;
+    EXPECT_LE(balance_residual(m, pt.X), 1e-10) << "k = " << pt.p;
+    // The family's four zero eigenvalues, and the ten others away from zero.
+    EXPECT_TRUE(pt.zeros_ok) << "k = " << pt.p << ": zero ratio " << pt.zero_ratio;
+    EXPECT_EQ(pt.eigenvalues.size(), 10);
+    const StabilityReport s = analyse_stability(m, pt.X);
+    EXPECT_EQ(s.zero_count, 4) << "k = " << pt.p;
+  }
+}
+
+TEST(ContinuationPinch, HopfPointWhereTheUndampedSpinModeCrosses) {
+  const ContinuationResult& r = stiffness_branch();
+  ASSERT_EQ(r.branch.special.size(), 1u);
+  const auto& h = r.branch.special.front();
+  EXPECT_EQ(h.type, SpecialPointType::hopf);
+  EXPECT_TRUE(h.refined);
+  EXPECT_LE(h.precision, 1e-10);
+  const EquilibriumBranchProblem problem(r.base_model, parse_branch_parameter("k"));
+  // The linearisation at the located point: the spin mode on the imaginary axis.
+  const StabilityReport s = analyse_stability(problem.model_at(h.p), h.X);
+  EXPECT_LT(std::abs(s.spin.eigenvalue.real()), 1e-8 * std::abs(s.spin.eigenvalue)) << s.spin.eigenvalue;
+  EXPECT_NEAR(s.spin.eigenvalue.imag(), h.eigenvalue.imag(), 1e-8 * std::abs(h.eigenvalue));
+  // Unstable above it, stable below (the branch runs downwards).
+  for (const auto& pt : r.branch.points) EXPECT_EQ(pt.stable, pt.p < h.p) << "k = " << pt.p;
+  // The two-parameter curve c_φ*(k) at the branch points reaches 0 exactly there.
+  std::vector<CurveInput> inputs;
+  for (const auto& pt : r.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
+  const std::vector<HopfCurvePoint> curve = damping_hopf_curve(inputs);
+  const std::vector<HopfCurveZero> zeros = hopf_curve_zeros(curve);
+  ASSERT_EQ(zeros.size(), 1u);
+  EXPECT_GT(h.p, zeros[0].low);
+  EXPECT_LT(h.p, zeros[0].high);
+  for (const auto& c : curve)
+    EXPECT_EQ(c.hopf.status == HopfStatus::located, c.parameter > h.p) << "k = " << c.parameter;
+}
+
+// Two simulations at c_φ = 0 straddle the Hopf point: from the branch's X_d at k = 3e5 (above
+// it) and at k = 1.2e5 (below), started along the spin mode. The spin grows above and decays
+// below, at the rates of the linearisation. Rates ~±2e-3 /s over 60 s change the amplitude by
+// ~12 %; the budget of the fitted rate is that of test_hopf (integration and peak fitting
+// ~1e-7, the O(a²) nonlinearity ~2e-7 of the rate at a = 1e-3 rad/s): tolerance 1e-4 of it.
+TEST(ContinuationPinch, SimulationsStraddlingTheHopfPointGrowAndDecayAtThePredictedRates) {
+  const ContinuationResult& r = stiffness_branch();
+  const EquilibriumBranchProblem problem(r.base_model, parse_branch_parameter("k"));
+  const auto& above = r.branch.points.front();
+  const auto& below = r.branch.points.back();
+  for (const auto* pt : {&above, &below}) {
+    const Model m = problem.model_at(pt->p);
+    const double predicted = analyse_stability(m, pt->X).spin.eigenvalue.real();
+    const test::SpinEnvelope env = test::spin_envelope(m, pt->X, 0.0, 1e-3, 60);
+    ASSERT_EQ(env.status, Status::held);
+    ASSERT_GT(env.t.size(), 100u);
+    const double rate = test::slope(env.t, env.log_amplitude);
+    EXPECT_NEAR(rate, predicted, 1e-4 * std::abs(predicted)) << "k = " << pt->p;
+    if (pt == &above) EXPECT_GT(rate, 1e-3);
+    else EXPECT_LT(rate, -1e-3);
+  }
+}
+
+TEST(ContinuationPinch, BranchEndsNamedAtAPhysicalCondition) {
+  // Heavier and heavier objects: the grip lets go (a tip's compression reaches 0).
+  ContinuationRequest req = request("M=0.04:2");
+  req.options.max_steps = 2000;
+  const ContinuationResult r = studies::run_continuation(req);
+  ASSERT_EQ(r.status, studies::ContinuationStatus::done) << r.message;
+  EXPECT_EQ(r.branch.end, BranchEnd::stopped_at_condition);
+  EXPECT_EQ(r.branch.end_detail, "contact_lost");
+  const auto& last = r.branch.points.back();
+  EXPECT_GT(last.p, 0.04);
+  EXPECT_LT(last.p, 2);
+  const EquilibriumBranchProblem problem(r.base_model, parse_branch_parameter("M"));
+  const Model m = problem.model_at(last.p);
+  Workspace<double> ws;
+  compute_positions(m, last.X, ws);
+  const Margins mg = physical_margins(m, ws.geo);
+  const double smallest = *std::min_element(mg.value.begin(), mg.value.end());
+  EXPECT_GT(smallest, 0);     // still physical ...
+  EXPECT_LT(smallest, 1e-9);  // ... at the boundary, to the refinement's precision [m]
+}
+
+TEST(ContinuationPinch, SettingsOutsideTheBalanceAreRefused) {
+  const ContinuationResult r = studies::run_continuation(request("c_phi=1e-3:1"));
+  EXPECT_EQ(r.status, studies::ContinuationStatus::setting_not_in_balance);
+  EXPECT_TRUE(r.branch.points.empty());
+}
+
+TEST(ContinuationPinch, RangesAreChecked) {
+  studies::Scenario s = studies::load_scenario("paper");
+  ContinuationRequest req;
+  EXPECT_THROW(studies::parse_parameter_range("k=3e5", s, req), studies::ScenarioError);
+  EXPECT_THROW(studies::parse_parameter_range("k=3e5:3e5", s, req), studies::ScenarioError);
+  EXPECT_THROW(studies::parse_parameter_range("k=3e5:-1", s, req), studies::ScenarioError);
+  EXPECT_THROW(studies::parse_parameter_range("stiffness=1:2", s, req), studies::ScenarioError);
+  // START builds the pose: a stiffness whose Δx_d exceeds the tip radius is refused there.
+  EXPECT_THROW(studies::parse_parameter_range("k=1e3:3e5", s, req), studies::ScenarioError);
+  studies::parse_parameter_range("k=3e5:1e3", s, req);  // ... but may be aimed at
+  EXPECT_EQ(req.start, 3e5);
+  EXPECT_EQ(req.stop, 1e3);
+}
+
+}  // namespace
+}  // namespace softpinch

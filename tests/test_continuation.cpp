@@ -13,6 +13,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -370,47 +371,156 @@ TEST(Continuation, FamilyDoesNotDriftWithIsotropicScales) {
 }
 
 TEST(Continuation, PhaseConditionAndTangentInScaledUnits) {
-  // With anisotropic scales W the family's tangent in scaled units is W⁻¹e_θ, so each step
-  // ΔX satisfies e_θ(X_k)ᵀ W⁻² ΔX = 0 (the drift along the family the phase condition
-  // allows), the tangent is a unit null vector of [F_w W  σF_p; (W⁻¹e_θ)ᵀ 0], and the step
-  // is the pseudo-arclength: t_kᵀ (W⁻¹ΔX, Δp/σ) = ds.
-  CircleFamily problem;
-  problem.W = vec({1.0, 0.25, 2.0});
-  ContinuationOptions opt;
-  opt.parameter_scale = 0.5;
-  const double sigma = 0.5;
-  const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({std::cos(0.7), std::sin(0.7), 0.0}), 0.0, 1.5, opt);
-  ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
-  EXPECT_EQ(b.parameter_scale, sigma);
-  ASSERT_GE(b.points.size(), 5u);
-  const Eigen::VectorXd Winv = problem.W.cwiseInverse();
-  double drift = 0;
-  for (std::size_t k = 0; k + 1 < b.points.size(); ++k) {
-    const auto& a = b.points[k];
-    const auto& c = b.points[k + 1];
-    EXPECT_LT(problem.residual_norm(c.X, c.p), kOnBranch);
-    const Eigen::Vector3d e_theta(-a.X[1], a.X[0], 0);
-    const Eigen::VectorXd dX = c.X - a.X;
-    const Eigen::VectorXd u = Winv.cwiseProduct(dX);
-    const Eigen::VectorXd T = Winv.cwiseProduct(e_theta);
-    EXPECT_LT(std::abs(T.dot(u)), 1e-13 * T.norm() * u.norm()) << "step " << k;
-    Eigen::VectorXd y(4);
-    y << u, (c.p - a.p) / sigma;
-    EXPECT_NEAR(a.tangent.dot(y), c.step, 1e-13) << "step " << k;
-    EXPECT_GT(c.step, 0);
-    // The tangent at a: unit, in the kernel of the scaled Jacobian, orthogonal to the family.
-    Eigen::Matrix<double, 2, 4> J;
-    J.leftCols(3) = CircleFamily::F_w(a.X) * problem.W.asDiagonal();
-    J.col(3) = sigma * Eigen::Vector2d(-2 * (1 + a.p), -2 * a.p);
-    EXPECT_NEAR(a.tangent.norm(), 1.0, 1e-14);
-    EXPECT_LT((J * a.tangent).norm(), 1e-13 * J.norm());
-    EXPECT_LT(std::abs(T.dot(a.tangent.head(3))), 1e-13 * T.norm());
-    EXPECT_GT(a.tangent[3], 0);  // p rises along this branch
-    drift = std::max(drift, std::abs(std::atan2(c.X[1], c.X[0]) - 0.7));
+  // With anisotropic scales W the family's tangent in scaled units is W⁻¹e_θ(Z), so each step
+  // ΔX satisfies e_θ(Z)ᵀ W⁻² ΔX = 0 with Z the step's start X_k (previous) or its predicted
+  // midpoint X_k + W (s/2) t_u (midpoint); the tangent is a unit null vector of
+  // [F_w W  σF_p; (W⁻¹e_θ(X_k))ᵀ 0] under both, and the step is the pseudo-arclength:
+  // t_kᵀ (W⁻¹ΔX, Δp/σ) = s.
+  for (const PhaseCondition phase : {PhaseCondition::previous, PhaseCondition::midpoint}) {
+    SCOPED_TRACE(std::string(phase_condition_name(phase)));
+    CircleFamily problem;
+    problem.W = vec({1.0, 0.25, 2.0});
+    ContinuationOptions opt;
+    opt.phase = phase;
+    opt.parameter_scale = 0.5;
+    const double sigma = 0.5;
+    const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({std::cos(0.7), std::sin(0.7), 0.0}), 0.0, 1.5, opt);
+    ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+    EXPECT_EQ(b.parameter_scale, sigma);
+    ASSERT_GE(b.points.size(), 5u);
+    const Eigen::VectorXd Winv = problem.W.cwiseInverse();
+    double drift = 0, other_phase = 0;
+    for (std::size_t k = 0; k + 1 < b.points.size(); ++k) {
+      const auto& a = b.points[k];
+      const auto& c = b.points[k + 1];
+      EXPECT_LT(problem.residual_norm(c.X, c.p), kOnBranch);
+      const Eigen::VectorXd dX = c.X - a.X;
+      const Eigen::VectorXd u = Winv.cwiseProduct(dX);
+      const Eigen::VectorXd Z_mid = a.X + problem.W.cwiseProduct(0.5 * c.step * a.tangent.head(3));
+      const Eigen::VectorXd Z = phase == PhaseCondition::previous ? a.X : Z_mid;
+      const Eigen::VectorXd Z_other = phase == PhaseCondition::previous ? Z_mid : a.X;
+      const Eigen::VectorXd T = Winv.cwiseProduct(Eigen::Vector3d(-Z[1], Z[0], 0));
+      const Eigen::VectorXd T_other = Winv.cwiseProduct(Eigen::Vector3d(-Z_other[1], Z_other[0], 0));
+      // The last step lands at p = 1.5: its midpoint is that of the arclength it settled at
+      // (to newton_tolerance), the others' that of their target arclength, exactly.
+      const bool landing = k + 2 == b.points.size();
+      const double phase_tol = landing && phase == PhaseCondition::midpoint ? opt.newton_tolerance : 1e-13;
+      EXPECT_LT(std::abs(T.dot(u)), phase_tol * T.norm() * u.norm()) << "step " << k;
+      other_phase = std::max(other_phase, std::abs(T_other.dot(u)) / (T_other.norm() * u.norm()));
+      Eigen::VectorXd y(4);
+      y << u, (c.p - a.p) / sigma;
+      EXPECT_NEAR(a.tangent.dot(y), c.step, 1e-13) << "step " << k;
+      EXPECT_GT(c.step, 0);
+      // The tangent at a: unit, in the kernel of the scaled Jacobian, orthogonal to the family at a.
+      const Eigen::VectorXd T_a = Winv.cwiseProduct(Eigen::Vector3d(-a.X[1], a.X[0], 0));
+      Eigen::Matrix<double, 2, 4> J;
+      J.leftCols(3) = CircleFamily::F_w(a.X) * problem.W.asDiagonal();
+      J.col(3) = sigma * Eigen::Vector2d(-2 * (1 + a.p), -2 * a.p);
+      EXPECT_NEAR(a.tangent.norm(), 1.0, 1e-14);
+      EXPECT_LT((J * a.tangent).norm(), 1e-13 * J.norm());
+      EXPECT_LT(std::abs(T_a.dot(a.tangent.head(3))), 1e-13 * T_a.norm());
+      EXPECT_GT(a.tangent[3], 0);  // p rises along this branch
+      drift = std::max(drift, std::abs(std::atan2(c.X[1], c.X[0]) - 0.7));
+    }
+    // The scaled metric lets θ move (W is not isotropic in the plane), and the two phase
+    // conditions differ: the checks above are not empty.
+    EXPECT_GT(drift, 1e-3);
+    EXPECT_GT(other_phase, 1e-4);
+    EXPECT_EQ(b.points.back().p, 1.5);
   }
-  // The scaled metric lets θ move (W is not isotropic in the plane): the check above is not empty.
-  EXPECT_GT(drift, 1e-3);
-  EXPECT_EQ(b.points.back().p, 1.5);
+}
+
+// The circle (x − p)² + y² = 1 at height z = p, moving with p. The curve orthogonal to the
+// family (the branch's limit as ds → 0) has X' ⊥ e_θ, i.e. θ' = sin θ with θ the angle about
+// the centre: tan(θ/2) = tan(θ₀/2) e^(p − p₀). The spectrum {0, (θ − θ_H) ± i} (the family's
+// zero and a pair crossing at θ = θ_H) puts a Hopf point at p_H = p₀ + ln(tan(θ_H/2)/tan(θ₀/2)).
+struct MovingCircle : VectorProblem<MovingCircle, 3, 2> {
+  static constexpr double theta_hopf = 1.0;
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(2);
+    F[0] = (x[0] - p) * (x[0] - p) + x[1] * x[1] - 1.0;
+    F[1] = x[2] - p;
+    return F;
+  }
+  static double angle(const Eigen::VectorXd& x, double p) { return std::atan2(x[1], x[0] - p); }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double p) const {
+    const double re = angle(x, p) - theta_hopf;
+    Eigen::VectorXcd l(3);
+    l << 0.0, std::complex<double>(re, 1.0), std::complex<double>(re, -1.0);
+    return l;
+  }
+  static double angle_on_curve(double theta0, double p0, double p) {
+    return 2 * std::atan(std::tan(theta0 / 2) * std::exp(p - p0));
+  }
+  static double hopf_on_curve(double theta0, double p0) {
+    return p0 + std::log(std::tan(theta_hopf / 2) / std::tan(theta0 / 2));
+  }
+};
+
+// Errors of the end point (angle at p = 1) and of the Hopf point (p) against the curve,
+// for constant steps h, h/2, h/4, h/8.
+struct PathErrors {
+  std::vector<double> end, hopf;
+};
+
+PathErrors moving_circle_errors(PhaseCondition phase, double h) {
+  MovingCircle problem;
+  problem.W = vec({0.5, 0.5, 2.0});  // isotropic in the plane of the circle: the same curve
+  const double theta0 = 0.5, p0 = 0, p1 = 1;
+  PathErrors e;
+  for (int i = 0; i < 4; ++i, h /= 2) {
+    ContinuationOptions opt;
+    opt.phase = phase;
+    opt.ds = opt.ds_max = h;
+    opt.step_growth = 1;
+    opt.max_steps = 1000;
+    opt.parameter_scale = 0.7;
+    const Branch<Eigen::VectorXd> b =
+        continue_branch(problem, vec({p0 + std::cos(theta0), std::sin(theta0), p0}), p0, p1, opt);
+    EXPECT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
+    EXPECT_EQ(b.rejected_steps, 0);
+    if (b.points.empty() || b.special.size() != 1) {
+      ADD_FAILURE() << "h = " << h << ": " << b.special.size() << " special points";
+      return e;
+    }
+    const auto& last = b.points.back();
+    EXPECT_EQ(last.p, p1);
+    e.end.push_back(std::abs(MovingCircle::angle(last.X, last.p) - MovingCircle::angle_on_curve(theta0, p0, p1)));
+    const auto& hopf = b.special[0];
+    EXPECT_EQ(hopf.type, SpecialPointType::hopf);
+    EXPECT_TRUE(hopf.refined);
+    // Refined on the discrete path: the crossing there is exact to the refinement.
+    EXPECT_LT(std::abs(MovingCircle::angle(hopf.X, hopf.p) - MovingCircle::theta_hopf), 1e-9);
+    e.hopf.push_back(std::abs(hopf.p - MovingCircle::hopf_on_curve(theta0, p0)));
+  }
+  return e;
+}
+
+// Each halving of h divides the error by 2^order: the ratios of successive errors.
+void expect_order(const std::vector<double>& errors, double order, const char* what) {
+  ASSERT_EQ(errors.size(), 4u) << what;
+  for (std::size_t i = 0; i + 1 < errors.size(); ++i) {
+    const double observed = std::log2(errors[i] / errors[i + 1]);
+    EXPECT_NEAR(observed, order, 0.25) << what << ": errors " << errors[i] << " → " << errors[i + 1];
+  }
+}
+
+TEST(Continuation, PreviousPointPhaseConvergesAtFirstOrder) {
+  const PathErrors e = moving_circle_errors(PhaseCondition::previous, 0.08);
+  expect_order(e.end, 1, "end point");
+  expect_order(e.hopf, 1, "Hopf point");
+}
+
+TEST(Continuation, MidpointPhaseConvergesAtSecondOrder) {
+  const PathErrors e = moving_circle_errors(PhaseCondition::midpoint, 0.08);
+  expect_order(e.end, 2, "end point");
+  expect_order(e.hopf, 2, "Hopf point");
+  // And it is the better one at the same step.
+  const PathErrors first = moving_circle_errors(PhaseCondition::previous, 0.08);
+  ASSERT_EQ(first.end.size(), 4u);
+  ASSERT_EQ(e.end.size(), 4u);
+  EXPECT_LT(e.end.back(), 0.1 * first.end.back());
 }
 
 TEST(Continuation, ZeroCheckFailsWhenTheFamilyHasNoZero) {
@@ -582,6 +692,12 @@ TEST(Continuation, ExactDerivativesMatchCentralDifferences) {
 }
 
 TEST(Continuation, NamesOfEndsAndTypes) {
+  EXPECT_EQ(phase_condition_name(PhaseCondition::previous), "previous");
+  EXPECT_EQ(phase_condition_name(PhaseCondition::midpoint), "midpoint");
+  EXPECT_EQ(parse_phase_condition("midpoint"), PhaseCondition::midpoint);
+  EXPECT_EQ(parse_phase_condition("previous"), PhaseCondition::previous);
+  EXPECT_FALSE(parse_phase_condition("trapezoid").has_value());
+  EXPECT_EQ(ContinuationOptions{}.phase, PhaseCondition::midpoint);
   EXPECT_EQ(branch_end_name(BranchEnd::stopped_at_condition), "stopped_at_condition");
   EXPECT_EQ(branch_end_name(BranchEnd::returned_to_start), "returned_to_start");
   EXPECT_EQ(special_point_type_name(SpecialPointType::hopf), "hopf");

@@ -13,17 +13,46 @@
 // residual<Dual> per column, at the current iterate. Each row of J (and of F) is divided by
 // its norm, which changes no solution and keeps the linear algebra well scaled.
 //
-// Phase conditions. T_k (n × (n − m)) is an orthonormal basis of ker(F_w W) at X_k (the
-// family's tangent, scaled metric): the right singular vectors of F_w W beyond its m
-// singular values. The next point satisfies T_kᵀ u = 0: the step is orthogonal to the
-// family, so (X, p) follows a curve rather than drifting along the family.
+// Phase conditions. The branch is the curve through the start whose tangent is orthogonal
+// to the family everywhere (scaled metric); the family's tangent at a point Z is ker(F_w W)
+// in Z's own chart, with the orthonormal basis T(Z) (n × (n − m)): the right singular vectors
+// of F_w W beyond its m singular values. A step satisfies Tᵀu = 0, so (X, p) follows that
+// curve rather than drifting along the family; ContinuationOptions::phase says where T is
+// taken:
+//   previous: T_k = T(X_k), the start of the step, where the curve's tangent is known: an
+//     explicit Euler step. The discrete path leaves the curve along the family by O(ds) over
+//     a branch, so with a family of more than one point (the pinch's is 4-dimensional) the
+//     end point and the special points move with ds at first order.
+//   midpoint (the default): T_mid = T at the predicted midpoint (X_k ⊞ W (s/2) t_u,
+//     p_k + σ (s/2) t_π) of a solve at arclength s. Still orthogonal to the family's
+//     tangent, but taken where the step is second-order accurate: the curve's chord is
+//     parallel to its tangent at the chord's midpoint to O(s³), and the predicted midpoint
+//     is within O(s²) of the curve's, so the curve satisfies the step's conditions to O(s³)
+//     and the discrete path is second order (a midpoint rule). T_mid is fixed during the
+//     solve, so Newton stays exact; each solve has its own: every trial step, every Brent
+//     and bisection solve at its s, and a solve at fixed p, whose s is that of its own
+//     solution (re-solved from there until s moves by ≤ newton_tolerance, one or two times).
+//     Cost: one Jacobian more per solve. T_mid is taken in the midpoint's chart and applied
+//     to u in X_k's; the two agree on the chord to O(s³) when X ⊞ (τ + h)w = (X ⊞ τw) ⊞ hw
+//     (additive coordinates, a rotation composed with Exp as in chart.hpp): the pinch's
+//     retraction is of that kind; another one gives first order back.
+//   The trapezoid rule (the average of the family projectors at both ends) is second order
+//   as well, but its basis depends on the unknown end through an SVD: Newton would need the
+//   derivative of the kernel, or lose its quadratic convergence to a lagged basis. The
+//   midpoint's is known before the solve.
+//   Why midpoint is the default: on the pinch (k from 3e5 to 2e4, c_φ = 0) the Hopf point's
+//   error falls from 1.1e-4 (previous) to 1.0e-6 (midpoint) at ds_max = 0.01, and midpoint
+//   at ds_max = 0.05 beats previous at 0.005 with a sixth of the corrector solves; the
+//   observed orders are 1 and 2 (reports/continuation.md).
 //
 // Branch tangent. t_k is the unit null vector of the n × (n+1) matrix [F_w W  σF_p; T_kᵀ 0]
-// (its last right singular vector), oriented so that t_kᵀ t_{k−1} > 0, the first one so that
-// its π component has the sign of p_stop − p_start.
+// (its last right singular vector) with T_k = T(X_k) under either phase condition: the
+// curve's own tangent at X_k (the predictor and the arclength row need it, not the chord's),
+// oriented so that t_kᵀ t_{k−1} > 0, the first one so that its π component has the sign of
+// p_stop − p_start.
 //
 // Step. Predictor y = ds t_k; corrector: Newton on
-//   F(X_k ⊞ W u, p_k + σπ) = 0 (m),   T_kᵀ u = 0 (n − m),   t_kᵀ y = ds (1),
+//   F(X_k ⊞ W u, p_k + σπ) = 0 (m),   Tᵀ u = 0 (n − m, T as above),   t_kᵀ y = ds (1),
 // converged when ‖Δy‖∞ ≤ newton_tolerance and residual_norm ≤ residual_tolerance; a step
 // whose updates stop contracting fails. Failed steps and steps whose tangent turns by more
 // than max_tangent_angle are retried with ds/2 (below ds_min: corrector_failed or
@@ -31,11 +60,12 @@
 // step_growth up to ds_max. The arclength of the branch adds up the ds of the steps.
 //
 // Ends. A step that passes p_stop is replaced by the point exactly at p = p_stop: the same
-// Newton with the last row π = (p_stop − p_k)/σ, started on the chord. After a fold, a branch
-// that comes back to p_start ends exactly there the same way (returned_to_start, unless
-// stop_at_start is off). A step that reaches a point where stop_reason is non-empty is
-// bisected on its arclength, each trial a corrector solve, to refine_tolerance; the branch
-// ends at the last admissible point with stopped_at_condition and the condition's name.
+// Newton with the last row π = (p_stop − p_k)/σ, started on the chord (midpoint: that of the
+// arclength it lands at, as above). After a fold, a branch that comes back to p_start ends
+// exactly there the same way (returned_to_start, unless stop_at_start is off). A step that
+// reaches a point where stop_reason is non-empty is bisected on its arclength, each trial a
+// corrector solve, to refine_tolerance; the branch ends at the last admissible point with
+// stopped_at_condition and the condition's name.
 //
 // Spectrum. spectrum(X, p) at every point: the n − m eigenvalues of smallest modulus are the
 // family's zeros (checked: each ≤ zero_tolerance · max|λ|), the rest is the non-zero
@@ -43,8 +73,10 @@
 //
 // Folds: t_k's π component changes sign between consecutive points. Refined by Brent's
 // method on the arclength s ∈ (0, s_{k+1}) of the segment for the root of the π component of
-// the segment curve's tangent (corrector solve at s, tangent with T_k at that solve). The
-// reported eigenvalue is the non-zero eigenvalue of smallest modulus (real, ≈ 0).
+// the null vector of [F_w W  σF_p; Tᵀ 0] at the corrector solve at s, T that solve's phase
+// basis. It vanishes where F_w loses rank (for any T transversal to the family): the fold of
+// the equilibria in p, whatever the phase condition. The reported eigenvalue is the non-zero
+// eigenvalue of smallest modulus (real, ≈ 0).
 // Hopf: the complex eigenvalues with Im > complex_tolerance · max|λ| of consecutive points are
 // paired by nearest distance (greedy); a pair whose real part changes sign is a crossing.
 // Refined by Brent on s for the root of Re λ(s), λ(s) the upper-half eigenvalue at the
@@ -98,7 +130,14 @@ concept ContinuationProblem =
       { problem.residual_norm(X, p) } -> std::convertible_to<double>;
     };
 
+// Where the step's phase conditions take the family's tangent (header comment, "Phase conditions").
+enum class PhaseCondition {
+  previous,  // at the step's start X_k: the discrete path is first order in ds
+  midpoint,  // at the predicted midpoint X_k ⊞ W (s/2) t_k: second order
+};
+
 struct ContinuationOptions {
+  PhaseCondition phase = PhaseCondition::midpoint;
   double ds = 0.02;                  // first step, scaled arclength
   double ds_min = 1e-7;              // a step below this ends the branch
   double ds_max = 0.2;
@@ -168,6 +207,9 @@ enum class BranchEnd {
 
 std::string_view branch_end_name(BranchEnd e) noexcept;
 std::string_view special_point_type_name(SpecialPointType t) noexcept;
+std::string_view phase_condition_name(PhaseCondition c) noexcept;
+// The condition called NAME ("previous", "midpoint"); nullopt for any other name.
+std::optional<PhaseCondition> parse_phase_condition(std::string_view name) noexcept;
 
 template <class Point>
 struct Branch {
@@ -220,6 +262,16 @@ inline std::string_view branch_end_name(BranchEnd e) noexcept {
 
 inline std::string_view special_point_type_name(SpecialPointType t) noexcept {
   return t == SpecialPointType::fold ? "fold" : "hopf";
+}
+
+inline std::string_view phase_condition_name(PhaseCondition c) noexcept {
+  return c == PhaseCondition::previous ? "previous" : "midpoint";
+}
+
+inline std::optional<PhaseCondition> parse_phase_condition(std::string_view name) noexcept {
+  if (name == "previous") return PhaseCondition::previous;
+  if (name == "midpoint") return PhaseCondition::midpoint;
+  return std::nullopt;
 }
 
 template <ContinuationProblem P>
@@ -395,6 +447,7 @@ class ContinuationEngine {
     Point X{};
     double p = 0;
     int iterations = 0;
+    Eigen::MatrixXd T;  // the phase conditions' basis it was solved with
     std::string detail;
   };
   // A corrector solve at arclength s of a segment, with the value whose root is sought.
@@ -419,7 +472,9 @@ class ContinuationEngine {
   std::optional<Scaled> scaled_jacobian(const Point& base, const Eigen::VectorXd& y, double p, std::string* why) const;
   Eigen::MatrixXd family_basis(const Eigen::MatrixXd& J) const;
   Eigen::VectorXd branch_tangent(const Eigen::MatrixXd& J, const Eigen::MatrixXd& T, const Eigen::VectorXd* previous) const;
-  Solve solve(const Node& k, const Target& target, Eigen::VectorXd y0);
+  Solve solve(const Node& k, const Target& target, const Eigen::VectorXd& y0);
+  Solve newton(const Node& k, const Eigen::MatrixXd& T, const Target& target, Eigen::VectorXd y) const;
+  std::optional<Eigen::MatrixXd> phase_basis(const Node& k, double s, std::string* why) const;
   Node evaluate(const Point& X, double p, const Eigen::VectorXd* previous, int iterations, double step) const;
   void add_spectrum(Node& node) const;
   Point point_at(const Node& k, const Eigen::VectorXd& y) const;
@@ -495,9 +550,60 @@ auto ContinuationEngine<P>::point_at(const Node& k, const Eigen::VectorXd& y) co
 }
 
 template <ContinuationProblem P>
-auto ContinuationEngine<P>::solve(const Node& k, const Target& target, Eigen::VectorXd y) -> Solve {
+auto ContinuationEngine<P>::phase_basis(const Node& k, double s, std::string* why) const
+    -> std::optional<Eigen::MatrixXd> {
+  if (opt_.phase == PhaseCondition::previous || s == 0) return k.T;
+  // The family's tangent at the predicted midpoint, in that point's own chart.
+  const Eigen::VectorXd half = 0.5 * s * k.point.tangent;
+  const std::optional<Scaled> sc =
+      scaled_jacobian(point_at(k, half), Eigen::VectorXd::Zero(n_ + 1), p_at(k, half), why);
+  if (!sc) return std::nullopt;
+  return family_basis(sc->J);
+}
+
+template <ContinuationProblem P>
+auto ContinuationEngine<P>::solve(const Node& k, const Target& target, const Eigen::VectorXd& y0) -> Solve {
   ++solves_;
   Solve out;
+  try {
+    if (!target.fixed_p) {
+      const std::optional<Eigen::MatrixXd> T = phase_basis(k, target.s, &out.detail);
+      if (!T) return out;
+      return newton(k, *T, target, y0);
+    }
+    // p fixed: the point of the segment's curve at that p, whose arclength s the midpoint
+    // needs; s from the start y0, then from each solution until it no longer moves.
+    double s = k.point.tangent.dot(y0);
+    Eigen::VectorXd y = y0;
+    int iterations = 0;
+    for (int round = 0; round < opt_.max_newton; ++round) {
+      const std::optional<Eigen::MatrixXd> T = phase_basis(k, s, &out.detail);
+      if (!T) return out;
+      Solve r = newton(k, *T, target, y);
+      iterations += r.iterations;
+      if (!r.ok) return r;
+      const double s_new = k.point.tangent.dot(r.y);
+      if (opt_.phase == PhaseCondition::previous || std::abs(s_new - s) <= opt_.newton_tolerance) {
+        r.iterations = iterations;
+        return r;
+      }
+      s = s_new;
+      y = r.y;
+    }
+    out.detail = "midpoint of the step did not settle in " + std::to_string(opt_.max_newton) + " solves";
+  } catch (const std::exception& e) {
+    out.detail = std::string("problem threw: ") + e.what();
+  } catch (...) {
+    out.detail = "problem threw";
+  }
+  return out;
+}
+
+template <ContinuationProblem P>
+auto ContinuationEngine<P>::newton(const Node& k, const Eigen::MatrixXd& T, const Target& target,
+                                   Eigen::VectorXd y) const -> Solve {
+  Solve out;
+  out.T = T;
   const Eigen::VectorXd& t = k.point.tangent;
   if (target.fixed_p) y[n_] = (target.p - k.point.p) / sigma_;
   double previous_update = std::numeric_limits<double>::infinity();
@@ -515,8 +621,8 @@ auto ContinuationEngine<P>::solve(const Node& k, const Target& target, Eigen::Ve
       Eigen::VectorXd r(n_ + 1);
       M.topRows(m_) = sc->J;
       r.head(m_) = sc->F;
-      M.block(m_, 0, n_ - m_, n_) = k.T.transpose();
-      r.segment(m_, n_ - m_) = k.T.transpose() * y.head(n_);
+      M.block(m_, 0, n_ - m_, n_) = T.transpose();
+      r.segment(m_, n_ - m_) = T.transpose() * y.head(n_);
       if (target.fixed_p) {
         M(n_, n_) = 1;
         r[n_] = 0;
@@ -592,7 +698,7 @@ template <ContinuationProblem P>
 std::optional<Eigen::VectorXd> ContinuationEngine<P>::tangent_along(const Node& k, const Solve& s) const {
   const std::optional<Scaled> sc = scaled_jacobian(k.point.X, s.y, s.p, nullptr);
   if (!sc) return std::nullopt;
-  return branch_tangent(sc->J, k.T, &k.point.tangent);
+  return branch_tangent(sc->J, s.T, &k.point.tangent);
 }
 
 template <ContinuationProblem P>

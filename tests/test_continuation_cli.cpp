@@ -31,7 +31,7 @@ long count_lines(const fs::path& p) {
 
 TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
   const fs::path dir = fresh_dir("hopf");
-  const auto r = softpinch::test::run_command(kExe + " continuation paper --set c_phi=0 --param k=3e5:1.2e5 "
+  const auto r = softpinch::test::run_command(kExe + " continuation paper --set c_phi=0 --param k=3e5:2e4 "
                                               "--solver nlopt --ds-max 0.05 --hopf-curve c_phi --quiet --out " +
                                               dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;

@@ -10,6 +10,7 @@
 
 #include "softpinch/analysis/hopf.hpp"
 #include "softpinch/studies/continuation_run.hpp"
+#include "softpinch/studies/input_text.hpp"
 #include "spin_envelope.hpp"
 
 namespace softpinch {
@@ -36,10 +37,10 @@ ContinuationRequest request(const std::string& spec, const std::vector<std::stri
   return r;
 }
 
-// The undamped stiffness branch from the paper's X_d down to k = 1.2e5: the spin mode turns
-// from growing (Re λ ≈ +2e-3 /s at 3e5) to decaying on the way.
+// The undamped (rolling) stiffness branch from the paper's X_d down to k = 2e4: the spin mode
+// turns from growing (Re λ ≈ +2e-3 /s at 3e5) to decaying on the way.
 const ContinuationResult& stiffness_branch() {
-  static const ContinuationResult r = studies::run_continuation(request("k=3e5:1.2e5", {"c_phi=0"}));
+  static const ContinuationResult r = studies::run_continuation(request("k=3e5:2e4", {"c_phi=0"}));
   return r;
 }
 
@@ -48,7 +49,7 @@ TEST(ContinuationPinch, BranchPointsAreEquilibriaThatPolishesKeep) {
   ASSERT_EQ(r.status, studies::ContinuationStatus::done) << r.message;
   ASSERT_EQ(r.branch.end, BranchEnd::reached_end) << r.branch.end_detail;
   ASSERT_GE(r.branch.points.size(), 5u);
-  EXPECT_EQ(r.branch.points.back().p, 1.2e5);
+  EXPECT_EQ(r.branch.points.back().p, 2e4);
   const EquilibriumBranchProblem problem(r.base_model, parse_branch_parameter("k"));
   // The first point is the starting solve.
   EXPECT_LT(scaled(local_difference(r.start.X, r.branch.points.front().X)), 1e-9);
@@ -93,9 +94,9 @@ TEST(ContinuationPinch, HopfPointWhereTheUndampedSpinModeCrosses) {
 }
 
 // Two simulations at c_φ = 0 straddle the Hopf point: from the branch's X_d at k = 3e5 (above
-// it) and at k = 1.2e5 (below), started along the spin mode. The spin grows above and decays
-// below, at the rates of the linearisation. Rates ~±2e-3 /s over 60 s change the amplitude by
-// ~12 %; the budget of the fitted rate is that of test_hopf (integration and peak fitting
+// it) and at k = 2e4 (below), started along the spin mode. The spin grows above and decays
+// below, at the rates of the linearisation (+2.2e-3 and −1.5e-4 /s: over 60 s the amplitude
+// changes by +14 % and −0.9 %); the budget of the fitted rate is that of test_hopf (integration and peak fitting
 // ~1e-7, the O(a²) nonlinearity ~2e-7 of the rate at a = 1e-3 rad/s): tolerance 1e-4 of it.
 TEST(ContinuationPinch, SimulationsStraddlingTheHopfPointGrowAndDecayAtThePredictedRates) {
   const ContinuationResult& r = stiffness_branch();
@@ -110,9 +111,52 @@ TEST(ContinuationPinch, SimulationsStraddlingTheHopfPointGrowAndDecayAtThePredic
     ASSERT_GT(env.t.size(), 100u);
     const double rate = test::slope(env.t, env.log_amplitude);
     EXPECT_NEAR(rate, predicted, 1e-4 * std::abs(predicted)) << "k = " << pt->p;
-    if (pt == &above) EXPECT_GT(rate, 1e-3);
-    else EXPECT_LT(rate, -1e-3);
+    if (pt == &above) EXPECT_GT(rate, 1e-4);
+    else EXPECT_LT(rate, -1e-4);
   }
+}
+
+// The rolling branch is where the closed loop settles when the setting changes slowly: from
+// X_d at k0, a closed-loop run at k0 (1 + ε) settles (and is polished) within O(ε²) of the
+// rolling branch's point there, and O(ε) from the family-normal branch's. ε = 1e-3
+// (measured: moved 4.6e-5, rolling off by 5.6e-10, family-normal by 4.5e-5).
+TEST(ContinuationPinch, RollingBranchIsWhereTheClosedLoopSettles) {
+  const double k0 = 3e5, k1 = k0 * (1 + 1e-3);
+  ContinuationRequest rolling = request("k=3e5:" + studies::format_number(k1));
+  rolling.phase = BranchPhase::rolling;
+  ContinuationRequest normal = rolling;
+  normal.phase = BranchPhase::family_normal;
+  const ContinuationResult rn = studies::run_continuation(normal), rr = studies::run_continuation(rolling);
+  ASSERT_EQ(rn.branch.end, BranchEnd::reached_end) << rn.message;
+  ASSERT_EQ(rr.branch.end, BranchEnd::reached_end) << rr.message;
+  ASSERT_EQ(rr.branch.points.back().p, k1);
+  // The steps satisfy the rolling constraints (at the step's midpoint, so at either end up to
+  // second order in the step; a family-normal step breaks them at first order).
+  const EquilibriumBranchProblem problem(rr.base_model, parse_branch_parameter("k"), 0.01, BranchPhase::rolling);
+  for (size_t i = 1; i < rr.branch.points.size(); ++i) {
+    const auto& a = rr.branch.points[i - 1];
+    const Vec9<double> d = local_difference(a.X, rr.branch.points[i].X);
+    const Eigen::MatrixXd A = problem.phase_rows(a.X, a.p);
+    EXPECT_LT((A * d).cwiseAbs().maxCoeff(), 1e-6 * d.norm()) << "step " << i;
+  }
+  // The closed loop at k1 from X_d(k0) at rest, to rest.
+  const Model m1 = problem.model_at(k1);
+  SimulationOptions o;
+  o.t_end = 60;
+  o.dt_out = 0;
+  const SimulationResult run = simulate(m1, make_state(rr.start.X, Vec5<double>(Vec5<double>::Zero())), o);
+  ASSERT_EQ(run.status, Status::held);
+  const Equilibrium settled = polish_equilibrium(m1, configuration_of(run.final_state));
+  ASSERT_TRUE(settled.converged);
+  const double moved = scaled(local_difference(rr.start.X, settled.X));
+  const double err_rolling = scaled(local_difference(rr.branch.points.back().X, settled.X));
+  const double err_normal = scaled(local_difference(rn.branch.points.back().X, settled.X));
+  RecordProperty("moved", studies::format_number(moved));
+  RecordProperty("rolling_error", studies::format_number(err_rolling));
+  RecordProperty("family_normal_error", studies::format_number(err_normal));
+  EXPECT_GT(moved, 1e-6);
+  EXPECT_LT(err_rolling, 1e-3 * moved) << "moved " << moved << ", rolling " << err_rolling << ", normal " << err_normal;
+  EXPECT_GT(err_normal, 0.5 * moved) << "moved " << moved << ", rolling " << err_rolling << ", normal " << err_normal;
 }
 
 TEST(ContinuationPinch, BranchEndsNamedAtAPhysicalCondition) {

@@ -23,7 +23,8 @@ namespace {
 
 struct ContinuationArgs {
   ScenarioArgs scenario;
-  std::string param, ds, ds_max, max_steps, out, solver = "ipopt", observable = "dx1", hopf_curve, over;
+  std::string param, ds, ds_max, max_steps, out, solver = "ipopt", observable = "dx1", hopf_curve, over,
+              phase = "rolling";
   bool no_plot = false, quiet = false;
 };
 
@@ -60,6 +61,7 @@ int run_continuation_command(const ContinuationArgs& a) {
     req.options.max_steps = static_cast<int>(*n);
   }
   req.equilibrium.solver = analysis::parse_solver(a.solver);
+  req.phase = analysis::parse_branch_phase(a.phase);
   const auto& obs = studies::branch_observables();
   if (std::find(obs.begin(), obs.end(), a.observable) == obs.end()) {
     std::string list;
@@ -187,6 +189,12 @@ Command add_continuation_command(CLI::App& app) {
       ->type_name("S");
   sub->add_option("--ds-max", args->ds_max, "largest step, same units")->type_name("S");
   sub->add_option("--max-steps", args->max_steps, "most accepted steps (default 200)")->type_name("N");
+  sub->add_option("--phase", args->phase,
+                  "which member of the equilibrium family the branch follows: rolling (steps the rolling constraints "
+                  "allow: where the closed loop settles as the setting changes slowly) or family-normal (steps "
+                  "orthogonal to the family's tangent)")
+      ->check(CLI::IsMember({"family-normal", "rolling"}))
+      ->capture_default_str();
   sub->add_option("--solver", args->solver, "solver of the starting equilibrium")
       ->check(CLI::IsMember({"ipopt", "nlopt"}))
       ->capture_default_str();

@@ -45,6 +45,10 @@
 //   at ds_max = 0.05 beats previous at 0.005 with a sixth of the corrector solves; the
 //   observed orders are 1 and 2 (reports/continuation.md).
 //
+// A problem may instead name its own n − m phase conditions: phase_rows(X, p) (optional, an
+// (n − m) × n matrix Φ in the chart's coordinates; empty for the default), and then the step
+// satisfies Φ(X_k) W u = 0 (T_k an orthonormal basis of the columns of W Φᵀ).
+//
 // Branch tangent. t_k is the unit null vector of the n × (n+1) matrix [F_w W  σF_p; T_kᵀ 0]
 // (its last right singular vector) with T_k = T(X_k) under either phase condition: the
 // curve's own tangent at X_k (the predictor and the arclength row need it, not the chord's),
@@ -470,7 +474,7 @@ class ContinuationEngine {
   enum class SegmentOutcome { go_on, retry, ended };
 
   std::optional<Scaled> scaled_jacobian(const Point& base, const Eigen::VectorXd& y, double p, std::string* why) const;
-  Eigen::MatrixXd family_basis(const Eigen::MatrixXd& J) const;
+  Eigen::MatrixXd family_basis(const Point& X, double p, const Eigen::MatrixXd& J) const;
   Eigen::VectorXd branch_tangent(const Eigen::MatrixXd& J, const Eigen::MatrixXd& T, const Eigen::VectorXd* previous) const;
   Solve solve(const Node& k, const Target& target, const Eigen::VectorXd& y0);
   Solve newton(const Node& k, const Eigen::MatrixXd& T, const Target& target, Eigen::VectorXd y) const;
@@ -524,9 +528,20 @@ auto ContinuationEngine<P>::scaled_jacobian(const Point& base, const Eigen::Vect
 }
 
 template <ContinuationProblem P>
-Eigen::MatrixXd ContinuationEngine<P>::family_basis(const Eigen::MatrixXd& J) const {
+Eigen::MatrixXd ContinuationEngine<P>::family_basis(const Point& X, double p, const Eigen::MatrixXd& J) const {
   const int family = n_ - m_;
   if (family == 0) return Eigen::MatrixXd(n_, 0);
+  // A problem may name its own phase conditions Φ(X) w = 0 (n − m rows in the chart's
+  // coordinates): in scaled units Φ W u = 0, i.e. Tᵀu = 0 with T an orthonormal basis of the
+  // columns of W Φᵀ. An empty Φ means the default, the family's normal.
+  if constexpr (requires { { problem_.phase_rows(X, p) } -> std::convertible_to<Eigen::MatrixXd>; }) {
+    const Eigen::MatrixXd phi = problem_.phase_rows(X, p);
+    if (phi.rows() == family && phi.cols() == n_) {
+      const Eigen::MatrixXd B = W_.asDiagonal() * phi.transpose();
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(B);
+      return qr.householderQ() * Eigen::MatrixXd::Identity(n_, family);
+    }
+  }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J.leftCols(n_), Eigen::ComputeFullV);
   return svd.matrixV().rightCols(family);
 }
@@ -555,10 +570,11 @@ auto ContinuationEngine<P>::phase_basis(const Node& k, double s, std::string* wh
   if (opt_.phase == PhaseCondition::previous || s == 0) return k.T;
   // The family's tangent at the predicted midpoint, in that point's own chart.
   const Eigen::VectorXd half = 0.5 * s * k.point.tangent;
-  const std::optional<Scaled> sc =
-      scaled_jacobian(point_at(k, half), Eigen::VectorXd::Zero(n_ + 1), p_at(k, half), why);
+  const Point mid = point_at(k, half);
+  const double p_mid = p_at(k, half);
+  const std::optional<Scaled> sc = scaled_jacobian(mid, Eigen::VectorXd::Zero(n_ + 1), p_mid, why);
   if (!sc) return std::nullopt;
-  return family_basis(sc->J);
+  return family_basis(mid, p_mid, sc->J);
 }
 
 template <ContinuationProblem P>
@@ -675,7 +691,7 @@ auto ContinuationEngine<P>::evaluate(const Point& X, double p, const Eigen::Vect
   std::string why;
   const std::optional<Scaled> sc = scaled_jacobian(X, Eigen::VectorXd::Zero(n_ + 1), p, &why);
   if (!sc) throw std::runtime_error("derivatives at a converged point: " + why);
-  node.T = family_basis(sc->J);
+  node.T = family_basis(X, p, sc->J);
   node.point.tangent = branch_tangent(sc->J, node.T, previous);
   node.point.residual = problem_.residual_norm(X, p);
   return node;

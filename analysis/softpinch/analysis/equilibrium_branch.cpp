@@ -51,8 +51,26 @@ double parameter_value(const Model& m, const BranchParameter& param) {
   return value;
 }
 
-EquilibriumBranchProblem::EquilibriumBranchProblem(const Model& base, BranchParameter param, double length_scale)
-    : base_(base), param_(std::move(param)), length_scale_(length_scale) {}
+std::string_view branch_phase_name(BranchPhase p) {
+  return p == BranchPhase::rolling ? "rolling" : "family-normal";
+}
+
+BranchPhase parse_branch_phase(std::string_view name) {
+  if (name == "family-normal") return BranchPhase::family_normal;
+  if (name == "rolling") return BranchPhase::rolling;
+  throw InvalidValue("--phase", std::string(name), "family-normal or rolling");
+}
+
+EquilibriumBranchProblem::EquilibriumBranchProblem(const Model& base, BranchParameter param, double length_scale,
+                                                   BranchPhase phase)
+    : base_(base), param_(std::move(param)), length_scale_(length_scale), phase_(phase) {}
+
+Eigen::MatrixXd EquilibriumBranchProblem::phase_rows(const Point& X, double p) const {
+  if (phase_ != BranchPhase::rolling) return Eigen::MatrixXd(0, kNv);
+  Workspace<double> ws;
+  compute_positions(model_at(p), X, ws);
+  return ws.A;
+}
 
 Configuration<double> EquilibriumBranchProblem::retract(const Point& base, const Eigen::VectorXd& w) const {
   Configuration<double> X = analysis::retract(base, Vec9<double>(w.head<kNv>()));

@@ -50,12 +50,22 @@ BasicParameters<S> parameters_at(const Parameters& base, const BranchParameter& 
   return p;
 }
 
+// Which family member the branch follows (docs/continuation.md): steps orthogonal to the
+// family's tangent (the continuation's default phase conditions), or steps that satisfy the
+// rolling constraints A(X_k) δ = 0 — admissible, as the closed loop's own motion is: to first
+// order the member the closed loop settles to when the setting changes slowly.
+enum class BranchPhase { family_normal, rolling };
+std::string_view branch_phase_name(BranchPhase p);
+// "family-normal" or "rolling"; throws InvalidValue (key "--phase") otherwise.
+BranchPhase parse_branch_phase(std::string_view name);
+
 class EquilibriumBranchProblem {
  public:
   using Point = Configuration<double>;
 
   // BASE: the scenario's model (its q0 is kept along the branch).
-  EquilibriumBranchProblem(const Model& base, BranchParameter param, double length_scale = 0.01);
+  EquilibriumBranchProblem(const Model& base, BranchParameter param, double length_scale = 0.01,
+                           BranchPhase phase = BranchPhase::rolling);
 
   int dimension() const { return kNv; }
   int equations() const { return kNfree; }
@@ -99,6 +109,9 @@ class EquilibriumBranchProblem {
   std::string stop_reason(const Point& X, double p) const;
   // balance_residual of the model at p.
   double residual_norm(const Point& X, double p) const;
+  // The phase conditions: A(X) (4 × 9, the rolling rows) for BranchPhase::rolling, none
+  // (0 × 9: the family's normal) otherwise.
+  Eigen::MatrixXd phase_rows(const Point& X, double p) const;
 
   // The model at p (validated: throws InvalidValue out of range).
   Model model_at(double p) const;
@@ -109,6 +122,7 @@ class EquilibriumBranchProblem {
   Model base_;
   BranchParameter param_;
   double length_scale_;
+  BranchPhase phase_;
 };
 
 // Whether the setting enters F at (X, value): some component of ∂F/∂p is non-zero.

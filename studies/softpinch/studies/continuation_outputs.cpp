@@ -159,7 +159,9 @@ ContinuationFiles write_continuation_files(OutputSet& set, const std::filesystem
                   {"residual_tolerance", o.residual_tolerance},
                   {"refine_tolerance", o.refine_tolerance},
                   {"zero_tolerance", o.zero_tolerance},
-                  {"parameter_scale", br.parameter_scale}};
+                  {"parameter_scale", br.parameter_scale},
+                  {"phase", std::string(analysis::branch_phase_name(request.phase))},
+                  {"phase_taken_at", std::string(analysis::phase_condition_name(o.phase))}};
   j["start"] = {{"starting_point", "the initial pose at " + pname + " = " + format_number(request.start) +
                                        " (minimising movement, " + result.start.solver + ")"},
                 {"balance_residual", result.start.balance_residual},

@@ -117,7 +117,7 @@ ContinuationResult run_continuation(
       out.wall_seconds = seconds_since(t0);
       return out;
     }
-    const analysis::EquilibriumBranchProblem problem(init->model, request.parameter);
+    const analysis::EquilibriumBranchProblem problem(init->model, request.parameter, 0.01, request.phase);
     if (!analysis::parameter_moves_equilibrium(problem, out.start.X, request.start)) {
       out.status = ContinuationStatus::setting_not_in_balance;
       out.message = request.parameter.name +

@@ -24,6 +24,7 @@ struct ContinuationRequest {
   Scenario scenario;                  // checked, the setting not yet at START
   analysis::BranchParameter parameter;
   double start = 0, stop = 0;
+  analysis::BranchPhase phase = analysis::BranchPhase::rolling;
   analysis::ContinuationOptions options;
   analysis::EquilibriumOptions equilibrium;
 };

@@ -24,7 +24,7 @@ namespace {
 struct ContinuationArgs {
   ScenarioArgs scenario;
   std::string param, ds, ds_max, max_steps, out, solver = "ipopt", observable = "dx1", hopf_curve, over,
-              phase = "rolling";
+              phase = "rolling", phase_at = "midpoint";
   bool no_plot = false, quiet = false;
 };
 
@@ -62,6 +62,7 @@ int run_continuation_command(const ContinuationArgs& a) {
   }
   req.equilibrium.solver = analysis::parse_solver(a.solver);
   req.phase = analysis::parse_branch_phase(a.phase);
+  req.options.phase = *analysis::parse_phase_condition(a.phase_at);  // CLI::IsMember checked it
   const auto& obs = studies::branch_observables();
   if (std::find(obs.begin(), obs.end(), a.observable) == obs.end()) {
     std::string list;
@@ -194,6 +195,11 @@ Command add_continuation_command(CLI::App& app) {
                   "allow: where the closed loop settles as the setting changes slowly) or family-normal (steps "
                   "orthogonal to the family's tangent)")
       ->check(CLI::IsMember({"family-normal", "rolling"}))
+      ->capture_default_str();
+  sub->add_option("--phase-at", args->phase_at,
+                  "where a step's phase conditions are taken: midpoint (of the predicted step; second order in the "
+                  "step) or previous (the point before it; first order)")
+      ->check(CLI::IsMember({"midpoint", "previous"}))
       ->capture_default_str();
   sub->add_option("--solver", args->solver, "solver of the starting equilibrium")
       ->check(CLI::IsMember({"ipopt", "nlopt"}))

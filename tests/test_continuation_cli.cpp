@@ -83,6 +83,8 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
       {"--param k=3e5:2e5 --hopf-curve c1", "--hopf-curve c1"},
       {"--param k=3e5:2e5 --over somewhere", "needs --hopf-curve"},
       {"", "--param: missing"},
+      {"--param k=3e5:2e5 --phase sideways", "--phase: sideways not in {family-normal,rolling}"},
+      {"--param k=3e5:2e5 --phase-at end", "--phase-at: end not in {midpoint,previous}"},
   };
   for (const Case& c : cases) {
     const auto r = softpinch::test::run_command(kExe + " continuation paper " + c.args + " --out " + dir.string());

@@ -1,5 +1,10 @@
 // Equilibria: the pieces of one minimising-movement step (exact derivatives, one Ipopt and
-// one SLSQP solve), the Newton polish, and whole find_equilibrium runs for the paper's pose.
+// one SLSQP solve), the Newton polish, and whole find_equilibrium runs for the paper's pose
+// and the centred one (`paper` and `centred`), each with the Newton steps (StepSolve::newton,
+// the default) and with the reference (StepSolve::solver: every step by the solver), so one
+// run measures both: BM_FindEquilibrium{Paper,Centred}/{ipopt,nlopt}/{newton,reference}.
+#include <string>
+
 #include <benchmark/benchmark.h>
 
 #include "softpinch/analysis/equilibrium.hpp"
@@ -11,9 +16,18 @@ namespace {
 using namespace softpinch;
 using namespace softpinch::analysis;
 
+// `centred` is `paper` with the contacts centred on the faces: (Z1 + Z2)/2 = 0.
+PoseSpec centred_pose() {
+  PoseSpec spec;
+  spec.mean_Z = 0;
+  return spec;
+}
+
 struct Fixture {
   Parameters p;
   Pose pose = build_initial_pose(p, PoseSpec{});
+  Pose centred = build_initial_pose(p, centred_pose());
+  Model centred_model{p, centred.X.q};
   Model model{p, pose.X.q};
   MovementStep step = make_movement_step(model, pose.X, 2e-3, EquilibriumOptions{});
   Configuration<double> rest = [this] {
@@ -40,6 +54,12 @@ void BM_BalanceLinearisation(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(balance_linearisation(f.model, f.rest).J);
 }
 BENCHMARK(BM_BalanceLinearisation)->Unit(benchmark::kMicrosecond);
+
+void BM_AdmissibleLinearisation(benchmark::State& state) {
+  const Fixture& f = fixture();
+  for (auto _ : state) benchmark::DoNotOptimize(admissible_linearisation(f.model, f.rest).JN);
+}
+BENCHMARK(BM_AdmissibleLinearisation)->Unit(benchmark::kMicrosecond);
 
 void BM_StepFirstDerivatives(benchmark::State& state) {
   const Fixture& f = fixture();
@@ -81,19 +101,34 @@ void BM_PolishFromKick(benchmark::State& state) {
 }
 BENCHMARK(BM_PolishFromKick)->Unit(benchmark::kMillisecond);
 
-void find(benchmark::State& state, EquilibriumSolver s) {
+void find(benchmark::State& state, bool centred, EquilibriumSolver s, StepSolve how) {
   const Fixture& f = fixture();
+  const Model& model = centred ? f.centred_model : f.model;
+  const Configuration<double>& start = centred ? f.centred.X : f.pose.X;
   EquilibriumOptions opt;
   opt.solver = s;
+  opt.step_solve = how;
   for (auto _ : state) {
-    const Equilibrium e = find_equilibrium(f.model, f.pose.X, opt);
+    const Equilibrium e = find_equilibrium(model, start, opt);
+    if (!e.converged) state.SkipWithError(e.message.c_str());
     state.counters["steps"] = e.iterations;
+    state.counters["newton_steps"] = e.newton_steps;
+    state.counters["solver_steps"] = e.solver_steps;
     benchmark::DoNotOptimize(e.X);
   }
 }
-void BM_FindEquilibriumNlopt(benchmark::State& state) { find(state, EquilibriumSolver::nlopt); }
-void BM_FindEquilibriumIpopt(benchmark::State& state) { find(state, EquilibriumSolver::ipopt); }
-BENCHMARK(BM_FindEquilibriumNlopt)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FindEquilibriumIpopt)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The reference with Ipopt on `paper` takes seconds: one iteration per repetition.
+[[maybe_unused]] const int registered = [] {
+  for (bool centred : {false, true})
+    for (EquilibriumSolver s : {EquilibriumSolver::ipopt, EquilibriumSolver::nlopt})
+      for (StepSolve how : {StepSolve::newton, StepSolve::solver}) {
+        const std::string name = std::string("BM_FindEquilibrium") + (centred ? "Centred/" : "Paper/") +
+                                 std::string(solver_name(s)) + (how == StepSolve::newton ? "/newton" : "/reference");
+        auto* b = benchmark::RegisterBenchmark(name.c_str(), find, centred, s, how)->Unit(benchmark::kMillisecond);
+        if (!centred && s == EquilibriumSolver::ipopt && how == StepSolve::solver) b->Iterations(1);
+      }
+  return 0;
+}();
 
 }  // namespace

@@ -8,12 +8,17 @@
 //                   the object's rotation [rad]
 //   kSimPosition    the same for the object's position [m]
 //   kDerivative     exact derivative vs central differences, relative to the largest entry
+//   kSamePath       Newton steps vs the reference steps (every step by the solver): the same
+//                   X_d, joint angles and rotation [rad], positions [m]
+//   kSameDerivative two exact ways to one derivative, relative to the largest entry (rounding)
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 
 #include "softpinch/analysis/equilibrium.hpp"
+#include "softpinch/analysis/jet.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
 #include "softpinch/studies/scenario.hpp"
@@ -26,8 +31,10 @@ constexpr double kSolversAgree = 1e-8;
 constexpr double kSimAngle = 1e-4;
 constexpr double kSimPosition = 1e-5;
 constexpr double kDerivative = 1e-6;
+constexpr double kSamePath = 1e-9;
+constexpr double kSameDerivative = 1e-12;
 
-// The scenario's model and seed, built exactly as the simulate and equilibrium commands do.
+// The scenario's model and initial pose, built exactly as the simulate and equilibrium commands do.
 struct ScenarioSetup {
   studies::Scenario s;
   Pose pose;
@@ -83,6 +90,9 @@ void check_scenario(const std::string& name, bool compare_rotation) {
   for (const Equilibrium* e : {&ip, &nl}) {
     SCOPED_TRACE(name + " " + e->solver + ": " + e->message);
     EXPECT_TRUE(e->converged);
+    EXPECT_EQ(e->status, EquilibriumStatus::converged);
+    EXPECT_EQ(e->failure, EquilibriumFailure::none);
+    EXPECT_EQ(e->newton_steps + e->solver_steps, e->iterations);
     EXPECT_LE(e->balance_residual, kBalance);
     EXPECT_LE(balance_residual(st.model, e->X), kBalance);
     EXPECT_GT(e->iterations, 0);
@@ -103,7 +113,7 @@ void check_scenario(const std::string& name, bool compare_rotation) {
   if (compare_rotation) {
     EXPECT_LE(sim.rotation, kSimAngle) << name;
   }
-  // The equilibrium is not the seed: the family member depends on the path.
+  // The equilibrium is not the starting point: the family member depends on the path.
   EXPECT_GT(distance(ip.X, st.pose.X).joint_angle, 1e-4) << name;
 }
 
@@ -129,7 +139,7 @@ TEST(equilibrium, PolishReachesRoundingFromAPerturbedRestPoint) {
 
 TEST(equilibrium, BalanceResidualIsRelative) {
   const ScenarioSetup st("paper");
-  // At the seed the object's weight is unbalanced: the residual is O(1).
+  // At the starting point the object's weight is unbalanced: the residual is O(1).
   EXPECT_GT(balance_residual(st.model, st.pose.X), 0.1);
   // Its numerator is chart.hpp's balance force.
   const BalanceLinearisation lin = balance_linearisation(st.model, st.pose.X);
@@ -155,20 +165,101 @@ TEST(equilibrium, PotentialTermsAndMarginsMatchTheLibrary) {
   }
 }
 
-TEST(equilibrium, ParseSolverAndBadSeed) {
+// The Newton steps change how the steps are solved, not which steps are taken: X_d is the
+// reference's (every step by the solver from η = 0, every quantity recomputed per step). The
+// reference for `paper` with Ipopt takes seconds; NLopt's reference takes the same steps
+// (Ipopt's and NLopt's references agree to ~1e-14 there).
+void expect_same_as_reference(const std::string& name, EquilibriumSolver solver) {
+  const ScenarioSetup st(name);
+  EquilibriumOptions opt;
+  opt.solver = solver;
+  const Equilibrium fast = find_equilibrium(st.model, st.pose.X, opt);
+  opt.step_solve = StepSolve::solver;
+  const Equilibrium ref = find_equilibrium(st.model, st.pose.X, opt);
+  SCOPED_TRACE(name + " " + fast.solver + ": " + fast.message + " | reference: " + ref.message);
+  ASSERT_TRUE(fast.converged);
+  ASSERT_TRUE(ref.converged);
+  EXPECT_EQ(fast.iterations, ref.iterations);
+  EXPECT_GT(fast.newton_steps, 0);
+  EXPECT_EQ(ref.newton_steps, 0);
+  EXPECT_EQ(ref.solver_steps, ref.iterations);
+  const Distance d = distance(fast.X, ref.X);
+  EXPECT_LE(d.joint_angle, kSamePath);
+  EXPECT_LE(d.position, kSamePath);
+  EXPECT_LE(d.rotation, kSamePath);
+}
+
+TEST(equilibrium, NewtonStepsGiveTheReferenceRestPointPaper) {
+  expect_same_as_reference("paper", EquilibriumSolver::nlopt);
+}
+
+TEST(equilibrium, NewtonStepsGiveTheReferenceRestPointCentred) {
+  expect_same_as_reference("centred", EquilibriumSolver::ipopt);
+  expect_same_as_reference("centred", EquilibriumSolver::nlopt);
+}
+
+TEST(equilibrium, ParseSolverAndStatusNames) {
   EXPECT_EQ(parse_solver("ipopt"), EquilibriumSolver::ipopt);
   EXPECT_EQ(parse_solver("nlopt"), EquilibriumSolver::nlopt);
   EXPECT_THROW(parse_solver("simplex"), std::invalid_argument);
+  EXPECT_EQ(equilibrium_status_name(EquilibriumStatus::not_converged), "not_converged");
+  EXPECT_EQ(equilibrium_failure_name(EquilibriumFailure::starting_point_not_physical), "starting_point_not_physical");
+  EXPECT_EQ(equilibrium_failure_name(EquilibriumFailure::metric_not_positive_definite), "metric_not_positive_definite");
+}
+
+// Outcomes come back as a status; nothing is thrown.
+static_assert(noexcept(find_equilibrium(std::declval<const Model&>(), std::declval<const Configuration<double>&>())));
+static_assert(noexcept(polish_equilibrium(std::declval<const Model&>(), std::declval<const Configuration<double>&>())));
+
+TEST(equilibrium_status, StartingPointNotPhysical) {
   const ScenarioSetup st("paper");
   Configuration<double> X = st.pose.X;
   X.x[0] += 0.02;  // pulls the object off finger 1: contact lost
-  EXPECT_THROW(find_equilibrium(st.model, X), std::invalid_argument);
-  EXPECT_THROW(polish_equilibrium(st.model, X), std::invalid_argument);
+  for (const Equilibrium& e : {find_equilibrium(st.model, X), polish_equilibrium(st.model, X)}) {
+    SCOPED_TRACE(e.message);
+    EXPECT_EQ(e.status, EquilibriumStatus::failed);
+    EXPECT_EQ(e.failure, EquilibriumFailure::starting_point_not_physical);
+    EXPECT_FALSE(e.converged);
+    EXPECT_NE(e.message.find("not physical (contact_lost)"), std::string::npos);
+  }
+}
+
+TEST(equilibrium_status, MovementOutOfStepsIsNotConverged) {
+  const ScenarioSetup st("paper");
+  EquilibriumOptions opt;
+  opt.solver = EquilibriumSolver::nlopt;
+  opt.max_steps = 3;
+  for (StepSolve how : {StepSolve::newton, StepSolve::solver}) {
+    opt.step_solve = how;
+    const Equilibrium e = find_equilibrium(st.model, st.pose.X, opt);
+    SCOPED_TRACE(e.message);
+    EXPECT_EQ(e.status, EquilibriumStatus::not_converged);
+    EXPECT_EQ(e.failure, EquilibriumFailure::none);
+    EXPECT_FALSE(e.converged);
+    EXPECT_EQ(e.iterations, 3);
+    EXPECT_NE(e.message.find("stopped after 3 movement steps"), std::string::npos);
+  }
+}
+
+TEST(equilibrium_status, MetricNotPositiveDefinite) {
+  const ScenarioSetup st("paper");
+  EquilibriumOptions opt;
+  opt.solver = EquilibriumSolver::nlopt;
+  opt.mass_shift = -1e3;  // G = damping − 1e3/s · mass: negative definite
+  for (StepSolve how : {StepSolve::newton, StepSolve::solver}) {
+    opt.step_solve = how;
+    const Equilibrium e = find_equilibrium(st.model, st.pose.X, opt);
+    SCOPED_TRACE(e.message);
+    EXPECT_EQ(e.status, EquilibriumStatus::failed);
+    EXPECT_EQ(e.failure, EquilibriumFailure::metric_not_positive_definite);
+    EXPECT_FALSE(e.converged);
+    EXPECT_EQ(e.iterations, 0);
+  }
 }
 
 // ---- Derivatives ------------------------------------------------------------------------
 
-// A non-equilibrium configuration near the seed, the orientation turned off the identity.
+// A non-equilibrium configuration near the starting point, the orientation turned off the identity.
 Configuration<double> test_point(const ScenarioSetup& st) {
   Vec9<double> d;
   d << 0.01, -0.02, 0.015, 2e-4, -1e-4, 3e-4, 0.05, -0.03, 0.08;
@@ -206,6 +297,75 @@ TEST(equilibrium_derivatives, PolishJacobianOnSO3) {
     }
     EXPECT_LE(relative_error(lin.J, fd), kDerivative);
   }
+}
+
+// admissible_linearisation's identity for J N against balance_linearisation's nested duals, and
+// its Nᵀ H N against the step objective's Hessian at η = 0 (I + Wᵀ Nᵀ H N W / E).
+TEST(equilibrium_derivatives, AdmissibleLinearisationMatchesTheNestedDuals) {
+  const ScenarioSetup st("paper");
+  for (const Configuration<double>& X : {test_point(st), polished_simulation_end(st, 30.0)}) {
+    const AdmissibleLinearisation al = admissible_linearisation(st.model, X);
+    const BalanceLinearisation lin = balance_linearisation(st.model, X);
+    const Mat95<double> N = null_space_at(st.model, X);
+    const Eigen::Matrix<double, 5, 5> JN = lin.J * N;
+    EXPECT_LE(relative_error(al.JN, JN), kSameDerivative);
+    // r vanishes at the rest point: compared on the scale of the forces that make it up.
+    const double force_scale = (potential_gradient(st.model, X).cwiseAbs().maxCoeff() * N.cwiseAbs().maxCoeff());
+    EXPECT_LE((al.r - lin.r).cwiseAbs().maxCoeff(), kSameDerivative * force_scale);
+    // The ½ ∇_θV · (N_θb × N_θa) term matters: J N is not symmetric, Nᵀ H N is.
+    EXPECT_GT((JN - JN.transpose()).cwiseAbs().maxCoeff(), 1e-6 * JN.cwiseAbs().maxCoeff());
+    const MovementStep step = make_movement_step(st.model, X, 2e-3, EquilibriumOptions{});
+    const Eigen::Matrix<double, 5, 5> H0 =
+        step.lagrangian_hessian(MovementStep::Vec::Zero(), 1.0, MovementStep::Con::Zero());
+    const Eigen::Matrix<double, 5, 5> H0_from_NHN =
+        Eigen::Matrix<double, 5, 5>::Identity() + step.W.transpose() * al.NHN * step.W / step.energy_scale;
+    EXPECT_LE(relative_error(H0_from_NHN, H0), kSameDerivative);
+  }
+}
+
+// Jet<9> does Dual's arithmetic direction by direction: the same bits. Jet2<5> gives the
+// second derivatives of nested duals (to rounding).
+TEST(equilibrium_derivatives, JetsMatchDualNumbers) {
+  const ScenarioSetup st("paper");
+  const Configuration<double> X = test_point(st);
+  using J = Jet<9>;
+  Vec9<J> delta;
+  for (int j = 0; j < 9; ++j) delta[j].der[j] = 1;
+  const auto t = potential_terms(st.model, retract(X, delta));
+  for (int j = 0; j < 9; ++j) {
+    Vec9<Dual<double>> d = Vec9<Dual<double>>::Zero();
+    d[j].der = 1;
+    const auto td = potential_terms(st.model, retract(X, d));
+    for (int i = 0; i < kNumTerms; ++i) EXPECT_EQ(t[i].der[j], td[i].der) << i << " " << j;
+  }
+  Eigen::Matrix<double, 9, 5> dirs;
+  for (int j = 0; j < 9; ++j)
+    for (int a = 0; a < 5; ++a) dirs(j, a) = std::sin(1.0 + j + 3.0 * a);
+  using J2 = Jet2<5>;
+  Vec9<J2> d2;
+  for (int j = 0; j < 9; ++j)
+    for (int a = 0; a < 5; ++a) d2[j].g[a] = dirs(j, a);
+  const J2 V = potential_at(st.model, retract(X, d2));
+  Eigen::Matrix<double, 5, 5> H, Hd;
+  Vec5<double> g, gd;
+  for (int a = 0; a < 5; ++a) {
+    g[a] = V.g[a];
+    for (int b = 0; b <= a; ++b) {
+      H(a, b) = H(b, a) = V.h[J2::index(a, b)];
+      Vec9<Dual<Dual<double>>> dd;
+      for (int j = 0; j < 9; ++j) {
+        dd[j] = Dual<Dual<double>>(0.0);
+        dd[j].val.der = dirs(j, a);
+        dd[j].der.val = dirs(j, b);
+      }
+      const Dual<Dual<double>> Vd = potential_at(st.model, retract(X, dd));
+      Hd(a, b) = Hd(b, a) = Vd.der.der;
+      if (b == 0) gd[a] = Vd.val.der;
+    }
+  }
+  EXPECT_LE(relative_error(g, gd), kSameDerivative);
+  EXPECT_LE(relative_error(H, Hd), kSameDerivative);
+  EXPECT_NEAR(V.val, potential_at(st.model, X), 1e-15 * std::abs(V.val));
 }
 
 class equilibrium_step : public ::testing::Test {

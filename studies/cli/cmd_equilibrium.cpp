@@ -175,19 +175,22 @@ int run_equilibrium(const EquilibriumArgs& a) {
     cmp = c;
   }
   analysis::Equilibrium eq;
-  std::string seed;
+  std::string starting_point;  // what X_d was computed from
   if (s_from) {
     const SimulationResult r = run_held(init, *s_from, "--from-simulation", a.quiet);
     const studies::EndAtOnceOnInterrupt end_at_once;
     eq = analysis::polish_equilibrium(model, configuration_of(r.final_state), opt);
     char buf[120];
     std::snprintf(buf, sizeof buf, "end of a %.6g s simulation, polished", r.t_end);
-    seed = buf;
+    starting_point = buf;
   } else {
     const studies::EndAtOnceOnInterrupt end_at_once;
     eq = analysis::find_equilibrium(model, pose.X, opt);
-    seed = "initial pose (minimising movement)";
+    starting_point = "initial pose (minimising movement)";
   }
+  // A starting point outside the physical region is bad input: nothing is written.
+  if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
+    throw studies::ScenarioError("equilibrium: " + eq.message);
   if (cmp) {
     const Vec9<double> d = analysis::local_difference(eq.X, cmp->polished.X);
     cmp->joint_angle = d.head<3>().cwiseAbs().maxCoeff();
@@ -203,7 +206,7 @@ int run_equilibrium(const EquilibriumArgs& a) {
   j["scenario"] = s.name;
   j["scenario_file"] = s.source.string();
   j["overrides"] = s.overrides;
-  j["seed"] = seed;
+  j["starting_point"] = starting_point;
   j["balance_residual"] = eq.balance_residual;
   j["lambda"] = {eq.lambda[0], eq.lambda[1], eq.lambda[2], eq.lambda[3]};
   j["dx_minus_dxd"] = {o.dx1 - dxd.dx1, o.dx2 - dxd.dx2};
@@ -221,8 +224,13 @@ int run_equilibrium(const EquilibriumArgs& a) {
   j["solver"] = eq.solver;
   j["wall_seconds"] = eq.wall_seconds;
   j["converged"] = eq.converged;
+  j["status"] = std::string(analysis::equilibrium_status_name(eq.status));
+  j["failure"] = std::string(analysis::equilibrium_failure_name(eq.failure));
   j["message"] = eq.message;
-  j["movement"] = {{"subproblem_iterations", eq.subproblem_iterations},
+  j["movement"] = {{"step_solve", opt.step_solve == analysis::StepSolve::newton ? "newton" : "solver"},
+                   {"newton_steps", eq.newton_steps},
+                   {"solver_steps", eq.solver_steps},
+                   {"subproblem_iterations", eq.subproblem_iterations},
                    {"flow_time", eq.flow_time},
                    {"max_step_gradient", eq.max_step_gradient},
                    {"extrapolation_correction", eq.extrapolation_correction},
@@ -268,14 +276,20 @@ int run_equilibrium(const EquilibriumArgs& a) {
   std::string message = eq.message;
   if (const std::string tail = "; not converged"; message.ends_with(tail)) message.resize(message.size() - tail.size());
   if (!eq.converged) {
-    std::fprintf(stderr, "softpinch: not converged: the equilibrium (%s); equilibrium.json says converged = false\n",
+    std::fprintf(stderr, "softpinch: not converged: the equilibrium (%s%s); equilibrium.json says converged = false\n",
+                 eq.status == analysis::EquilibriumStatus::failed
+                     ? ("failed: " + std::string(analysis::equilibrium_failure_name(eq.failure)) + "; ").c_str()
+                     : "",
                  message.c_str());
     std::fflush(stderr);
   }
   std::printf("softpinch equilibrium  %s  (%s)\n", s.name.c_str(), s.source.string().c_str());
   for (const auto& ov : s.overrides) std::printf("  --set %s\n", ov.c_str());
-  std::printf("  seed          %s; solver %s, %.3g s\n", seed.c_str(), eq.solver.c_str(), eq.wall_seconds);
-  std::printf("  status        %s: %s\n", eq.converged ? "converged" : "not converged", message.c_str());
+  std::printf("  started from  %s; solver %s, %.3g s\n", starting_point.c_str(), eq.solver.c_str(), eq.wall_seconds);
+  std::string status = eq.converged ? "converged" : "not converged";
+  if (eq.status == analysis::EquilibriumStatus::failed)
+    status += " (failed: " + std::string(analysis::equilibrium_failure_name(eq.failure)) + ")";
+  std::printf("  status        %s: %s\n", status.c_str(), message.c_str());
   std::printf("  X_d           q = (%.9f, %.9f, %.9f) rad\n", o.q[0], o.q[1], o.q[2]);
   std::printf("                x = (%.9g, %.9g, %.9g) m, quaternion = (%.9f, %.9f, %.9f, %.9f)\n", o.x[0], o.x[1],
               o.x[2], o.quat[0], o.quat[1], o.quat[2], o.quat[3]);

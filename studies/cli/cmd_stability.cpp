@@ -236,13 +236,13 @@ analysis::Equilibrium equilibrium_for(const StabilityArgs& a, const Model& model
                                       const analysis::EquilibriumOptions& opt) {
   // Nothing is staged yet: an interrupt may end the process at once.
   const studies::EndAtOnceOnInterrupt end_at_once;
-  if (a.at.empty()) return analysis::find_equilibrium(model, pose.X, opt);
-  const Configuration<double> X = read_configuration(a.at);
-  try {
-    return analysis::polish_equilibrium(model, X, opt);
-  } catch (const std::invalid_argument& e) {
-    throw studies::ScenarioError("--at " + studies::shown(a.at) + ": " + e.what());
-  }
+  const bool from_pose = a.at.empty();
+  const analysis::Equilibrium eq = from_pose ? analysis::find_equilibrium(model, pose.X, opt)
+                                             : analysis::polish_equilibrium(model, read_configuration(a.at), opt);
+  // A starting point outside the physical region is bad input.
+  if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
+    throw studies::ScenarioError((from_pose ? "equilibrium" : "--at " + studies::shown(a.at)) + ": " + eq.message);
+  return eq;
 }
 
 int run_stability(const StabilityArgs& a) {

@@ -1,5 +1,5 @@
 // Equilibria of the closed loop (MODEL.md §12): the rest point X_d(X_s) that the
-// overdamped closed loop reaches from a seed X_s, found as a minimising movement and
+// overdamped closed loop reaches from a starting point X_s, found as a minimising movement and
 // finished by a minimum-norm Newton polish of the balance N(X)ᵀ∇V(X) = 0.
 //
 // Minimising movement. From X_k, with N_k = N(X_k) (9×5) and the metric
@@ -27,6 +27,27 @@
 // subproblem_accept) and is refined by at most two exact-Hessian Newton steps on ∇f = 0, so
 // that neither solver's stopping rule leaks into X.
 //
+// Solving the steps. With StepSolve::newton (the default) a step is first solved by Newton's
+// method on ∇f(η) = 0 from η = 0: the exact Hessian at η = 0 (the τ limit below needs it
+// anyway), a fresh exact Hessian wherever the gradient falls by less than a factor
+// newton_refresh per iteration, exact gradients throughout, until |∇f| ≤ subproblem_tolerance
+// (where refine_interior stops) or it stops falling (its rounding floor, which can lie above
+// that near the rest point). Its solution is taken when |∇f| is then at most subproblem_accept
+// and every scaled margin there is at least newton_margin: no condition of §4 is then near
+// active, so the point is the sub-problem's interior KKT point, the one Ipopt and SLSQP
+// converge to and refine_interior finishes, to the same tolerance. Every other
+// step goes to the solver that opt.solver names, from η = 0, exactly as in the reference;
+// Equilibrium::newton_steps and solver_steps count them. Why not a warm-started Ipopt on every
+// step: here an Ipopt solve costs ~0.6 ms of CPU before its first iteration and ~1.5 ms per
+// iteration (Debian's Ipopt 3.11 times each internal task with getrusage, ~400 calls per
+// iteration), so even one iteration per step would cost ~100 times a Newton step (~20 µs)
+// and `paper`'s 1197 steps seconds. What a step needs of X_k whatever τ (N_k, ∇V, the metric's
+// Cholesky factor, Nᵀ H N and, once the contraction limit applies, J N of
+// admissible_linearisation) is computed once per X_k, in single passes of multi-direction
+// jets (jet.hpp), and shared with balance_residual at X_k.
+// StepSolve::solver sends every step to the solver and recomputes everything per step: the
+// reference that the tests and benchmarks compare with.
+//
 // Hand-over and polish. The movement stops once balance_residual < handoff_tolerance (or a
 // slow, nearly neutral approach stalls). Newton on r(X) = N(X)ᵀ∇V(X) = 0 (5 equations, 9
 // unknowns) then finishes, with J the exact 5×9 Jacobian ∂r(X ⊞ δ)/∂δ at δ = 0: first
@@ -53,12 +74,37 @@
 namespace softpinch::analysis {
 
 enum class EquilibriumSolver { ipopt, nlopt };
+// How the movement's steps are solved (see the top of this file).
+enum class StepSolve {
+  newton,  // Newton where no margin is near active, the solver elsewhere
+  solver,  // the solver for every step, everything recomputed per step: the reference
+};
+
+// How an equilibrium computation ended.
+enum class EquilibriumStatus {
+  converged,      // balance_residual ≤ converged_tolerance at a physical point, every step solved
+  not_converged,  // it ran to its end, but the residual stayed above converged_tolerance or the
+                  // movement ran out of steps (max_steps) or stalled
+  failed,         // it could not go on; EquilibriumFailure says why
+};
+enum class EquilibriumFailure {
+  none,
+  starting_point_not_physical,   // the configuration it starts from violates a condition of §4
+  metric_not_positive_definite,  // NᵀGN is not positive definite at a point of the movement
+  step_not_solved,               // a sub-problem stayed unsolved through 30 shorter τ
+  step_too_long,                 // a step stayed longer than step_reject · step_target through 30 shorter τ
+  rest_point_not_physical,       // the polished point violates a condition of §4
+  internal_error,                // an exception inside (out of memory, a solver's own error)
+};
+std::string_view equilibrium_status_name(EquilibriumStatus s);    // "converged", "not_converged", "failed"
+std::string_view equilibrium_failure_name(EquilibriumFailure f);  // the enumerator's name
 std::string_view solver_name(EquilibriumSolver s);
 // "ipopt" or "nlopt"; throws std::invalid_argument otherwise.
 EquilibriumSolver parse_solver(std::string_view name);
 
 struct EquilibriumOptions {
   EquilibriumSolver solver = EquilibriumSolver::ipopt;
+  StepSolve step_solve = StepSolve::newton;
   // Metric G = damping_metric + mass_shift · diag(mass) [1/s]. Keeps G positive definite when
   // c_φ = 0; 1e-2/s adds I_XX·1e-2 ≈ 1e-7 N m s to the spin's c_φ = 1e-3.
   double mass_shift = 1e-2;
@@ -92,6 +138,13 @@ struct EquilibriumOptions {
   // resulting error in X is this times the (then tiny) step.
   double subproblem_accept = 1e-6;
   int subproblem_max_iterations = 200;
+  // Newton steps (StepSolve::newton): taken when every scaled margin at the solution is at
+  // least newton_margin (margins over their natural sizes r_i, h/2, d/2, 1); the Hessian is
+  // refreshed where |∇f| falls by less than newton_refresh in an iteration; at most
+  // newton_max_iterations gradient evaluations.
+  double newton_margin = 1e-2;
+  double newton_refresh = 0.1;
+  int newton_max_iterations = 40;
   // Polish: first Newton steps restricted to the admissible directions, δ = −N (J N)⁻¹ r,
   // which end where the flow from the hand-over point ends up to second order in its
   // distance from the rest point; then minimum-norm steps δ = −J⁺ r to rounding.
@@ -102,26 +155,33 @@ struct EquilibriumOptions {
 };
 
 struct Equilibrium {
-  Configuration<double> X;   // the rest point, quaternion normalised
+  EquilibriumStatus status = EquilibriumStatus::failed;
+  EquilibriumFailure failure = EquilibriumFailure::none;  // none unless status is failed
+  Configuration<double> X;   // the rest point, quaternion normalised (the starting point when failed before the movement)
   Vec4<double> lambda = Vec4<double>::Zero();  // rolling reactions at X (rolling_reactions)
   double balance_residual = 0;   // balance_residual(m, X)
   int iterations = 0;            // minimising-movement steps (both movements' when extrapolating)
   int polish_iterations = 0;     // Newton steps
   std::string solver;            // "ipopt", "nlopt", or "polish"
   double wall_seconds = 0;
-  bool converged = false;        // balance_residual ≤ converged_tolerance and every step solved, physical
+  bool converged = false;        // status == EquilibriumStatus::converged
   std::string message;       // one line: how it ended
-  int subproblem_iterations = 0;  // solver iterations summed over the steps
+  int subproblem_iterations = 0;  // solver iterations (Newton: gradient evaluations) summed over the steps
+  int newton_steps = 0;           // movement steps solved by Newton (StepSolve::newton)
+  int solver_steps = 0;           // movement steps solved by the solver
   double flow_time = 0;           // Σ τ_k of the (finer) movement [s]
   double max_step_gradient = 0;   // largest |∇f(η)| of an accepted interior step solution
   double extrapolation_correction = 0;  // scaled size of X(s/2) ⊟ X(s) (an error estimate of X(s/2))
 };
 
-// Minimising movement from the seed, then the polish.
-Equilibrium find_equilibrium(const Model& m, const Configuration<double>& seed, const EquilibriumOptions& opt = {});
+// Minimising movement from the starting point X_s, then the polish. Every outcome comes back
+// in the status; nothing is thrown.
+Equilibrium find_equilibrium(const Model& m, const Configuration<double>& start,
+                             const EquilibriumOptions& opt = {}) noexcept;
 
 // Newton polish only (iterations = 0).
-Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X, const EquilibriumOptions& opt = {});
+Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X,
+                               const EquilibriumOptions& opt = {}) noexcept;
 
 // Relative balance residual. With V = Σ_t V_t split into its terms (potential_terms),
 // r = N(X)ᵀ∇V(X) has the components r_a = Σ_t Σ_j N_ja ∂_jV_t (j over the 9 velocity
@@ -144,13 +204,11 @@ inline constexpr int kNumTerms = 11;
 // V's terms, in the order: k1Δx1³/3, k2Δx2³/3, (f_d/(2(r1+r2)))|x01 − x02|², M g (y01+y02)/2,
 // −M g y, P1, P2, (γ_M/2)(M̂ − M)², (γ_N1/2)N̂_1², (γ_N2/2)N̂_2², (γ_N02/2)N̂_02². Their sum is
 // potential_energy (P1, P2 are zero with gravity compensation).
+// The terms from the kinematics and contact geometry already computed at X.
 template <class S>
-Eigen::Matrix<S, kNumTerms, 1> potential_terms(const Model& m, const Configuration<S>& X) {
+Eigen::Matrix<S, kNumTerms, 1> potential_terms(const Model& m, const Configuration<S>& X, const FingerKinematics<S>& k,
+                                               const ContactGeometry<S>& c) {
   const Parameters& p = m.p;
-  FingerKinematics<S> k;
-  ContactGeometry<S> c;
-  compute_finger_kinematics(p, X.q, k);
-  compute_contact_geometry(p, k, X, c);
   ControllerOutput<S> est;
   compute_estimates(m, k, X.q, est);
   const S dM = est.M_hat - p.M;
@@ -167,6 +225,15 @@ Eigen::Matrix<S, kNumTerms, 1> potential_terms(const Model& m, const Configurati
   t[9] = 0.5 * p.gamma_N2 * est.N_hat2 * est.N_hat2;
   t[10] = 0.5 * p.gamma_N02 * est.N_hat02 * est.N_hat02;
   return t;
+}
+
+template <class S>
+Eigen::Matrix<S, kNumTerms, 1> potential_terms(const Model& m, const Configuration<S>& X) {
+  FingerKinematics<S> k;
+  ContactGeometry<S> c;
+  compute_finger_kinematics(m.p, X.q, k);
+  compute_contact_geometry(m.p, k, X, c);
+  return potential_terms(m, X, k, c);
 }
 
 // The 14 margins of physical_margins (simulator.hpp), same order, for any scalar.
@@ -196,6 +263,19 @@ struct BalanceLinearisation {
   Eigen::Matrix<double, 5, 9> J = Eigen::Matrix<double, 5, 9>::Zero();
 };
 BalanceLinearisation balance_linearisation(const Model& m, const Configuration<double>& X);
+
+// The same along the admissible directions, with the potential's Hessian there, all exact:
+// r = Nᵀ∇V, Nᵀ H N with H = ∂²V(X ⊞ δ)/∂δ² at δ = 0 (9×9), and J N (5×5), from
+//   (J N)_ab = (Nᵀ H N)_ab + ∇Vᵀ ∂_b N_a + ½ ∇_θV · (N_θb × N_θa),
+// ∂_b the derivative along N_b and N_θ the rotation rows of N: the last term is the
+// second-order part of two body-frame increments, (X ⊞ u) ⊞ w = X ⊞ (u + w + ½ (0, 0, u_θ × w_θ))
+// + O(3). One second-order pass of V along N and one first-order pass of N (jet.hpp).
+struct AdmissibleLinearisation {
+  Vec5<double> r = Vec5<double>::Zero();
+  Eigen::Matrix<double, 5, 5> NHN = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 5> JN = Eigen::Matrix<double, 5, 5>::Zero();
+};
+AdmissibleLinearisation admissible_linearisation(const Model& m, const Configuration<double>& X);
 
 // One minimising-movement step in the whitened coordinates η (see the top of this file).
 struct MovementStep {

@@ -174,7 +174,11 @@ SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspa
     }
     r.balance_residual = eq.balance_residual;
     if (!eq.converged) {
-      fail(r, SampleFailure::equilibrium_not_converged, "equilibrium not converged: " + eq.message);
+      const std::string how =
+          eq.status == analysis::EquilibriumStatus::failed
+              ? "equilibrium failed (" + std::string(analysis::equilibrium_failure_name(eq.failure)) + "): "
+              : "equilibrium not converged: ";
+      fail(r, SampleFailure::equilibrium_not_converged, how + eq.message);
       return r;
     }
     const analysis::StabilityReport rep = analysis::analyse_stability(model, eq.X);

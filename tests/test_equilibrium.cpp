@@ -34,7 +34,7 @@ constexpr double kDerivative = 1e-6;
 constexpr double kSamePath = 1e-9;
 constexpr double kSameDerivative = 1e-12;
 
-// The scenario's model and seed, built exactly as the simulate and equilibrium commands do.
+// The scenario's model and initial pose, built exactly as the simulate and equilibrium commands do.
 struct ScenarioSetup {
   studies::Scenario s;
   Pose pose;
@@ -113,7 +113,7 @@ void check_scenario(const std::string& name, bool compare_rotation) {
   if (compare_rotation) {
     EXPECT_LE(sim.rotation, kSimAngle) << name;
   }
-  // The equilibrium is not the seed: the family member depends on the path.
+  // The equilibrium is not the starting point: the family member depends on the path.
   EXPECT_GT(distance(ip.X, st.pose.X).joint_angle, 1e-4) << name;
 }
 
@@ -139,7 +139,7 @@ TEST(equilibrium, PolishReachesRoundingFromAPerturbedRestPoint) {
 
 TEST(equilibrium, BalanceResidualIsRelative) {
   const ScenarioSetup st("paper");
-  // At the seed the object's weight is unbalanced: the residual is O(1).
+  // At the starting point the object's weight is unbalanced: the residual is O(1).
   EXPECT_GT(balance_residual(st.model, st.pose.X), 0.1);
   // Its numerator is chart.hpp's balance force.
   const BalanceLinearisation lin = balance_linearisation(st.model, st.pose.X);
@@ -259,7 +259,7 @@ TEST(equilibrium_status, MetricNotPositiveDefinite) {
 
 // ---- Derivatives ------------------------------------------------------------------------
 
-// A non-equilibrium configuration near the seed, the orientation turned off the identity.
+// A non-equilibrium configuration near the starting point, the orientation turned off the identity.
 Configuration<double> test_point(const ScenarioSetup& st) {
   Vec9<double> d;
   d << 0.01, -0.02, 0.015, 2e-4, -1e-4, 3e-4, 0.05, -0.03, 0.08;

@@ -280,7 +280,7 @@ analysis::Equilibrium equilibrium_for(const StabilityArgs& a, const Model& model
                                              : analysis::polish_equilibrium(model, read_configuration(a.at), opt);
   // A starting point outside the physical region is bad input.
   if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
-    throw studies::ScenarioError(from_pose ? "equilibrium: " + eq.message : "--at " + studies::shown(a.at) + ": " + eq.message);
+    throw studies::ScenarioError((from_pose ? "equilibrium" : "--at " + studies::shown(a.at)) + ": " + eq.message);
   return eq;
 }
 

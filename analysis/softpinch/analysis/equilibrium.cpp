@@ -143,23 +143,25 @@ double balance_residual_of(const TermGradients& grad, const Mat95<double>& N) {
   return worst;
 }
 
-// admissible_linearisation with N and ∇V at X given.
-AdmissibleLinearisation admissible_linearisation_at(const Model& m, const Configuration<double>& X,
-                                                    const Mat95<double>& N, const Vec9<double>& gradient) {
-  AdmissibleLinearisation out;
-  {  // V(X ⊞ N ξ) to second order in ξ: r and Nᵀ H N.
-    using J = Jet2<kNfree>;
-    Vec9<J> delta;
-    for (int j = 0; j < kNv; ++j) {
-      delta[j] = J(0.0);
-      for (int a = 0; a < kNfree; ++a) delta[j].g[a] = N(j, a);
-    }
-    const J V = potential_terms(m, retract(X, delta)).sum();
-    for (int a = 0; a < kNfree; ++a) {
-      out.r[a] = V.g[a];
-      for (int b = 0; b <= a; ++b) out.NHN(a, b) = out.NHN(b, a) = V.h[J::index(a, b)];
-    }
+// admissible_linearisation's r and Nᵀ H N, from V(X ⊞ N ξ) to second order in ξ.
+void potential_along_admissible(const Model& m, const Configuration<double>& X, const Mat95<double>& N,
+                                AdmissibleLinearisation& out) {
+  using J = Jet2<kNfree>;
+  Vec9<J> delta;
+  for (int j = 0; j < kNv; ++j) {
+    delta[j] = J(0.0);
+    for (int a = 0; a < kNfree; ++a) delta[j].g[a] = N(j, a);
   }
+  const J V = potential_terms(m, retract(X, delta)).sum();
+  for (int a = 0; a < kNfree; ++a) {
+    out.r[a] = V.g[a];
+    for (int b = 0; b <= a; ++b) out.NHN(a, b) = out.NHN(b, a) = V.h[J::index(a, b)];
+  }
+}
+
+// admissible_linearisation's J N from its Nᵀ H N, with N and ∇V at X given.
+void balance_along_admissible(const Model& m, const Configuration<double>& X, const Mat95<double>& N,
+                              const Vec9<double>& gradient, AdmissibleLinearisation& out) {
   Mat5 dN;  // (∇Vᵀ ∂_b N_a)_ab
   {
     using J = Jet<kNfree>;
@@ -187,7 +189,6 @@ AdmissibleLinearisation admissible_linearisation_at(const Model& m, const Config
       const Vec3<double> na = N.block<3, 1>(6, a), nb = N.block<3, 1>(6, b);
       out.JN(a, b) = out.NHN(a, b) + dN(a, b) + 0.5 * g_theta.dot(nb.cross(na));
     }
-  return out;
 }
 
 // Gauss–Legendre nodes and weights on [0, 1], 6 points (exact for degree 11).
@@ -205,7 +206,11 @@ double balance_residual(const Model& m, const Configuration<double>& X) {
 }
 
 AdmissibleLinearisation admissible_linearisation(const Model& m, const Configuration<double>& X) {
-  return admissible_linearisation_at(m, X, null_space_at(m, X), term_gradients(m, X).rowwise().sum());
+  AdmissibleLinearisation out;
+  const Mat95<double> N = null_space_at(m, X);
+  potential_along_admissible(m, X, N, out);
+  balance_along_admissible(m, X, N, term_gradients(m, X).rowwise().sum(), out);
+  return out;
 }
 
 Vec4<double> rolling_reactions(const Model& m, const Configuration<double>& X) {
@@ -495,7 +500,8 @@ struct MovementPoint {
   Vec5<double> r = Vec5<double>::Zero();        // Nᵀ∇V
   double e = 0;                                 // rᵀ(NᵀGN)⁻¹r: E_k = τ e
   Mat5 LinvT = Mat5::Zero();                    // L⁻ᵀ
-  AdmissibleLinearisation lin;                  // Nᵀ H N and J N
+  AdmissibleLinearisation lin;                  // Nᵀ H N, and J N once have_JN
+  bool have_JN = false;                         // J N is needed only by the contraction limit
 };
 
 MovementPoint make_point(const Model& m, const Configuration<double>& X) {
@@ -519,7 +525,7 @@ void prepare_point(const Model& m, MovementPoint& pt, const EquilibriumOptions& 
   pt.e = pt.r.dot(pt.metric.solve(pt.r));
   const Mat5 Lt = pt.metric.matrixU();
   pt.LinvT = Lt.triangularView<Eigen::Upper>().solve(Mat5::Identity());
-  pt.lin = admissible_linearisation_at(m, pt.X, pt.N, pt.gradient);
+  potential_along_admissible(m, pt.X, pt.N, pt.lin);
 }
 
 // The whitening of one step (equilibrium.hpp): ξ = W η, δ = B η.
@@ -540,15 +546,19 @@ StepScaling scaling(const MovementPoint& pt, double tau) {
 }
 
 // limit_tau from the point's Nᵀ H N and J N: λ_min(I + tK) = 1 + t λ_min(K) for t > 0.
-double limit_tau_at(const MovementPoint& pt, double tau, const EquilibriumOptions& opt, bool contraction) {
+double limit_tau_at(const Model& m, MovementPoint& pt, double tau, const EquilibriumOptions& opt, bool contraction) {
   const StepScaling sc = scaling(pt, tau);
   const Mat5 K = (sc.H0 - Mat5::Identity()) / tau;
-  const Mat5 A = sc.W.transpose() * pt.lin.JN * sc.W / (tau * sc.energy);
   const double kappa = Eigen::SelfAdjointEigenSolver<Mat5>(K, Eigen::EigenvaluesOnly).eigenvalues()[0];
   auto convex = [&](double t) { return 1.0 + t * kappa >= opt.min_curvature; };
   double t = tau;
   for (int i = 0; i < 60 && !convex(t); ++i) t *= 0.5;
   if (!contraction) return t;
+  if (!pt.have_JN) {
+    balance_along_admissible(m, pt.X, pt.N, pt.gradient, pt.lin);
+    pt.have_JN = true;
+  }
+  const Mat5 A = sc.W.transpose() * pt.lin.JN * sc.W / (tau * sc.energy);
   double c = t;
   bool ok = contracting_at(A, K, c);
   for (int i = 0; i < 60 && !ok; ++i) {
@@ -605,13 +615,14 @@ struct NewtonSolution {
 };
 
 // Newton on ∇f(η) = 0 from η = 0 with the exact Hessian at η = 0, refreshed where |∇f| falls by
-// less than newton_refresh in an iteration (or not at all), until |∇f| ≤ 1e-2 ·
-// subproblem_tolerance or it stops falling with a fresh Hessian (its rounding floor).
+// less than newton_refresh in an iteration (or not at all), until |∇f| ≤ subproblem_tolerance
+// (where the reference's refine_interior stops) or it stops falling with a fresh Hessian (its
+// rounding floor).
 NewtonSolution newton_step(const Model& m, const MovementPoint& pt, const StepScaling& sc,
                            const EquilibriumOptions& opt) {
   NewtonSolution out;
   const Eigen::Matrix<double, 14, 1> margin_scale = margin_scales(m.p);
-  const double stop = 1e-2 * opt.subproblem_tolerance;
+  const double stop = opt.subproblem_tolerance;
   Vec5<double> eta = Vec5<double>::Zero();
   Vec5<double> grad = sc.W.transpose() * pt.r / sc.energy;  // ∇f(0) = Bᵀ∇V/E
   Eigen::Matrix<double, 14, 1> margins;
@@ -751,7 +762,7 @@ Movement run_movement(const Model& m, const Configuration<double>& X0, const Equ
              "step " + std::to_string(mv.steps + 1) + ": the metric NᵀGN is not positive definite");
         break;
       }
-      tau = std::min(tau, limit_tau_at(pt, tau, opt, res < opt.contraction_onset));
+      tau = std::min(tau, limit_tau_at(m, pt, tau, opt, res < opt.contraction_onset));
       const StepScaling sc = scaling(pt, tau);
       base = pt.X;
       B = sc.B;
@@ -925,7 +936,8 @@ Equilibrium internal_error(const Configuration<double>& X, const std::string& so
 
 }  // namespace
 
-Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X, const EquilibriumOptions& opt) noexcept {
+Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X,
+                               const EquilibriumOptions& opt) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     Equilibrium e;
@@ -942,7 +954,8 @@ Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X, c
   }
 }
 
-Equilibrium find_equilibrium(const Model& m, const Configuration<double>& start, const EquilibriumOptions& opt) noexcept {
+Equilibrium find_equilibrium(const Model& m, const Configuration<double>& start,
+                             const EquilibriumOptions& opt) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     return find(m, start, opt, t0);

@@ -30,19 +30,21 @@
 // Solving the steps. With StepSolve::newton (the default) a step is first solved by Newton's
 // method on ∇f(η) = 0 from η = 0: the exact Hessian at η = 0 (the τ limit below needs it
 // anyway), a fresh exact Hessian wherever the gradient falls by less than a factor
-// newton_refresh per iteration, exact gradients throughout, until |∇f| ≤ 1e-2 ·
-// subproblem_tolerance or it stops falling (its rounding floor, which can lie above that
-// near the rest point). Its solution is taken when |∇f| is then at most subproblem_accept
+// newton_refresh per iteration, exact gradients throughout, until |∇f| ≤ subproblem_tolerance
+// (where refine_interior stops) or it stops falling (its rounding floor, which can lie above
+// that near the rest point). Its solution is taken when |∇f| is then at most subproblem_accept
 // and every scaled margin there is at least newton_margin: no condition of §4 is then near
 // active, so the point is the sub-problem's interior KKT point, the one Ipopt and SLSQP
-// converge to and refine_interior finishes, here to ~1e-12 in η instead of ~1e-10. Every other
+// converge to and refine_interior finishes, to the same tolerance. Every other
 // step goes to the solver that opt.solver names, from η = 0, exactly as in the reference;
 // Equilibrium::newton_steps and solver_steps count them. Why not a warm-started Ipopt on every
-// step: Debian's Ipopt 3.11 times each of its internal tasks with getrusage (about 1,500 calls
-// per sub-problem solve here, a few milliseconds), so even a one-iteration Ipopt solve costs
-// several whole Newton steps. What a step needs of X_k whatever τ (N_k, ∇V, the metric's
-// Cholesky factor, Nᵀ H N and J N of admissible_linearisation) is computed once per X_k, in
-// single passes of multi-direction jets (jet.hpp), and shared with balance_residual at X_k.
+// step: here an Ipopt solve costs ~0.6 ms of CPU before its first iteration and ~1.5 ms per
+// iteration (Debian's Ipopt 3.11 times each internal task with getrusage, ~400 calls per
+// iteration), so even one iteration per step would cost ~100 times a Newton step (~20 µs)
+// and `paper`'s 1197 steps seconds. What a step needs of X_k whatever τ (N_k, ∇V, the metric's
+// Cholesky factor, Nᵀ H N and, once the contraction limit applies, J N of
+// admissible_linearisation) is computed once per X_k, in single passes of multi-direction
+// jets (jet.hpp), and shared with balance_residual at X_k.
 // StepSolve::solver sends every step to the solver and recomputes everything per step: the
 // reference that the tests and benchmarks compare with.
 //

@@ -16,91 +16,120 @@
 
 #include <Eigen/Core>
 
+// The operations are small and called by the hundred per pass: inlined always, and each
+// builds its result in place (no zeroing, no copies of the derivative arrays).
+#if defined(__GNUC__)
+#define SOFTPINCH_JET_INLINE [[gnu::always_inline]] inline
+#else
+#define SOFTPINCH_JET_INLINE inline
+#endif
+
 namespace softpinch::analysis {
+
+struct JetUninitialised {};  // a result whose every field the operation writes
 
 template <int N>
 struct Jet {
-  double val = 0;
-  std::array<double, N> der{};
+  double val;
+  std::array<double, N> der;
 
-  constexpr Jet() = default;
-  constexpr Jet(double v) : val(v) {}  // NOLINT: constants promote implicitly
+  constexpr Jet() : val(0), der{} {}
+  constexpr Jet(double v) : val(v), der{} {}  // NOLINT: constants promote implicitly
+  explicit Jet(JetUninitialised) {}
 
-  Jet& operator+=(const Jet& o) {
+  SOFTPINCH_JET_INLINE Jet& operator+=(const Jet& o) {
     val += o.val;
     for (int i = 0; i < N; ++i) der[i] += o.der[i];
     return *this;
   }
-  Jet& operator-=(const Jet& o) {
+  SOFTPINCH_JET_INLINE Jet& operator-=(const Jet& o) {
     val -= o.val;
     for (int i = 0; i < N; ++i) der[i] -= o.der[i];
     return *this;
   }
-  Jet& operator*=(const Jet& o) {
-    for (int i = 0; i < N; ++i) der[i] = der[i] * o.val + val * o.der[i];
-    val *= o.val;
-    return *this;
-  }
-  Jet& operator/=(const Jet& o) {
-    const double inv = 1.0 / o.val;
-    val *= inv;
-    for (int i = 0; i < N; ++i) der[i] = (der[i] - val * o.der[i]) * inv;
-    return *this;
-  }
+  SOFTPINCH_JET_INLINE Jet& operator*=(const Jet& o) { return *this = *this * o; }
+  SOFTPINCH_JET_INLINE Jet& operator/=(const Jet& o) { return *this = *this / o; }
 };
 
 // f(a) from f(a.val) and f'(a.val).
 template <int N>
-Jet<N> jet_chain(const Jet<N>& a, double f, double df) {
-  Jet<N> r(f);
+SOFTPINCH_JET_INLINE Jet<N> jet_chain(const Jet<N>& a, double f, double df) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = f;
   for (int i = 0; i < N; ++i) r.der[i] = df * a.der[i];
   return r;
 }
 
-template <int N> Jet<N> operator+(Jet<N> a, const Jet<N>& b) { return a += b; }
-template <int N> Jet<N> operator-(Jet<N> a, const Jet<N>& b) { return a -= b; }
-template <int N> Jet<N> operator*(Jet<N> a, const Jet<N>& b) { return a *= b; }
-template <int N> Jet<N> operator/(Jet<N> a, const Jet<N>& b) { return a /= b; }
-template <int N> Jet<N> operator-(const Jet<N>& a) { return jet_chain(a, -a.val, -1.0); }
-template <int N> Jet<N> operator+(const Jet<N>& a) { return a; }
-template <int N> Jet<N> operator+(Jet<N> a, double b) { a.val += b; return a; }
-template <int N> Jet<N> operator+(double b, Jet<N> a) { a.val += b; return a; }
-template <int N> Jet<N> operator-(Jet<N> a, double b) { a.val -= b; return a; }
-template <int N> Jet<N> operator-(double b, const Jet<N>& a) { return jet_chain(a, b - a.val, -1.0); }
-template <int N> Jet<N> operator*(const Jet<N>& a, double b) { return jet_chain(a, a.val * b, b); }
-template <int N> Jet<N> operator*(double b, const Jet<N>& a) { return jet_chain(a, a.val * b, b); }
-template <int N> Jet<N> operator/(const Jet<N>& a, double b) {
-  Jet<N> r(a.val / b);
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(const Jet<N>& a, const Jet<N>& b) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = a.val + b.val;
+  for (int i = 0; i < N; ++i) r.der[i] = a.der[i] + b.der[i];
+  return r;
+}
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(const Jet<N>& a, const Jet<N>& b) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = a.val - b.val;
+  for (int i = 0; i < N; ++i) r.der[i] = a.der[i] - b.der[i];
+  return r;
+}
+// In Dual's order: (ab)' = a' b + a b'.
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator*(const Jet<N>& a, const Jet<N>& b) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = a.val * b.val;
+  for (int i = 0; i < N; ++i) r.der[i] = a.der[i] * b.val + a.val * b.der[i];
+  return r;
+}
+// In Dual's order: c = a/b, c' = (a' − c b')/b.
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator/(const Jet<N>& a, const Jet<N>& b) {
+  const double inv = 1.0 / b.val;
+  Jet<N> r{JetUninitialised{}};
+  r.val = a.val * inv;
+  for (int i = 0; i < N; ++i) r.der[i] = (a.der[i] - r.val * b.der[i]) * inv;
+  return r;
+}
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(const Jet<N>& a) { return jet_chain(a, -a.val, -1.0); }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(const Jet<N>& a) { return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(Jet<N> a, double b) { a.val += b; return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(double b, Jet<N> a) { a.val += b; return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(Jet<N> a, double b) { a.val -= b; return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(double b, const Jet<N>& a) { return jet_chain(a, b - a.val, -1.0); }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator*(const Jet<N>& a, double b) { return jet_chain(a, a.val * b, b); }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator*(double b, const Jet<N>& a) { return jet_chain(a, a.val * b, b); }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator/(const Jet<N>& a, double b) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = a.val / b;
   for (int i = 0; i < N; ++i) r.der[i] = a.der[i] / b;
   return r;
 }
-template <int N> Jet<N> operator/(double b, const Jet<N>& a) { return Jet<N>(b) / a; }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> operator/(double b, const Jet<N>& a) { return Jet<N>(b) / a; }
 
-template <int N> bool operator<(const Jet<N>& a, const Jet<N>& b) { return a.val < b.val; }
-template <int N> bool operator>(const Jet<N>& a, const Jet<N>& b) { return a.val > b.val; }
-template <int N> bool operator<=(const Jet<N>& a, const Jet<N>& b) { return a.val <= b.val; }
-template <int N> bool operator>=(const Jet<N>& a, const Jet<N>& b) { return a.val >= b.val; }
-template <int N> bool operator==(const Jet<N>& a, const Jet<N>& b) { return a.val == b.val; }
-template <int N> bool operator!=(const Jet<N>& a, const Jet<N>& b) { return a.val != b.val; }
-template <int N> bool operator<(const Jet<N>& a, double b) { return a.val < b; }
-template <int N> bool operator>(const Jet<N>& a, double b) { return a.val > b; }
-template <int N> bool operator<(double a, const Jet<N>& b) { return a < b.val; }
-template <int N> bool operator>(double a, const Jet<N>& b) { return a > b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet<N>& a, const Jet<N>& b) { return a.val < b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet<N>& a, const Jet<N>& b) { return a.val > b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<=(const Jet<N>& a, const Jet<N>& b) { return a.val <= b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>=(const Jet<N>& a, const Jet<N>& b) { return a.val >= b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator==(const Jet<N>& a, const Jet<N>& b) { return a.val == b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator!=(const Jet<N>& a, const Jet<N>& b) { return a.val != b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet<N>& a, double b) { return a.val < b; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet<N>& a, double b) { return a.val > b; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<(double a, const Jet<N>& b) { return a < b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>(double a, const Jet<N>& b) { return a > b.val; }
 
-template <int N> Jet<N> sin(const Jet<N>& a) { return jet_chain(a, std::sin(a.val), std::cos(a.val)); }
-template <int N> Jet<N> cos(const Jet<N>& a) { return jet_chain(a, std::cos(a.val), -std::sin(a.val)); }
-template <int N> Jet<N> sqrt(const Jet<N>& a) {
-  Jet<N> r(std::sqrt(a.val));
+template <int N> SOFTPINCH_JET_INLINE Jet<N> sin(const Jet<N>& a) { return jet_chain(a, std::sin(a.val), std::cos(a.val)); }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> cos(const Jet<N>& a) { return jet_chain(a, std::cos(a.val), -std::sin(a.val)); }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> sqrt(const Jet<N>& a) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = std::sqrt(a.val);
   for (int i = 0; i < N; ++i) r.der[i] = a.der[i] / (2.0 * r.val);
   return r;
 }
-template <int N> Jet<N> abs(const Jet<N>& a) { return a.val < 0 ? -a : a; }
-template <int N> Jet<N> exp(const Jet<N>& a) {
+template <int N> SOFTPINCH_JET_INLINE Jet<N> abs(const Jet<N>& a) { return a.val < 0 ? -a : a; }
+template <int N> SOFTPINCH_JET_INLINE Jet<N> exp(const Jet<N>& a) {
   const double e = std::exp(a.val);
   return jet_chain(a, e, e);
 }
-template <int N> Jet<N> log(const Jet<N>& a) {
-  Jet<N> r(std::log(a.val));
+template <int N> SOFTPINCH_JET_INLINE Jet<N> log(const Jet<N>& a) {
+  Jet<N> r{JetUninitialised{}};
+  r.val = std::log(a.val);
   for (int i = 0; i < N; ++i) r.der[i] = a.der[i] / a.val;
   return r;
 }
@@ -113,98 +142,124 @@ struct Jet2 {
   // Index of ∂²/∂i∂j in h, i ≥ j.
   static constexpr int index(int i, int j) { return i * (i + 1) / 2 + j; }
 
-  double val = 0;
-  std::array<double, N> g{};
-  std::array<double, kPacked> h{};
+  double val;
+  std::array<double, N> g;
+  std::array<double, kPacked> h;
 
-  constexpr Jet2() = default;
-  constexpr Jet2(double v) : val(v) {}  // NOLINT: constants promote implicitly
+  constexpr Jet2() : val(0), g{}, h{} {}
+  constexpr Jet2(double v) : val(v), g{}, h{} {}  // NOLINT: constants promote implicitly
+  explicit Jet2(JetUninitialised) {}
 
-  Jet2& operator+=(const Jet2& o) {
+  SOFTPINCH_JET_INLINE Jet2& operator+=(const Jet2& o) {
     val += o.val;
     for (int i = 0; i < N; ++i) g[i] += o.g[i];
     for (int k = 0; k < kPacked; ++k) h[k] += o.h[k];
     return *this;
   }
-  Jet2& operator-=(const Jet2& o) {
+  SOFTPINCH_JET_INLINE Jet2& operator-=(const Jet2& o) {
     val -= o.val;
     for (int i = 0; i < N; ++i) g[i] -= o.g[i];
     for (int k = 0; k < kPacked; ++k) h[k] -= o.h[k];
     return *this;
   }
-  // (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ.
-  Jet2& operator*=(const Jet2& o) {
-    for (int i = 0, k = 0; i < N; ++i)
-      for (int j = 0; j <= i; ++j, ++k) h[k] = h[k] * o.val + val * o.h[k] + g[i] * o.g[j] + g[j] * o.g[i];
-    for (int i = 0; i < N; ++i) g[i] = g[i] * o.val + val * o.g[i];
-    val *= o.val;
-    return *this;
-  }
-  // c = a/b from a = c b: c' = (a' − c b')/b, c'' = (a'' − c b'' − c' b'ᵀ − b' c'ᵀ)/b.
-  Jet2& operator/=(const Jet2& o) {
-    const double inv = 1.0 / o.val;
-    val *= inv;
-    for (int i = 0; i < N; ++i) g[i] = (g[i] - val * o.g[i]) * inv;
-    for (int i = 0, k = 0; i < N; ++i)
-      for (int j = 0; j <= i; ++j, ++k) h[k] = (h[k] - val * o.h[k] - g[i] * o.g[j] - g[j] * o.g[i]) * inv;
-    return *this;
-  }
+  SOFTPINCH_JET_INLINE Jet2& operator*=(const Jet2& o) { return *this = *this * o; }
+  SOFTPINCH_JET_INLINE Jet2& operator/=(const Jet2& o) { return *this = *this / o; }
 };
 
 // f(a) from f, f' and f'' at a.val: f(a)'' = f' a'' + f'' a' a'ᵀ.
 template <int N>
-Jet2<N> jet_chain(const Jet2<N>& a, double f, double df, double ddf) {
-  Jet2<N> r(f);
+SOFTPINCH_JET_INLINE Jet2<N> jet_chain(const Jet2<N>& a, double f, double df, double ddf) {
+  Jet2<N> r{JetUninitialised{}};
+  r.val = f;
   for (int i = 0; i < N; ++i) r.g[i] = df * a.g[i];
   for (int i = 0, k = 0; i < N; ++i)
     for (int j = 0; j <= i; ++j, ++k) r.h[k] = df * a.h[k] + ddf * a.g[i] * a.g[j];
   return r;
 }
+// a·b for a double b.
+template <int N>
+SOFTPINCH_JET_INLINE Jet2<N> jet_scale(const Jet2<N>& a, double val, double b) {
+  Jet2<N> r{JetUninitialised{}};
+  r.val = val;
+  for (int i = 0; i < N; ++i) r.g[i] = b * a.g[i];
+  for (int k = 0; k < Jet2<N>::kPacked; ++k) r.h[k] = b * a.h[k];
+  return r;
+}
 
-template <int N> Jet2<N> operator+(Jet2<N> a, const Jet2<N>& b) { return a += b; }
-template <int N> Jet2<N> operator-(Jet2<N> a, const Jet2<N>& b) { return a -= b; }
-template <int N> Jet2<N> operator*(Jet2<N> a, const Jet2<N>& b) { return a *= b; }
-template <int N> Jet2<N> operator/(Jet2<N> a, const Jet2<N>& b) { return a /= b; }
-template <int N> Jet2<N> operator-(const Jet2<N>& a) { return jet_chain(a, -a.val, -1.0, 0.0); }
-template <int N> Jet2<N> operator+(const Jet2<N>& a) { return a; }
-template <int N> Jet2<N> operator+(Jet2<N> a, double b) { a.val += b; return a; }
-template <int N> Jet2<N> operator+(double b, Jet2<N> a) { a.val += b; return a; }
-template <int N> Jet2<N> operator-(Jet2<N> a, double b) { a.val -= b; return a; }
-template <int N> Jet2<N> operator-(double b, const Jet2<N>& a) { return jet_chain(a, b - a.val, -1.0, 0.0); }
-template <int N> Jet2<N> operator*(const Jet2<N>& a, double b) { return jet_chain(a, a.val * b, b, 0.0); }
-template <int N> Jet2<N> operator*(double b, const Jet2<N>& a) { return jet_chain(a, a.val * b, b, 0.0); }
-template <int N> Jet2<N> operator/(const Jet2<N>& a, double b) { return a * (1.0 / b); }
-template <int N> Jet2<N> operator/(double b, const Jet2<N>& a) { return Jet2<N>(b) / a; }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(const Jet2<N>& a, const Jet2<N>& b) {
+  Jet2<N> r{JetUninitialised{}};
+  r.val = a.val + b.val;
+  for (int i = 0; i < N; ++i) r.g[i] = a.g[i] + b.g[i];
+  for (int k = 0; k < Jet2<N>::kPacked; ++k) r.h[k] = a.h[k] + b.h[k];
+  return r;
+}
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(const Jet2<N>& a, const Jet2<N>& b) {
+  Jet2<N> r{JetUninitialised{}};
+  r.val = a.val - b.val;
+  for (int i = 0; i < N; ++i) r.g[i] = a.g[i] - b.g[i];
+  for (int k = 0; k < Jet2<N>::kPacked; ++k) r.h[k] = a.h[k] - b.h[k];
+  return r;
+}
+// (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ.
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator*(const Jet2<N>& a, const Jet2<N>& b) {
+  Jet2<N> r{JetUninitialised{}};
+  r.val = a.val * b.val;
+  for (int i = 0; i < N; ++i) r.g[i] = a.g[i] * b.val + a.val * b.g[i];
+  for (int i = 0, k = 0; i < N; ++i)
+    for (int j = 0; j <= i; ++j, ++k) r.h[k] = a.h[k] * b.val + a.val * b.h[k] + a.g[i] * b.g[j] + a.g[j] * b.g[i];
+  return r;
+}
+// c = a/b from a = c b: c' = (a' − c b')/b, c'' = (a'' − c b'' − c' b'ᵀ − b' c'ᵀ)/b.
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator/(const Jet2<N>& a, const Jet2<N>& b) {
+  const double inv = 1.0 / b.val;
+  Jet2<N> r{JetUninitialised{}};
+  r.val = a.val * inv;
+  for (int i = 0; i < N; ++i) r.g[i] = (a.g[i] - r.val * b.g[i]) * inv;
+  for (int i = 0, k = 0; i < N; ++i)
+    for (int j = 0; j <= i; ++j, ++k)
+      r.h[k] = (a.h[k] - r.val * b.h[k] - r.g[i] * b.g[j] - r.g[j] * b.g[i]) * inv;
+  return r;
+}
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(const Jet2<N>& a) { return jet_scale(a, -a.val, -1.0); }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(const Jet2<N>& a) { return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(Jet2<N> a, double b) { a.val += b; return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(double b, Jet2<N> a) { a.val += b; return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(Jet2<N> a, double b) { a.val -= b; return a; }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(double b, const Jet2<N>& a) { return jet_scale(a, b - a.val, -1.0); }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator*(const Jet2<N>& a, double b) { return jet_scale(a, a.val * b, b); }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator*(double b, const Jet2<N>& a) { return jet_scale(a, a.val * b, b); }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator/(const Jet2<N>& a, double b) { return a * (1.0 / b); }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator/(double b, const Jet2<N>& a) { return Jet2<N>(b) / a; }
 
-template <int N> bool operator<(const Jet2<N>& a, const Jet2<N>& b) { return a.val < b.val; }
-template <int N> bool operator>(const Jet2<N>& a, const Jet2<N>& b) { return a.val > b.val; }
-template <int N> bool operator<=(const Jet2<N>& a, const Jet2<N>& b) { return a.val <= b.val; }
-template <int N> bool operator>=(const Jet2<N>& a, const Jet2<N>& b) { return a.val >= b.val; }
-template <int N> bool operator==(const Jet2<N>& a, const Jet2<N>& b) { return a.val == b.val; }
-template <int N> bool operator!=(const Jet2<N>& a, const Jet2<N>& b) { return a.val != b.val; }
-template <int N> bool operator<(const Jet2<N>& a, double b) { return a.val < b; }
-template <int N> bool operator>(const Jet2<N>& a, double b) { return a.val > b; }
-template <int N> bool operator<(double a, const Jet2<N>& b) { return a < b.val; }
-template <int N> bool operator>(double a, const Jet2<N>& b) { return a > b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet2<N>& a, const Jet2<N>& b) { return a.val < b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet2<N>& a, const Jet2<N>& b) { return a.val > b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<=(const Jet2<N>& a, const Jet2<N>& b) { return a.val <= b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>=(const Jet2<N>& a, const Jet2<N>& b) { return a.val >= b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator==(const Jet2<N>& a, const Jet2<N>& b) { return a.val == b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator!=(const Jet2<N>& a, const Jet2<N>& b) { return a.val != b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet2<N>& a, double b) { return a.val < b; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet2<N>& a, double b) { return a.val > b; }
+template <int N> SOFTPINCH_JET_INLINE bool operator<(double a, const Jet2<N>& b) { return a < b.val; }
+template <int N> SOFTPINCH_JET_INLINE bool operator>(double a, const Jet2<N>& b) { return a > b.val; }
 
-template <int N> Jet2<N> sin(const Jet2<N>& a) {
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> sin(const Jet2<N>& a) {
   const double s = std::sin(a.val), c = std::cos(a.val);
   return jet_chain(a, s, c, -s);
 }
-template <int N> Jet2<N> cos(const Jet2<N>& a) {
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> cos(const Jet2<N>& a) {
   const double s = std::sin(a.val), c = std::cos(a.val);
   return jet_chain(a, c, -s, -c);
 }
-template <int N> Jet2<N> sqrt(const Jet2<N>& a) {
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> sqrt(const Jet2<N>& a) {
   const double s = std::sqrt(a.val);
   return jet_chain(a, s, 0.5 / s, -0.25 / (s * a.val));
 }
-template <int N> Jet2<N> abs(const Jet2<N>& a) { return a.val < 0 ? -a : a; }
-template <int N> Jet2<N> exp(const Jet2<N>& a) {
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> abs(const Jet2<N>& a) { return a.val < 0 ? -a : a; }
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> exp(const Jet2<N>& a) {
   const double e = std::exp(a.val);
   return jet_chain(a, e, e, e);
 }
-template <int N> Jet2<N> log(const Jet2<N>& a) {
+template <int N> SOFTPINCH_JET_INLINE Jet2<N> log(const Jet2<N>& a) {
   const double inv = 1.0 / a.val;
   return jet_chain(a, std::log(a.val), inv, -inv * inv);
 }

@@ -496,7 +496,9 @@ struct MovementPoint {
   // From prepare_point:
   bool prepared = false;
   bool metric_ok = false;
-  Eigen::LLT<Mat5> metric;                      // NᵀGN = L Lᵀ
+  // NᵀGN = L Lᵀ. Built factorised (of I): a default LLT leaves its info unset, and copying
+  // the point would read it.
+  Eigen::LLT<Mat5> metric{Mat5(Mat5::Identity())};
   Vec5<double> r = Vec5<double>::Zero();        // Nᵀ∇V
   double e = 0;                                 // rᵀ(NᵀGN)⁻¹r: E_k = τ e
   Mat5 LinvT = Mat5::Zero();                    // L⁻ᵀ

@@ -36,7 +36,9 @@ endif()
 
 add_subdirectory(src)
 add_subdirectory(analysis)
+add_subdirectory(io)
 add_subdirectory(studies)
+add_subdirectory(app)
 
 if(SOFTPINCH_BUILD_TESTS)
   # A default time limit per test that `ctest --timeout N` replaces (a TIMEOUT test

@@ -8,7 +8,8 @@ add_library(softpinch_analysis
   softpinch/analysis/equilibrium_ipopt.cpp
   softpinch/analysis/equilibrium_nlopt.cpp
   softpinch/analysis/stability.cpp
-  softpinch/analysis/hopf.cpp)
+  softpinch/analysis/hopf.cpp
+  softpinch/analysis/paper_claims.cpp)
 add_library(softpinch::analysis ALIAS softpinch_analysis)
 set_target_properties(softpinch_analysis PROPERTIES EXPORT_NAME analysis OUTPUT_NAME softpinch_analysis)
 target_include_directories(softpinch_analysis PUBLIC

@@ -4,7 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "softpinch/studies/initial_state.hpp"
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -12,6 +12,8 @@ namespace {
 
 using namespace softpinch;
 using namespace softpinch::studies;
+using namespace softpinch::io;
+using namespace softpinch::app;
 
 const StudyDesign& spin_map() {
   static const StudyDesign d = load_study("spin_map");

@@ -1,6 +1,6 @@
 # The find_dependency() calls of the installed softpinchConfig.cmake, derived from what the
 # exported libraries really link: every imported target in the LINK_LIBRARIES of
-# softpinch_core, softpinch_analysis and softpinch_studies, PRIVATE ones included (the
+# softpinch_core, _analysis, _io, _studies and _app, PRIVATE ones included (the
 # libraries are static by default, so a consumer links their private dependencies too).
 # Include after the libraries are defined; sets SOFTPINCH_FIND_DEPENDENCIES for
 # cmake/softpinchConfig.cmake.in.
@@ -18,7 +18,7 @@ set(_softpinch_find_PkgConfig_IPOPT
     "find_dependency(PkgConfig)\nif(NOT TARGET PkgConfig::IPOPT)\n  pkg_check_modules(IPOPT REQUIRED QUIET IMPORTED_TARGET ipopt)\nendif()")
 
 set(_softpinch_deps "")
-foreach(_lib softpinch_core softpinch_analysis softpinch_studies)
+foreach(_lib softpinch_core softpinch_analysis softpinch_io softpinch_studies softpinch_app)
   get_target_property(_links ${_lib} LINK_LIBRARIES)
   if(_links)
     string(REGEX MATCHALL "[A-Za-z0-9_]+::[A-Za-z0-9_]+" _names "${_links}")

@@ -36,7 +36,7 @@ target_compile_options(test_allocation PRIVATE -UNDEBUG)
 
 # Scenarios and the command line.
 softpinch_add_test(test_scenario test_scenario.cpp)
-target_link_libraries(test_scenario PRIVATE softpinch::studies)
+target_link_libraries(test_scenario PRIVATE softpinch::app)
 softpinch_add_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
@@ -44,7 +44,7 @@ target_compile_definitions(test_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpin
 add_dependencies(test_cli softpinch)
 # Checked all-or-nothing output files, number grammar, progress, run limits, interrupts.
 softpinch_add_test(test_outputs test_outputs.cpp)
-target_link_libraries(test_outputs PRIVATE softpinch::studies)
+target_link_libraries(test_outputs PRIVATE softpinch::app)
 
 # Linearised stability.
 softpinch_add_test(test_stability test_stability.cpp)
@@ -58,20 +58,20 @@ target_include_directories(test_continuation PRIVATE ${PROJECT_SOURCE_DIR}/analy
 
 # Equilibria: minimising movement (Ipopt, NLopt), Newton polish, exact derivatives.
 softpinch_add_test(test_equilibrium test_equilibrium.cpp)
-target_link_libraries(test_equilibrium PRIVATE softpinch::analysis softpinch::studies)
+target_link_libraries(test_equilibrium PRIVATE softpinch::app)
 
 # Parameter studies: designs (Philox, Latin hypercube, scrambled Sobol) and proportions.
 softpinch_add_test(test_sampling test_sampling.cpp)
-target_link_libraries(test_sampling PRIVATE softpinch::studies)
+target_link_libraries(test_sampling PRIVATE softpinch::app)
 softpinch_add_test(test_statistics test_statistics.cpp)
-target_link_libraries(test_statistics PRIVATE softpinch::studies)
+target_link_libraries(test_statistics PRIVATE softpinch::app)
 
 # Parameter studies: the design, one sample, the parallel resumable runner, maps, and
 # Ipopt called from several threads at once.
 softpinch_add_test(test_study test_study.cpp)
-target_link_libraries(test_study PRIVATE softpinch::studies)
+target_link_libraries(test_study PRIVATE softpinch::app)
 softpinch_add_test(test_ipopt_threads test_ipopt_threads.cpp)
-target_link_libraries(test_ipopt_threads PRIVATE softpinch::analysis softpinch::studies)
+target_link_libraries(test_ipopt_threads PRIVATE softpinch::app)
 
 # The installed package works for a consumer project: install this build tree into a fresh
 # prefix, configure and build tests/consumer against it (find_package(softpinch), linking
@@ -92,7 +92,7 @@ add_dependencies(test_study_cli softpinch)
 
 # Studies split into shards (--shard I/N, one job of an array each) and merged again.
 softpinch_add_test(test_study_shards test_study_shards.cpp)
-target_link_libraries(test_study_shards PRIVATE softpinch::studies nlohmann_json::nlohmann_json)
+target_link_libraries(test_study_shards PRIVATE softpinch::app)
 target_compile_definitions(test_study_shards PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")
 add_dependencies(test_study_shards softpinch)
 # Studies across MPI ranks: only when the command is built with MPI and mpirun is there
@@ -108,14 +108,14 @@ endif()
 
 # The Hopf point of the spin mode in c_phi, at an equilibrium and along a stiffness branch.
 softpinch_add_test(test_hopf test_hopf.cpp)
-target_link_libraries(test_hopf PRIVATE softpinch::analysis softpinch::studies nlohmann_json::nlohmann_json)
+target_link_libraries(test_hopf PRIVATE softpinch::app)
 target_compile_definitions(test_hopf PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>"
                                              SOFTPINCH_TEST_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 add_dependencies(test_hopf softpinch)
 
 # Continuation of X_d on the pinch, and the continuation command.
 softpinch_add_test(test_continuation_pinch test_continuation_pinch.cpp)
-target_link_libraries(test_continuation_pinch PRIVATE softpinch::analysis softpinch::studies)
+target_link_libraries(test_continuation_pinch PRIVATE softpinch::app)
 softpinch_add_test(test_continuation_cli test_continuation_cli.cpp)
 target_link_libraries(test_continuation_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_continuation_cli PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")

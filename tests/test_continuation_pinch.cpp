@@ -9,16 +9,16 @@
 #include <gtest/gtest.h>
 
 #include "softpinch/analysis/hopf.hpp"
-#include "softpinch/studies/continuation_run.hpp"
-#include "softpinch/studies/input_text.hpp"
+#include "softpinch/app/continuation.hpp"
+#include "softpinch/io/input_text.hpp"
 #include "spin_envelope.hpp"
 
 namespace softpinch {
 namespace {
 
 using namespace softpinch::analysis;
-using studies::ContinuationRequest;
-using studies::ContinuationResult;
+using app::ContinuationRequest;
+using app::ContinuationResult;
 
 // Scaled size of δ: radians, and metres / 1 cm (the branch's own scales).
 double scaled(const Vec9<double>& d) {
@@ -28,10 +28,10 @@ double scaled(const Vec9<double>& d) {
 
 ContinuationRequest request(const std::string& spec, const std::vector<std::string>& sets = {}) {
   ContinuationRequest r;
-  r.scenario = studies::load_scenario("paper");
-  for (const auto& s : sets) studies::apply_setting(r.scenario, s);
-  studies::validate_scenario(r.scenario);
-  studies::parse_parameter_range(spec, r.scenario, r);
+  r.scenario = io::load_scenario("paper");
+  for (const auto& s : sets) io::apply_setting(r.scenario, s);
+  io::validate_scenario(r.scenario);
+  app::parse_parameter_range(spec, r.scenario, r);
   r.equilibrium.solver = EquilibriumSolver::nlopt;
   r.options.ds_max = 0.05;
   return r;
@@ -40,13 +40,13 @@ ContinuationRequest request(const std::string& spec, const std::vector<std::stri
 // The undamped (rolling) stiffness branch from the paper's X_d down to k = 2e4: the spin mode
 // turns from growing (Re λ ≈ +2e-3 /s at 3e5) to decaying on the way.
 const ContinuationResult& stiffness_branch() {
-  static const ContinuationResult r = studies::run_continuation(request("k=3e5:2e4", {"c_phi=0"}));
+  static const ContinuationResult r = app::run_continuation(request("k=3e5:2e4", {"c_phi=0"}));
   return r;
 }
 
 TEST(ContinuationPinch, BranchPointsAreEquilibriaThatPolishesKeep) {
   const ContinuationResult& r = stiffness_branch();
-  ASSERT_EQ(r.status, studies::ContinuationStatus::done) << r.message;
+  ASSERT_EQ(r.status, app::ContinuationStatus::done) << r.message;
   ASSERT_EQ(r.branch.end, BranchEnd::reached_end) << r.branch.end_detail;
   ASSERT_GE(r.branch.points.size(), 5u);
   EXPECT_EQ(r.branch.points.back().p, 2e4);
@@ -122,11 +122,11 @@ TEST(ContinuationPinch, SimulationsStraddlingTheHopfPointGrowAndDecayAtThePredic
 // (measured: moved 4.6e-5, rolling off by 5.6e-10, family-normal by 4.5e-5).
 TEST(ContinuationPinch, RollingBranchIsWhereTheClosedLoopSettles) {
   const double k0 = 3e5, k1 = k0 * (1 + 1e-3);
-  ContinuationRequest rolling = request("k=3e5:" + studies::format_number(k1));
+  ContinuationRequest rolling = request("k=3e5:" + io::format_number(k1));
   rolling.phase = BranchPhase::rolling;
   ContinuationRequest normal = rolling;
   normal.phase = BranchPhase::family_normal;
-  const ContinuationResult rn = studies::run_continuation(normal), rr = studies::run_continuation(rolling);
+  const ContinuationResult rn = app::run_continuation(normal), rr = app::run_continuation(rolling);
   ASSERT_EQ(rn.branch.end, BranchEnd::reached_end) << rn.message;
   ASSERT_EQ(rr.branch.end, BranchEnd::reached_end) << rr.message;
   ASSERT_EQ(rr.branch.points.back().p, k1);
@@ -151,9 +151,9 @@ TEST(ContinuationPinch, RollingBranchIsWhereTheClosedLoopSettles) {
   const double moved = scaled(local_difference(rr.start.X, settled.X));
   const double err_rolling = scaled(local_difference(rr.branch.points.back().X, settled.X));
   const double err_normal = scaled(local_difference(rn.branch.points.back().X, settled.X));
-  RecordProperty("moved", studies::format_number(moved));
-  RecordProperty("rolling_error", studies::format_number(err_rolling));
-  RecordProperty("family_normal_error", studies::format_number(err_normal));
+  RecordProperty("moved", io::format_number(moved));
+  RecordProperty("rolling_error", io::format_number(err_rolling));
+  RecordProperty("family_normal_error", io::format_number(err_normal));
   EXPECT_GT(moved, 1e-6);
   EXPECT_LT(err_rolling, 1e-3 * moved) << "moved " << moved << ", rolling " << err_rolling << ", normal " << err_normal;
   EXPECT_GT(err_normal, 0.5 * moved) << "moved " << moved << ", rolling " << err_rolling << ", normal " << err_normal;
@@ -163,8 +163,8 @@ TEST(ContinuationPinch, BranchEndsNamedAtAPhysicalCondition) {
   // Heavier and heavier objects: the grip lets go (a tip's compression reaches 0).
   ContinuationRequest req = request("M=0.04:2");
   req.options.max_steps = 2000;
-  const ContinuationResult r = studies::run_continuation(req);
-  ASSERT_EQ(r.status, studies::ContinuationStatus::done) << r.message;
+  const ContinuationResult r = app::run_continuation(req);
+  ASSERT_EQ(r.status, app::ContinuationStatus::done) << r.message;
   EXPECT_EQ(r.branch.end, BranchEnd::stopped_at_condition);
   EXPECT_EQ(r.branch.end_detail, "contact_lost");
   const auto& last = r.branch.points.back();
@@ -181,21 +181,21 @@ TEST(ContinuationPinch, BranchEndsNamedAtAPhysicalCondition) {
 }
 
 TEST(ContinuationPinch, SettingsOutsideTheBalanceAreRefused) {
-  const ContinuationResult r = studies::run_continuation(request("c_phi=1e-3:1"));
-  EXPECT_EQ(r.status, studies::ContinuationStatus::setting_not_in_balance);
+  const ContinuationResult r = app::run_continuation(request("c_phi=1e-3:1"));
+  EXPECT_EQ(r.status, app::ContinuationStatus::setting_not_in_balance);
   EXPECT_TRUE(r.branch.points.empty());
 }
 
 TEST(ContinuationPinch, RangesAreChecked) {
-  studies::Scenario s = studies::load_scenario("paper");
+  io::Scenario s = io::load_scenario("paper");
   ContinuationRequest req;
-  EXPECT_THROW(studies::parse_parameter_range("k=3e5", s, req), studies::ScenarioError);
-  EXPECT_THROW(studies::parse_parameter_range("k=3e5:3e5", s, req), studies::ScenarioError);
-  EXPECT_THROW(studies::parse_parameter_range("k=3e5:-1", s, req), studies::ScenarioError);
-  EXPECT_THROW(studies::parse_parameter_range("stiffness=1:2", s, req), studies::ScenarioError);
+  EXPECT_THROW(app::parse_parameter_range("k=3e5", s, req), io::ScenarioError);
+  EXPECT_THROW(app::parse_parameter_range("k=3e5:3e5", s, req), io::ScenarioError);
+  EXPECT_THROW(app::parse_parameter_range("k=3e5:-1", s, req), io::ScenarioError);
+  EXPECT_THROW(app::parse_parameter_range("stiffness=1:2", s, req), io::ScenarioError);
   // START builds the pose: a stiffness whose Δx_d exceeds the tip radius is refused there.
-  EXPECT_THROW(studies::parse_parameter_range("k=1e3:3e5", s, req), studies::ScenarioError);
-  studies::parse_parameter_range("k=3e5:1e3", s, req);  // ... but may be aimed at
+  EXPECT_THROW(app::parse_parameter_range("k=1e3:3e5", s, req), io::ScenarioError);
+  app::parse_parameter_range("k=3e5:1e3", s, req);  // ... but may be aimed at
   EXPECT_EQ(req.start, 3e5);
   EXPECT_EQ(req.stop, 1e3);
 }

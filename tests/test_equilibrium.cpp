@@ -21,7 +21,7 @@
 #include "softpinch/analysis/jet.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
-#include "softpinch/studies/scenario.hpp"
+#include "softpinch/io/scenario.hpp"
 
 namespace softpinch::analysis {
 namespace {
@@ -36,11 +36,11 @@ constexpr double kSameDerivative = 1e-12;
 
 // The scenario's model and initial pose, built exactly as the simulate and equilibrium commands do.
 struct ScenarioSetup {
-  studies::Scenario s;
+  io::Scenario s;
   Pose pose;
   Model model;
   explicit ScenarioSetup(const std::string& name)
-      : s(studies::load_scenario(name)), pose(build_initial_pose(s.params, studies::resolved_pose(s))),
+      : s(io::load_scenario(name)), pose(build_initial_pose(s.params, io::resolved_pose(s))),
         model(s.params, pose.X.q) {}
 };
 

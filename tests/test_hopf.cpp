@@ -21,10 +21,10 @@
 #include "softpinch/analysis/stability.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
-#include "softpinch/studies/hopf_outputs.hpp"
-#include "softpinch/studies/input_text.hpp"
+#include "softpinch/app/hopf_files.hpp"
+#include "softpinch/io/input_text.hpp"
 #include "softpinch/studies/study_design.hpp"
-#include "softpinch/studies/study_maps.hpp"
+#include "softpinch/app/study_maps.hpp"
 #include "softpinch/studies/study_run.hpp"
 
 namespace {
@@ -156,7 +156,7 @@ TEST(Hopf, LocatedWhereTheSpinModeCrossesTheImaginaryAxis) {
   const PaperEquilibrium& e = paper();
   const DampingHopf& h = paper_hopf();
   ASSERT_EQ(h.status, HopfStatus::located) << h.message;
-  RecordProperty("c_phi_star", studies::format_number(h.c_star));
+  RecordProperty("c_phi_star", io::format_number(h.c_star));
   EXPECT_LE(h.relative_precision, 1e-10);
   EXPECT_LE(h.rounding_floor, 1e-10);
   EXPECT_GT(h.re_at_zero, 0);          // growing without damping
@@ -232,7 +232,7 @@ TEST(HopfSimulation, SpinGrowsBelowAndDecaysAboveAtThePredictedRates) {
     ASSERT_EQ(env.status, Status::held);
     ASSERT_GT(env.t.size(), 150u);  // ~2 Hz for 100 s
     rates[side] = slope(env.t, env.log_amplitude);
-    RecordProperty("fitted_rate_" + std::to_string(side), studies::format_number(rates[side]));
+    RecordProperty("fitted_rate_" + std::to_string(side), io::format_number(rates[side]));
     const double scale = std::abs(direct(e.model, e.X, (1 + eps) * h.c_star).spin.eigenvalue.real());
     EXPECT_NEAR(rates[side], predicted, 1e-5 * scale) << "c = " << c << " (" << factors[side] << " c*)";
     const double growth = env.log_amplitude.back() - env.log_amplitude.front();
@@ -282,7 +282,7 @@ TEST(HopfCurve, AgreesWithStabilityAtItsPoints) {
     EXPECT_LT(h.c_star, previous) << "k = " << b.parameter;
     previous = h.c_star;
     if (i % 5 == 0)
-      RecordProperty("c_phi_star_at_k_" + studies::format_number(b.parameter), studies::format_number(h.c_star));
+      RecordProperty("c_phi_star_at_k_" + io::format_number(b.parameter), io::format_number(h.c_star));
   }
   EXPECT_GT(located, 10);
   EXPECT_GT(stable, 0);
@@ -303,7 +303,7 @@ TEST(HopfCurve, ZeroOfTheCurveIsTheHopfPointAtZeroDamping) {
   ASSERT_EQ(fine.size(), 1u);
   const HopfCurveZero& z = fine[0];
   ASSERT_TRUE(z.refined) << z.message;
-  RecordProperty("k_at_zero", studies::format_number(z.parameter));
+  RecordProperty("k_at_zero", io::format_number(z.parameter));
   EXPECT_GE(z.parameter, rough[0].low);
   EXPECT_LE(z.parameter, rough[0].high);
   EXPECT_LT(z.iterations, 30);
@@ -353,7 +353,7 @@ TEST(HopfOutputs, CurveCsvAndPicture) {
   const std::vector<HopfCurvePoint> curve = damping_hopf_curve(stiffness_branch());
   const std::vector<HopfCurveZero> zeros = hopf_curve_zeros(curve);
   const fs::path dir = fresh_dir("curve");
-  const studies::HopfCurveFiles files = studies::write_hopf_curve(dir, "k", curve, zeros, std::nullopt, have_gnuplot());
+  const app::HopfCurveFiles files = app::write_hopf_curve(dir, "k", curve, zeros, std::nullopt, have_gnuplot());
   const auto rows = read_csv(dir / "hopf_curve.csv");
   ASSERT_EQ(rows.size(), curve.size() + 1);
   EXPECT_EQ(rows[0][0], "k");
@@ -407,9 +407,9 @@ metric = "spin_zeta"
   studies::StudyRunOptions o{fresh_dir("study")};
   o.threads = 2;
   studies::run_study(d, o);
-  studies::write_study_maps(d, o.dir, false);
+  app::write_study_maps(d, o.dir, false);
 
-  const studies::StudyMapGrid g = studies::read_stiffness_damping_map(o.dir, "k");
+  const app::StudyMapGrid g = app::read_stiffness_damping_map(o.dir, "k");
   EXPECT_EQ(g.metric, "spin_zeta");
   EXPECT_EQ(g.stiffness, (std::vector<double>{5e4, 3e5}));
   EXPECT_EQ(g.damping, (std::vector<double>{0.0, 1e-7}));
@@ -417,8 +417,8 @@ metric = "spin_zeta"
 
   const std::vector<HopfCurvePoint> curve = damping_hopf_curve(stiffness_branch());
   const fs::path dir = fresh_dir("over_study");
-  const studies::HopfCurveFiles files =
-      studies::write_hopf_curve(dir, "k", curve, hopf_curve_zeros(curve), o.dir, have_gnuplot());
+  const app::HopfCurveFiles files =
+      app::write_hopf_curve(dir, "k", curve, hopf_curve_zeros(curve), o.dir, have_gnuplot());
   const auto cells = read_csv(dir / "hopf_over_study.csv");
   ASSERT_EQ(cells.size(), 5u);
   EXPECT_EQ(cells[0][0], "k");
@@ -463,7 +463,7 @@ values = [0.0, 5.0]
   const std::vector<HopfCurvePoint> curve = damping_hopf_curve({stiffness_branch().front()});
   const fs::path dir = fresh_dir("refused");
   try {
-    studies::write_hopf_curve(dir, "k", curve, {}, o.dir, false);
+    app::write_hopf_curve(dir, "k", curve, {}, o.dir, false);
     ADD_FAILURE() << "accepted a study over c_phi and spin_rate0";
   } catch (const studies::StudyError& e) {
     const std::string m = e.what();
@@ -473,8 +473,8 @@ values = [0.0, 5.0]
   EXPECT_FALSE(fs::exists(dir / "hopf_curve.csv"));
   // A k1-only curve does not fit a study whose axis ties k2 to k1, and a folder without the
   // study's maps is refused with what to do.
-  EXPECT_THROW(studies::read_stiffness_damping_map(o.dir, "k1"), studies::StudyError);
-  EXPECT_THROW(studies::read_stiffness_damping_map(dir, "k"), studies::StudyError);
+  EXPECT_THROW(app::read_stiffness_damping_map(o.dir, "k1"), studies::StudyError);
+  EXPECT_THROW(app::read_stiffness_damping_map(dir, "k"), studies::StudyError);
 }
 
 // ---- The command line ------------------------------------------------------------------------

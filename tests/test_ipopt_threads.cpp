@@ -9,7 +9,7 @@
 
 #include "softpinch/analysis/chart.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
-#include "softpinch/studies/initial_state.hpp"
+#include "softpinch/io/initial_state.hpp"
 
 namespace {
 
@@ -17,12 +17,12 @@ using namespace softpinch;
 using namespace softpinch::analysis;
 
 struct Problem {
-  studies::InitialState init;
+  io::InitialState init;
   std::vector<MovementStep> steps;
 };
 
 Problem make_problem() {
-  Problem p{studies::initial_state(studies::load_scenario("paper")), {}};
+  Problem p{io::initial_state(io::load_scenario("paper")), {}};
   EquilibriumOptions opt;
   // Steps from several configurations near the seed, of several lengths.
   for (int k = 0; k < 12; ++k) {

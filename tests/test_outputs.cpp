@@ -17,20 +17,22 @@
 #include "command_support.hpp"
 #include <nlohmann/json.hpp>
 
-#include "softpinch/studies/input_text.hpp"
-#include "softpinch/studies/interrupt.hpp"
-#include "softpinch/studies/json_output.hpp"
-#include "softpinch/studies/output_file.hpp"
-#include "softpinch/studies/progress.hpp"
-#include "softpinch/studies/run_limits.hpp"
-#include "softpinch/studies/scenario.hpp"
-#include "softpinch/studies/trajectory_csv.hpp"
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/json_output.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/io/progress.hpp"
+#include "softpinch/io/run_limits.hpp"
+#include "softpinch/io/scenario.hpp"
+#include "softpinch/io/trajectory_csv.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using softpinch::test::read_file;
 using namespace softpinch::studies;
+using namespace softpinch::io;
+using namespace softpinch::app;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / "softpinch_test_outputs" / name;

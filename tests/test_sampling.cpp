@@ -14,6 +14,7 @@
 #include "softpinch/studies/sampling.hpp"
 
 namespace softpinch::studies {
+using namespace softpinch::io;
 namespace {
 
 // ---------------------------------------------------------------------------------------------

@@ -6,13 +6,15 @@
 
 #include <gtest/gtest.h>
 
-#include "softpinch/studies/json_output.hpp"
-#include "softpinch/studies/scenario.hpp"
+#include "softpinch/io/json_output.hpp"
+#include "softpinch/io/scenario.hpp"
 
 namespace {
 
 using namespace softpinch;
 using namespace softpinch::studies;
+using namespace softpinch::io;
+using namespace softpinch::app;
 
 std::filesystem::path write_temp(const std::string& name, const std::string& text) {
   const auto dir = std::filesystem::temp_directory_path() / "softpinch_test_scenario";

@@ -10,6 +10,7 @@
 #include "softpinch/studies/statistics.hpp"
 
 namespace softpinch::studies {
+using namespace softpinch::io;
 namespace {
 
 struct WilsonCase {

@@ -13,9 +13,9 @@
 #include "command_support.hpp"
 
 #include "softpinch/observables.hpp"
-#include "softpinch/studies/initial_state.hpp"
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/studies/study_design.hpp"
-#include "softpinch/studies/study_maps.hpp"
+#include "softpinch/app/study_maps.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -25,6 +25,8 @@ namespace fs = std::filesystem;
 using softpinch::test::read_file;
 using namespace softpinch;
 using namespace softpinch::studies;
+using namespace softpinch::io;
+using namespace softpinch::app;
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / "softpinch_test_study" / name;

@@ -24,6 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace softpinch;
 using namespace softpinch::studies;
+using namespace softpinch::io;
+using namespace softpinch::app;
 
 using test::CommandResult;
 using test::read_file;

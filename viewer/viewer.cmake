@@ -1,7 +1,7 @@
 # The 3-D run viewer (viewer/): its page template, with three.js inlined, built by
 # viewer/build.mjs from the npm packages pinned in viewer/package-lock.json, and compiled
-# into softpinch_studies (softpinch/studies/view.hpp). Included from studies/CMakeLists.txt,
-# in its scope, after softpinch_studies is defined.
+# into softpinch_app (softpinch/app/view.hpp). Included from app/CMakeLists.txt,
+# in its scope, after softpinch_app is defined.
 #
 # SOFTPINCH_BUILD_VIEWER is on by default when npm and node are found. Without it, the
 # rest builds as before and `softpinch view` says what was missing.
@@ -43,7 +43,7 @@ if(SOFTPINCH_BUILD_VIEWER)
     DEPENDS ${_dir}/npm-ci.stamp ${_viewer_src}/build.mjs ${_viewer_src}/index.html ${_viewer_js}
     COMMENT "viewer: page template (three.js inlined)"
     VERBATIM)
-  target_sources(softpinch_studies PRIVATE ${_dir}/view_template.cpp)
+  target_sources(softpinch_app PRIVATE ${_dir}/view_template.cpp)
   message(STATUS "softpinch: viewer on (npm: ${SOFTPINCH_NPM_EXECUTABLE})")
 else()
   set(_absent "")
@@ -61,8 +61,8 @@ else()
     string(CONCAT _missing "this softpinch was built without the viewer (SOFTPINCH_BUILD_VIEWER=OFF): "
                   "configure with -DSOFTPINCH_BUILD_VIEWER=ON and build again")
   endif()
-  target_sources(softpinch_studies PRIVATE softpinch/studies/view_template_missing.cpp)
-  set_source_files_properties(softpinch/studies/view_template_missing.cpp PROPERTIES
+  target_sources(softpinch_app PRIVATE softpinch/app/view_template_missing.cpp)
+  set_source_files_properties(softpinch/app/view_template_missing.cpp PROPERTIES
                               COMPILE_DEFINITIONS "SOFTPINCH_VIEWER_MISSING=\"${_missing}\"")
   message(STATUS "softpinch: viewer off (${_missing})")
 endif()

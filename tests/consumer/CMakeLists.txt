@@ -7,4 +7,4 @@ project(softpinch_consumer LANGUAGES CXX)
 find_package(softpinch 0.1 REQUIRED)
 
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE softpinch::core softpinch::analysis softpinch::studies)
+target_link_libraries(consumer PRIVATE softpinch::core softpinch::analysis softpinch::io softpinch::studies softpinch::app)

@@ -9,7 +9,7 @@
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/desired_compression.hpp"
 #include "softpinch/pose.hpp"
-#include "softpinch/studies/scenario.hpp"
+#include "softpinch/io/scenario.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -17,9 +17,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const softpinch::studies::Scenario s = softpinch::studies::load_scenario(argv[1]);
+    const softpinch::io::Scenario s = softpinch::io::load_scenario(argv[1]);
     const softpinch::DesiredCompression dxd = softpinch::desired_compression(s.params);
-    const softpinch::Pose pose = softpinch::build_initial_pose(s.params, softpinch::studies::resolved_pose(s));
+    const softpinch::Pose pose = softpinch::build_initial_pose(s.params, softpinch::io::resolved_pose(s));
     const softpinch::Model model(s.params, pose.X.q);
     const double balance = softpinch::analysis::balance_residual(model, pose.X);
     std::printf("F = %.6f N, dx_d = (%.6e, %.6e) m, pose residual %.2e m, balance residual %.3e\n", dxd.F, dxd.dx1,

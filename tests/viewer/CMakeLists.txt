@@ -2,7 +2,7 @@
 # Debian's headless Chromium (browser_test.mjs, with playwright-core from the viewer's
 # packages), skipped (exit 77) without Chromium or without the viewer in this build.
 softpinch_add_test(test_view test_view.cpp)
-target_link_libraries(test_view PRIVATE softpinch::studies)
+target_link_libraries(test_view PRIVATE softpinch::app)
 target_compile_definitions(test_view PRIVATE SOFTPINCH_EXE="$<TARGET_FILE:softpinch>")
 add_dependencies(test_view softpinch)
 

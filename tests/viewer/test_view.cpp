@@ -21,12 +21,15 @@
 #include "softpinch/pose.hpp"
 #include "softpinch/rotation.hpp"
 #include "softpinch/simulator.hpp"
-#include "softpinch/studies/json_output.hpp"
-#include "softpinch/studies/scenario.hpp"
-#include "softpinch/studies/trajectory_csv.hpp"
-#include "softpinch/studies/view.hpp"
+#include "softpinch/io/json_output.hpp"
+#include "softpinch/io/scenario.hpp"
+#include "softpinch/io/trajectory_csv.hpp"
+#include "softpinch/app/simulate.hpp"
+#include "softpinch/app/view.hpp"
 
-namespace softpinch::studies {
+namespace softpinch::app {
+using namespace softpinch::io;
+using namespace softpinch::studies;
 namespace {
 
 struct PaperRun {
@@ -232,4 +235,4 @@ TEST(View, TheCommandSaysWhatIsWrongInOneLine) {
 }
 
 }  // namespace
-}  // namespace softpinch::studies
+}  // namespace softpinch::app

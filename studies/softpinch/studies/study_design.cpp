@@ -10,8 +10,8 @@
 
 #include <toml++/toml.h>
 
-#include "softpinch/studies/input_text.hpp"
-#include "softpinch/studies/json_output.hpp"
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/json_output.hpp"
 
 #ifndef SOFTPINCH_SOURCE_STUDY_DIR
 #define SOFTPINCH_SOURCE_STUDY_DIR ""
@@ -77,7 +77,7 @@ class Reader {
       throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
     const double v = *n->value<double>();
     if (!std::isfinite(v) || !ok(v))
-      throw error(table + " " + std::string(key) + " = " + format_number(v) + ": allowed is " + allowed);
+      throw error(table + " " + std::string(key) + " = " + io::format_number(v) + ": allowed is " + allowed);
     return v;
   }
 
@@ -125,24 +125,24 @@ class Reader {
   }
 
   // A real-valued setting a study may vary.
-  const Setting& variable(const std::string& table, const std::string& name) const {
-    const Setting* st = find_setting(name);
+  const io::Setting& variable(const std::string& table, const std::string& name) const {
+    const io::Setting* st = io::find_setting(name);
     if (!st) throw error(table + " name = \"" + name + "\": unknown setting; `softpinch parameters` lists them");
-    if (!(st->kind == SettingKind::Real || st->kind == SettingKind::RealOrDesired))
+    if (!(st->kind == io::SettingKind::Real || st->kind == io::SettingKind::RealOrDesired))
       throw error(table + " name = \"" + name + "\": not a number setting; allowed are the real-valued settings");
     return *st;
   }
 
   // Checks that NAME (and its ties) accept v in the base scenario.
-  void check_value(const Scenario& base, const std::string& table, const std::vector<std::string>& names,
+  void check_value(const io::Scenario& base, const std::string& table, const std::vector<std::string>& names,
                    double v) const {
     for (const auto& n : names) {
-      Scenario tmp = base;
+      io::Scenario tmp = base;
       try {
-        apply_setting(tmp, n + "=" + format_number(v));
-      } catch (const ScenarioError&) {
-        const Setting* st = find_setting(n);
-        throw error(table + " " + n + " takes the value " + format_number(v) + ": allowed is " +
+        io::apply_setting(tmp, n + "=" + io::format_number(v));
+      } catch (const io::ScenarioError&) {
+        const io::Setting* st = io::find_setting(n);
+        throw error(table + " " + n + " takes the value " + io::format_number(v) + ": allowed is " +
                     std::string(bound_text(st ? st->bound : Bound::Any)));
       }
     }
@@ -172,7 +172,7 @@ std::string leading_comment(const std::filesystem::path& path) {
   return out;
 }
 
-GridAxis read_axis(const Reader& rd, const toml::table& t, const Scenario& base, int index) {
+GridAxis read_axis(const Reader& rd, const toml::table& t, const io::Scenario& base, int index) {
   std::string table = "[[axis]] #" + std::to_string(index + 1);
   rd.only_keys(t, table, {"name", "values", "from", "to", "n", "scale", "tied"});
   const toml::node* nn = t.get("name");
@@ -205,7 +205,7 @@ GridAxis read_axis(const Reader& rd, const toml::table& t, const Scenario& base,
     const std::string scale = rd.choice(t, table, "scale", "lin", {"lin", "log"});
     ax.scale = scale == "log" ? AxisScale::log : AxisScale::lin;
     if (ax.scale == AxisScale::log && !(from > 0 && to > 0))
-      throw rd.error(table + " from = " + format_number(from) + ", to = " + format_number(to) +
+      throw rd.error(table + " from = " + io::format_number(from) + ", to = " + io::format_number(to) +
                      ": a log scale needs from > 0 and to > 0 (add 0 with values = [0.0])");
     if (n == 1 && from != to) throw rd.error(table + " n = 1: from and to must then be equal");
     for (std::int64_t k = 0; k < n; ++k) {
@@ -236,7 +236,7 @@ GridAxis read_axis(const Reader& rd, const toml::table& t, const Scenario& base,
   return ax;
 }
 
-RandomInput read_random_input(const Reader& rd, const toml::table& t, const Scenario& base, int index) {
+RandomInput read_random_input(const Reader& rd, const toml::table& t, const io::Scenario& base, int index) {
   std::string table = "[[random.input]] #" + std::to_string(index + 1);
   rd.only_keys(t, table, {"name", "distribution", "low", "high", "mean", "sd", "tied"});
   const toml::node* nn = t.get("name");
@@ -265,9 +265,9 @@ RandomInput read_random_input(const Reader& rd, const toml::table& t, const Scen
     in.a = rd.real(t, table, "low", 0, "a finite number", any);
     in.b = rd.real(t, table, "high", 1, "a finite number", any);
     if (!(in.a < in.b))
-      throw rd.error(table + " low = " + format_number(in.a) + ", high = " + format_number(in.b) + ": allowed is low < high");
+      throw rd.error(table + " low = " + io::format_number(in.a) + ", high = " + io::format_number(in.b) + ": allowed is low < high");
     if (in.distribution == Distribution::log_uniform && !(in.a > 0))
-      throw rd.error(table + " low = " + format_number(in.a) + ": a log-uniform input needs low > 0");
+      throw rd.error(table + " low = " + io::format_number(in.a) + ": a log-uniform input needs low > 0");
     // Draws lie strictly inside (low, high): an open end at a bound of the setting is fine.
     rd.check_value(base, table, names, in.b);
     rd.check_value(base, table, names, in.value(0.5));
@@ -293,11 +293,11 @@ void read_evaluate(const Reader& rd, const toml::table& t, StudyDesign& d) {
   e.spin_sample_spacing =
       rd.real(t, table, "spin_sample_spacing", e.spin_sample_spacing, "a number of seconds > 0", positive);
   if (e.spin_sample_spacing > d.base.sim.t_end)
-    throw rd.error(table + " spin_sample_spacing = " + format_number(e.spin_sample_spacing) +
-                   ": allowed is at most the run's t_end = " + format_number(d.base.sim.t_end));
+    throw rd.error(table + " spin_sample_spacing = " + io::format_number(e.spin_sample_spacing) +
+                   ": allowed is at most the run's t_end = " + io::format_number(d.base.sim.t_end));
   if (d.base.sim.t_end / e.spin_sample_spacing > 1e7)
-    throw rd.error(table + " spin_sample_spacing = " + format_number(e.spin_sample_spacing) + ": more than 1e7 spin samples "
-                   "per run (t_end = " + format_number(d.base.sim.t_end) + " s); allowed is t_end / spacing <= 1e7");
+    throw rd.error(table + " spin_sample_spacing = " + io::format_number(e.spin_sample_spacing) + ": more than 1e7 spin samples "
+                   "per run (t_end = " + io::format_number(d.base.sim.t_end) + " s); allowed is t_end / spacing <= 1e7");
 }
 
 void read_maps(const Reader& rd, const toml::table& t, StudyDesign& d) {
@@ -406,8 +406,8 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
     // A relative scenario path is taken beside the study file.
     const std::filesystem::path beside = path.parent_path() / base_name;
     const bool scenario_is_path = base_name.find('/') != std::string::npos || std::filesystem::path(base_name).has_extension();
-    d.base = load_scenario(scenario_is_path && std::filesystem::is_regular_file(beside) ? beside.string() : base_name);
-  } catch (const ScenarioError& e) {
+    d.base = io::load_scenario(scenario_is_path && std::filesystem::is_regular_file(beside) ? beside.string() : base_name);
+  } catch (const io::ScenarioError& e) {
     throw rd.error(std::string("scenario = \"") + base_name + "\": " + e.what());
   }
   if (const toml::node* n = root.get("set")) {
@@ -417,25 +417,25 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
       std::string text;
       if (v.is_string()) text = *v.value<std::string>();
       else if (v.is_boolean()) text = *v.value<bool>() ? "true" : "false";
-      else if (v.is_integer() || v.is_floating_point()) text = format_number(*v.value<double>());
+      else if (v.is_integer() || v.is_floating_point()) text = io::format_number(*v.value<double>());
       else throw rd.error("[set] " + std::string(k.str()) + " = " + node_text(v) + ": allowed is a number, string or boolean");
       try {
-        apply_setting(d.base, std::string(k.str()) + "=" + text);
-      } catch (const ScenarioError& e) {
+        io::apply_setting(d.base, std::string(k.str()) + "=" + text);
+      } catch (const io::ScenarioError& e) {
         throw rd.error(std::string("[set] ") + e.what());
       }
     }
   }
   for (const auto& s : sets) {
     try {
-      apply_setting(d.base, s);
-    } catch (const ScenarioError& e) {
+      io::apply_setting(d.base, s);
+    } catch (const io::ScenarioError& e) {
       throw StudyError(e.what());
     }
   }
   try {
-    validate_scenario(d.base);
-  } catch (const ScenarioError& e) {
+    io::validate_scenario(d.base);
+  } catch (const io::ScenarioError& e) {
     throw rd.error(std::string("the base scenario with the study's settings: ") + e.what());
   }
 
@@ -530,7 +530,7 @@ nlohmann::json design_json(const StudyDesign& d) {
   j["study"] = d.name;
   j["scenario"] = d.base.name;
   j["overrides"] = d.base.overrides;
-  j["parameters"] = parameters_json(d.base);
+  j["parameters"] = io::parameters_json(d.base);
   j["velocity"] = {{"spin_rate0", d.base.velocity.spin_rate},
                    {"joint_rates0", {d.base.velocity.joint_rates[0], d.base.velocity.joint_rates[1],
                                      d.base.velocity.joint_rates[2]}}};
@@ -588,12 +588,12 @@ void sample_inputs(const StudyDesign& d, std::int64_t i, SampleInputs& out) {
   }
 }
 
-Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in) {
-  Scenario s = d.base;
+io::Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in) {
+  io::Scenario s = d.base;
   auto set_all = [&](const std::string& name, const std::vector<std::string>& tied, double v) {
-    const std::string text = format_number(v);
-    apply_setting(s, name + "=" + text);
-    for (const auto& t : tied) apply_setting(s, t + "=" + text);
+    const std::string text = io::format_number(v);
+    io::apply_setting(s, name + "=" + text);
+    for (const auto& t : tied) io::apply_setting(s, t + "=" + text);
   };
   size_t k = 0;
   for (const auto& ax : d.axes) set_all(ax.name, ax.tied, in.values[k++]);
@@ -619,10 +619,10 @@ std::string describe_design(const StudyDesign& d) {
     os << "  axis          " << ax.name;
     for (const auto& t : ax.tied) os << " (= " << t << ")";
     os << ": " << ax.values.size() << " values, " << axis_scale_name(ax.scale) << ", from "
-       << format_number(ax.values.front()) << " to " << format_number(ax.values.back());
+       << io::format_number(ax.values.front()) << " to " << io::format_number(ax.values.back());
     if (ax.values.size() <= 12) {
       os << " [";
-      for (size_t k = 0; k < ax.values.size(); ++k) os << (k ? ", " : "") << format_number(ax.values[k]);
+      for (size_t k = 0; k < ax.values.size(); ++k) os << (k ? ", " : "") << io::format_number(ax.values[k]);
       os << "]";
     }
     os << "\n";
@@ -633,19 +633,19 @@ std::string describe_design(const StudyDesign& d) {
       os << "  input         " << in.name;
       for (const auto& t : in.tied) os << " (= " << t << ")";
       if (in.distribution == Distribution::normal)
-        os << ": normal, mean " << format_number(in.a) << ", sd " << format_number(in.b) << "\n";
+        os << ": normal, mean " << io::format_number(in.a) << ", sd " << io::format_number(in.b) << "\n";
       else
-        os << ": " << distribution_name(in.distribution) << " on (" << format_number(in.a) << ", " << format_number(in.b)
+        os << ": " << distribution_name(in.distribution) << " on (" << io::format_number(in.a) << ", " << io::format_number(in.b)
            << ")\n";
     }
   }
-  os << "  evaluates     simulation of " << format_number(d.base.sim.t_end) << " s (spin sampled every "
-     << format_number(d.evaluate.spin_sample_spacing) << " s)";
+  os << "  evaluates     simulation of " << io::format_number(d.base.sim.t_end) << " s (spin sampled every "
+     << io::format_number(d.evaluate.spin_sample_spacing) << " s)";
   if (d.evaluate.stability) {
     os << "; equilibrium from " << equilibrium_source_name(d.evaluate.equilibrium);
     if (d.evaluate.equilibrium == EquilibriumSource::simulation)
-      os << " (unsettled runs continued " << format_number(d.evaluate.settle_time) << " s at c_phi = "
-         << format_number(d.evaluate.settle_c_phi) << ", then polished)";
+      os << " (unsettled runs continued " << io::format_number(d.evaluate.settle_time) << " s at c_phi = "
+         << io::format_number(d.evaluate.settle_c_phi) << ", then polished)";
     os << "; linearised stability at the sample's own parameters";
   }
   os << "\n";

@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "softpinch/studies/sampling.hpp"
-#include "softpinch/studies/scenario.hpp"
+#include "softpinch/io/scenario.hpp"
 
 namespace softpinch::studies {
 
@@ -80,7 +80,7 @@ struct StudyDesign {
   std::string name;                 // file stem, e.g. "spin_map"
   std::filesystem::path source;
   std::string description;          // the file's leading comment lines
-  Scenario base;                    // the base scenario with the study's overrides
+  io::Scenario base;                    // the base scenario with the study's overrides
   std::vector<GridAxis> axes;
   DesignMethod method = DesignMethod::monte_carlo;
   std::int64_t replicates = 1;      // R: random points per grid point (1 without random inputs)
@@ -123,7 +123,7 @@ std::vector<double> grid_values(const StudyDesign& d, std::int64_t grid_point);
 // The base scenario with the sample's inputs applied (and their ties). Throws ScenarioError
 // for a value out of a setting's range (a normal draw of k1 below 0). The cross-field rules
 // (validate_scenario: Δx_d below the tip radius, ...) are left to the caller.
-Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in);
+io::Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in);
 
 // The resolved design in words, for --dry-run.
 std::string describe_design(const StudyDesign& d);

@@ -6,7 +6,7 @@
 #include <map>
 #include <memory>
 
-#include "softpinch/studies/output_file.hpp"
+#include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -72,7 +72,7 @@ class ShardRows {
   }
   const std::string& row(std::int64_t k) {
     if (indexed_) in_.seekg(offsets_[static_cast<size_t>(k)]);
-    if (!std::getline(in_, line_)) throw OutputError("cannot read back a row of a shard's samples.csv");
+    if (!std::getline(in_, line_)) throw io::OutputError("cannot read back a row of a shard's samples.csv");
     return line_;
   }
 
@@ -212,20 +212,20 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
   }
 
   // 4. The merged result: design.json, then samples.csv, study.json and basin.csv together.
-  ensure_writable_directory(opt.out);
+  io::ensure_writable_directory(opt.out);
   StudyRunOptions claim;
   claim.dir = opt.out;
   claim.sets = sets;
   claim_study_directory(d, claim);
-  OutputSet out;
-  AtomicFile& csv = out.add(opt.out / "samples.csv");
+  io::OutputSet out;
+  io::AtomicFile& csv = out.add(opt.out / "samples.csv");
   csv << header << "\n";
   std::vector<std::unique_ptr<ShardRows>> readers;
   for (std::int64_t I = 1; I <= N; ++I)
     readers.push_back(std::make_unique<ShardRows>(*by_index[static_cast<size_t>(I - 1)], n, header));
   for (std::int64_t i = 0; i < n; ++i) {
     const std::string& row = readers[static_cast<size_t>(i % N)]->row(i / N);
-    if (samples_csv_index(row) != i) throw OutputError("merge: a shard's samples.csv changed while it was read");
+    if (samples_csv_index(row) != i) throw io::OutputError("merge: a shard's samples.csv changed while it was read");
     csv << row << "\n";
   }
   readers.clear();

@@ -30,7 +30,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "softpinch/studies/interrupt.hpp"
+#include "softpinch/io/interrupt.hpp"
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -163,7 +163,7 @@ class Team {
  private:
   void loop(int t) {
     while (const std::optional<std::int64_t> k = queue_.pop()) {
-      if (interrupted()) break;
+      if (io::interrupted()) break;
       const SampleResult r = evaluate_sample(d_, shard_.sample(*k), workspaces_[static_cast<size_t>(t)]);
       try {
         std::string row = samples_csv_row(d_, r);
@@ -421,7 +421,7 @@ StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int
       MPI_Test(&it->request, &flag, MPI_STATUS_IGNORE);
       it = flag ? sends.erase(it) : std::next(it);
     }
-    if (interrupted() && interrupted_at == Clock::time_point{}) {
+    if (io::interrupted() && interrupted_at == Clock::time_point{}) {
       interrupted_run = true;
       interrupted_at = Clock::now();
       stop(true);
@@ -540,7 +540,7 @@ StudyRunSummary run_worker(const StudyDesign& d, const StudyRunOptions& opt) {
           }
         }
       }
-      if (state == kStateDone && interrupted()) {
+      if (state == kStateDone && io::interrupted()) {
         state = kStateInterrupted;
         queue.cancel();
       }

@@ -9,9 +9,9 @@
 #include <mutex>
 #include <vector>
 
-#include "softpinch/studies/input_text.hpp"
-#include "softpinch/studies/interrupt.hpp"
-#include "softpinch/studies/output_file.hpp"
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -49,7 +49,7 @@ void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
     for (const char* name : {"samples.csv", "study.json", "basin.csv", "design.json"}) {
       std::error_code ec;
       fs::remove(dir / name, ec);
-      if (ec) throw OutputError("cannot remove " + (dir / name).string() + ": " + ec.message());
+      if (ec) throw io::OutputError("cannot remove " + (dir / name).string() + ": " + ec.message());
     }
   }
   if (fs::exists(design)) {
@@ -82,7 +82,7 @@ void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
   j["study_file"] = (ec ? d.source : source).lexically_normal().string();
   j["sets"] = opt.sets;
   if (!opt.shard.whole()) j["shard"] = {{"index", opt.shard.index}, {"count", opt.shard.count}};
-  write_file_atomically(design, j.dump(2) + "\n");
+  io::write_file_atomically(design, j.dump(2) + "\n");
 }
 
 namespace {
@@ -131,7 +131,7 @@ void sort_samples(const fs::path& samples, std::int64_t n) {
   if (sorted) return;
   std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.sample < b.sample; });
   in.clear();
-  AtomicFile out(samples);
+  io::AtomicFile out(samples);
   out << header << "\n";
   std::int64_t last = -1;
   for (const Row& r : rows) {
@@ -140,7 +140,7 @@ void sort_samples(const fs::path& samples, std::int64_t n) {
     line.resize(r.length);
     in.seekg(r.offset);
     in.read(line.data(), r.length);
-    if (!in) throw OutputError("cannot read back " + samples.string());
+    if (!in) throw io::OutputError("cannot read back " + samples.string());
     out << line << "\n";
   }
   out.commit();
@@ -266,9 +266,9 @@ namespace {
 // Creates samples.csv with its header, or checks the header and drops a row cut short, before
 // the finished samples are read back.
 const StudyRunOptions& claimed(const StudyDesign& d, const StudyRunOptions& opt) {
-  ensure_writable_directory(opt.dir);
+  io::ensure_writable_directory(opt.dir);
   claim_study_directory(d, opt);
-  AppendFile check(opt.dir / "samples.csv", samples_csv_header(d));
+  io::AppendFile check(opt.dir / "samples.csv", samples_csv_header(d));
   check.close();
   return opt;
 }
@@ -375,7 +375,7 @@ StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
     parallel_for_dynamic(sum.total, sum.threads, [&](std::int64_t k, int thread) {
       const std::int64_t i = shard.sample(k);
       if (journal.finished(i) || stop.load(std::memory_order_relaxed)) return;
-      if (interrupted()) {
+      if (io::interrupted()) {
         stop = true;
         return;
       }
@@ -408,7 +408,7 @@ StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
 }
 
 nlohmann::json stage_study_results(const StudyDesign& d, const fs::path& samples, const fs::path& dir,
-                                   nlohmann::json run, OutputSet& out) {
+                                   nlohmann::json run, io::OutputSet& out) {
   nlohmann::json statistics = study_statistics(d, samples);
   nlohmann::json j;
   j["study"] = d.name;
@@ -419,7 +419,7 @@ nlohmann::json stage_study_results(const StudyDesign& d, const fs::path& samples
   j["statistics"] = statistics;
   out.add(dir / "study.json") << j.dump(2) << "\n";
   if (!d.axes.empty()) {
-    AtomicFile& basin = out.add(dir / "basin.csv");
+    io::AtomicFile& basin = out.add(dir / "basin.csv");
     std::string h = "grid_point";
     for (const auto& ax : d.axes) h += "," + ax.name;
     h += ",samples,held_fraction,held_se,held_wilson95_low,held_wilson95_high";
@@ -429,7 +429,7 @@ nlohmann::json stage_study_results(const StudyDesign& d, const fs::path& samples
       std::string row = std::to_string(p["grid_point"].get<std::int64_t>());
       auto put = [&](double v) {
         row += ',';
-        row += format_number(v);
+        row += io::format_number(v);
       };
       for (const auto& ax : d.axes) put(p[ax.name].get<double>());
       row += ',';
@@ -458,7 +458,7 @@ StudyRunSummary finish_study(const StudyDesign& d, const StudyRunOptions& opt, S
   run["samples_resumed"] = sum.resumed;
   run["samples_per_second"] = sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0;
   for (auto& [k, v] : extra.items()) run[k] = v;
-  OutputSet out;
+  io::OutputSet out;
   if (sum.shard.whole()) {
     sum.statistics = stage_study_results(d, samples, opt.dir, run, out);
   } else {

@@ -28,7 +28,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "softpinch/studies/output_file.hpp"
+#include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/statistics.hpp"
 #include "softpinch/studies/study_design.hpp"
 
@@ -135,7 +135,7 @@ class StudyJournal {
   StudyShard shard_;
   int status_column_ = 0;
   std::vector<std::uint8_t> done_;  // by sample
-  AppendFile journal_;
+  io::AppendFile journal_;
   std::string batch_;
   int batch_rows_ = 0;
   std::chrono::steady_clock::time_point t0_, last_sync_, last_progress_;
@@ -157,7 +157,7 @@ StudyRunSummary finish_study(const StudyDesign& d, const StudyRunOptions& opt, S
 // a whole study's complete, sorted SAMPLES, staged into OUT as DIR/study.json and
 // DIR/basin.csv. Returns the statistics. Throws StudyError and OutputError.
 nlohmann::json stage_study_results(const StudyDesign& d, const std::filesystem::path& samples,
-                                   const std::filesystem::path& dir, nlohmann::json run, OutputSet& out);
+                                   const std::filesystem::path& dir, nlohmann::json run, io::OutputSet& out);
 
 // The sample index at the start of a samples.csv line, or -1.
 std::int64_t samples_csv_index(std::string_view line);

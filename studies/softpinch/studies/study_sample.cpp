@@ -7,8 +7,8 @@
 
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/observables.hpp"
-#include "softpinch/studies/initial_state.hpp"
-#include "softpinch/studies/input_text.hpp"
+#include "softpinch/io/initial_state.hpp"
+#include "softpinch/io/input_text.hpp"
 
 namespace softpinch::studies {
 
@@ -25,7 +25,7 @@ double spin_rate_at(const Model& m, const StateVector<double>& y, Workspace<doub
 
 void put_number(std::string& out, double v) {
   out += ',';
-  if (std::isfinite(v)) out += format_number(v);
+  if (std::isfinite(v)) out += io::format_number(v);
 }
 
 void put_text(std::string& out, std::string_view s) {
@@ -92,17 +92,17 @@ SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspa
   SampleResult r;
   try {
     sample_inputs(d, i, r.inputs);
-    Scenario s;
+    io::Scenario s;
     try {
       s = sample_scenario(d, r.inputs);
     } catch (const std::exception& e) {
       fail(r, SampleFailure::bad_input, e.what());
       return r;
     }
-    std::optional<InitialState> init;
+    std::optional<io::InitialState> init;
     try {
-      validate_scenario(s);  // e.g. Δx_d of a soft tip beyond its radius: no pose to start from
-      init.emplace(initial_state(s));
+      io::validate_scenario(s);  // e.g. Δx_d of a soft tip beyond its radius: no pose to start from
+      init.emplace(io::initial_state(s));
     } catch (const std::exception& e) {
       fail(r, SampleFailure::pose_not_buildable, e.what());
       return r;

@@ -1,0 +1,241 @@
+// softpinch study: a parameter study (grid, Monte Carlo, Latin hypercube, Sobol) run in
+// parallel and resumably into DIR, with its statistics and maps (docs/studies.md). The
+// command only parses, calls the studies library and prints.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "softpinch/io/exit_codes.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/app/study_maps.hpp"
+#include "softpinch/app/study_replay.hpp"
+#include "softpinch/studies/study_merge.hpp"
+#include "softpinch/studies/study_mpi.hpp"
+#include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::cli {
+
+namespace {
+
+struct StudyArgs {
+  std::string file;
+  std::vector<std::string> sets;
+  std::string out;
+  int threads = 0;
+  long long sample = -1;
+  bool fresh = false, dry_run = false, quiet = false, plot_only = false, no_plot = false, view = false;
+  std::string shard;       // --shard I/N
+  int master_threads = -1;  // --master-threads (MPI rank 0)
+};
+
+// softpinch study merge DIR_1 ... DIR_N --out DIR
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string out, study;
+  bool no_plot = false;
+};
+
+std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
+  std::string s;
+  for (const auto& [k, v] : counts) s += (s.empty() ? "" : ", ") + k + " " + std::to_string(v);
+  return s;
+}
+
+void print_maps(const app::StudyMaps& maps) {
+  for (const auto& p : maps.images) std::printf("  picture       %s\n", p.string().c_str());
+  if (!maps.message.empty()) std::printf("  pictures      not drawn: %s\n", maps.message.c_str());
+}
+
+int run_replay(const studies::StudyDesign& d, const StudyArgs& a, const std::filesystem::path& dir) {
+  const app::SampleReplay replay = app::replay_sample(d, a.sample, dir, {!a.no_plot, a.view, a.quiet});
+  const studies::SampleResult& r = replay.sample;
+  std::printf("softpinch study %s  sample %lld\n", d.name.c_str(), a.sample);
+  const auto names = d.input_names();
+  for (size_t k = 0; k < names.size(); ++k) std::printf("  %-13s %.17g\n", names[k].c_str(), r.inputs.values[k]);
+  std::printf("  row           %s", replay.row.c_str());
+  if (!replay.run) {
+    std::fprintf(stderr, "softpinch: sample %lld has no run to replay: %s\n", a.sample, r.error.c_str());
+    return r.failure == studies::SampleFailure::integration_failed ? io::kExitIntegrationFailed : io::kExitBadInput;
+  }
+  return finish_simulate_run(replay.scenario, *replay.run, a.view);
+}
+
+int run_study_command(const StudyArgs& a) {
+  io::install_interrupt_handlers();
+  if (a.file.empty())
+    throw studies::StudyError("a study is required: softpinch study FILE [options], or softpinch study merge DIR_1 ... "
+                              "DIR_N --out DIR (softpinch study --help)");
+  const studies::MpiLaunch launch = studies::mpi_launch_from_environment();
+  // Under mpirun, only rank 0 prints a dry run, replays or redraws.
+  if (launch.rank > 0 && (a.dry_run || a.sample >= 0 || a.plot_only)) return io::kExitDone;
+  const studies::StudyDesign d = studies::load_study(a.file, a.sets);
+  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / d.name : std::filesystem::path(a.out);
+  for (const auto& w : d.warnings) std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str());
+  if (a.dry_run) {
+    std::printf("%s  would write %s\n", studies::describe_design(d).c_str(), (dir / "samples.csv").string().c_str());
+    return io::kExitDone;
+  }
+  if (a.sample >= 0) return run_replay(d, a, dir);
+  const studies::StudyShard shard = a.shard.empty() ? studies::StudyShard{} : studies::parse_shard(a.shard);
+  if (a.plot_only && !shard.whole())
+    throw studies::StudyError("--plot-only --shard " + a.shard + ": a shard has no maps; merge the shards (softpinch "
+                              "study merge) and draw those");
+  if (a.plot_only) {
+    const app::StudyMaps maps = app::write_study_maps(d, dir, true);
+    std::printf("softpinch study %s  maps redrawn from %s\n", d.name.c_str(), (dir / "samples.csv").string().c_str());
+    print_maps(maps);
+    return io::kExitDone;
+  }
+
+  studies::StudyRunOptions opt;
+  opt.dir = dir;
+  opt.threads = a.threads;
+  opt.fresh = a.fresh;
+  opt.shard = shard;
+  opt.sets = a.sets;
+  opt.master_threads = a.master_threads;
+  const bool tty = isatty(fileno(stderr));
+  if (!a.quiet) {
+    opt.progress_seconds = tty ? 0.5 : 10.0;
+    opt.progress = [tty](const studies::StudyProgress& p) {
+      const double left = p.rate > 0 ? static_cast<double>(p.total - p.done) / p.rate : 0;
+      std::fprintf(stderr, "%s  study  %lld / %lld samples, %.1f/s, ETA %.0f s  [%s]%s", tty ? "\r" : "",
+                   static_cast<long long>(p.done), static_cast<long long>(p.total), p.rate, left,
+                   status_counts(p.counts).c_str(), tty ? "\033[K" : "\n");
+    };
+  }
+#ifdef SOFTPINCH_WITH_MPI
+  const studies::StudyRunSummary sum = launch.launched ? studies::run_study_mpi(d, opt) : studies::run_study(d, opt);
+#else
+  if (launch.ranks > 1)
+    throw studies::StudyError("this softpinch is built without MPI, so each of the " + std::to_string(launch.ranks) +
+                              " ranks would run the whole study into " + dir.string() +
+                              ": refused; rebuild with MPI (docs/studies.md) or run one process");
+  const studies::StudyRunSummary sum = studies::run_study(d, opt);
+#endif
+  if (sum.worker)  // an MPI rank other than 0: rank 0 reports
+    return sum.outcome == studies::StudyOutcome::completed     ? io::kExitDone
+           : sum.outcome == studies::StudyOutcome::interrupted ? io::kExitInterrupted
+                                                               : io::kExitBadInput;
+  if (tty && !a.quiet) std::fprintf(stderr, "\n");
+  if (sum.outcome == studies::StudyOutcome::failed) {
+    std::fprintf(stderr,
+                 "softpinch: error: %s; %lld of %lld samples are finished and kept in %s; run the same command again "
+                 "to continue\n",
+                 sum.message.c_str(), static_cast<long long>(sum.resumed + sum.evaluated),
+                 static_cast<long long>(sum.total), (dir / "samples.csv").string().c_str());
+    return io::kExitBadInput;
+  }
+  if (sum.outcome == studies::StudyOutcome::interrupted) {
+    std::fprintf(stderr,
+                 "softpinch: interrupted: %lld of %lld samples are finished and kept in %s; run the same command "
+                 "again to continue\n",
+                 static_cast<long long>(sum.resumed + sum.evaluated), static_cast<long long>(sum.total),
+                 (dir / "samples.csv").string().c_str());
+    if (sum.abandoned) {  // MPI: a rank is gone (mpirun is ending the job); what is kept is synced
+      std::fflush(nullptr);
+      _exit(io::kExitInterrupted);
+    }
+    return io::kExitInterrupted;
+  }
+  const auto& st = sum.statistics;
+  std::printf("softpinch study %s  (%s), design %s%s\n", d.name.c_str(), d.source.string().c_str(),
+              studies::design_hash(d).c_str(), shard.whole() ? "" : (", shard " + shard.text()).c_str());
+  const std::string ranks = sum.ranks > 1 ? std::to_string(sum.ranks) + " ranks x " : "";
+  std::printf("  samples       %lld (%lld evaluated now, %lld found finished), %s%d threads, %.3g s, %.1f samples/s\n",
+              static_cast<long long>(sum.total), static_cast<long long>(sum.evaluated),
+              static_cast<long long>(sum.resumed), ranks.c_str(), sum.threads, sum.wall_seconds,
+              sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0);
+  if (!shard.whole()) {
+    std::string counts;
+    for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
+    std::printf("  status        %s\n", counts.c_str());
+    std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+    std::printf("  next          softpinch study merge DIR_1 ... DIR_%lld --out DIR, once every shard is finished\n",
+                static_cast<long long>(shard.count));
+    return io::kExitDone;
+  }
+  std::string counts;
+  for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
+  std::printf("  status        %s\n", counts.c_str());
+  auto print_fraction = [](const char* what, const nlohmann::json& p) {
+    std::printf("  basin         %s %.4g +- %.2g (95 %% Wilson %.4g to %.4g; %lld of %lld)\n", what,
+                p["fraction"].get<double>(), p["standard_error"].get<double>(), p["wilson95_low"].get<double>(),
+                p["wilson95_high"].get<double>(), p["successes"].get<long long>(), p["trials"].get<long long>());
+  };
+  print_fraction("held", st["basin_stability"]["held"]);
+  if (st["basin_stability"].contains("held_and_stable"))
+    print_fraction("held & stable", st["basin_stability"]["held_and_stable"]);
+  std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+  if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
+  return io::kExitDone;
+}
+
+int run_merge_command(const MergeArgs& a) {
+  io::install_interrupt_handlers();
+  studies::StudyMergeOptions opt;
+  for (const auto& s : a.shards) opt.shards.emplace_back(s);
+  opt.out = a.out;
+  opt.study_file = a.study;
+  const studies::StudyMergeSummary sum = studies::merge_study_shards(opt);
+  const studies::StudyDesign& d = sum.design;
+  const std::filesystem::path dir(a.out);
+  std::printf("softpinch study merge %s  (%s), design %s\n", d.name.c_str(), d.source.string().c_str(),
+              studies::design_hash(d).c_str());
+  std::printf("  samples       %lld from %lld shards, each sample once, %.3g s\n", static_cast<long long>(sum.samples),
+              static_cast<long long>(sum.shard_count), sum.wall_seconds);
+  const auto& held = sum.statistics["basin_stability"]["held"];
+  std::printf("  basin         held %.4g +- %.2g (95 %% Wilson %.4g to %.4g; %lld of %lld)\n",
+              held["fraction"].get<double>(), held["standard_error"].get<double>(), held["wilson95_low"].get<double>(),
+              held["wilson95_high"].get<double>(), held["successes"].get<long long>(), held["trials"].get<long long>());
+  std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+  if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
+  return io::kExitDone;
+}
+
+}  // namespace
+
+Command add_study_command(CLI::App& app) {
+  auto args = std::make_shared<StudyArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "study", "a parameter study over a grid and/or random inputs, in parallel and resumable; writes "
+               "DIR/samples.csv, DIR/study.json and maps (docs/studies.md)");
+  sub->add_option("study", args->file, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path");
+  sub->add_option("--set", args->sets, "override one setting of the base scenario, NAME=VALUE (repeatable)")
+      ->type_name("NAME=VALUE")
+      ->allow_extra_args(false);
+  sub->add_option("--out", args->out, "output folder (default out/STUDY)")->type_name("DIR");
+  sub->add_option("--threads", args->threads, "threads (default: every core)")->check(CLI::Range(1, 4096));
+  sub->add_flag("--fresh", args->fresh, "discard DIR's earlier results and start over");
+  sub->add_flag("--dry-run", args->dry_run, "print the resolved design and write nothing");
+  sub->add_option("--sample", args->sample, "replay sample I as a simulate run into DIR/sample_I (trajectory, summary, picture) and print its row")
+      ->type_name("I")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--view", args->view, "with --sample: also write the replay's view.html (the run in 3-D)");
+  sub->add_flag("--plot-only", args->plot_only, "redraw the maps from DIR's finished results");
+  sub->add_flag("--no-plot", args->no_plot, "do not draw the maps");
+  sub->add_flag("--quiet", args->quiet, "no progress lines");
+  sub->add_option("--shard", args->shard, "run shard I of N only: the samples i with i mod N = I-1 (job arrays)")
+      ->type_name("I/N");
+  sub->add_option("--master-threads", args->master_threads,
+                  "under mpirun: rank 0's evaluating threads (default --threads; 0: rank 0 only hands out work)")
+      ->check(CLI::Range(0, 4096));
+  auto margs = std::make_shared<MergeArgs>();
+  CLI::App* merge = sub->add_subcommand(
+      "merge", "join the finished shards of a study (--shard I/N runs) into one result, checked: one design, "
+               "every sample once; writes DIR/samples.csv, study.json, basin.csv and maps");
+  merge->add_option("shards", margs->shards, "the shards' folders (DIR_1 ... DIR_N, any order)")->required();
+  merge->add_option("--out", margs->out, "the merged result's folder")->required()->type_name("DIR");
+  merge->add_option("--study", margs->study,
+                    "the study file the shards ran (default: the one their design.json names)")
+      ->type_name("FILE");
+  merge->add_flag("--no-plot", margs->no_plot, "do not draw the maps");
+  return {sub, [args, margs, merge] { return merge->parsed() ? run_merge_command(*margs) : run_study_command(*args); }};
+}
+
+}  // namespace softpinch::cli

@@ -1,0 +1,55 @@
+// softpinch view DIR: the 3-D view of a run, DIR/view.html (studies/softpinch/studies/view.hpp).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "softpinch/io/exit_codes.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/app/view.hpp"
+
+namespace softpinch::cli {
+
+namespace {
+
+struct ViewArgs {
+  std::string dir, out;
+};
+
+int run_view(const ViewArgs& a) {
+  try {
+    if (!app::viewer_available()) {
+      std::fprintf(stderr, "softpinch: error: %s\n", app::viewer_missing_reason().c_str());
+      return io::kExitBadInput;
+    }
+    const app::ViewResult r = app::write_view(std::filesystem::path(a.dir), std::filesystem::path(a.out));
+    std::printf("softpinch view  %s\n", a.dir.c_str());
+    std::printf("  frames        %zu of %zu samples", r.frames, r.samples);
+    if (r.stride > 1) std::printf(" (every %zu-th, and the last)", r.stride);
+    std::printf("\n");
+    if (!r.failure.empty()) std::printf("  ends on       %s\n", r.failure.c_str());
+    std::printf("  wrote         %s (%.2f MB; open it in a browser, it needs no network)\n", r.file.string().c_str(),
+                double(r.bytes) / 1e6);
+    return io::kExitDone;
+  } catch (const app::ViewError& e) {
+    std::fprintf(stderr, "softpinch: error: %s\n", e.what());
+  } catch (const io::OutputError& e) {
+    std::fprintf(stderr, "softpinch: error: %s\n", e.what());
+  }
+  return io::kExitBadInput;
+}
+
+}  // namespace
+
+Command add_view_command(CLI::App& app) {
+  auto args = std::make_shared<ViewArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "view", "write DIR/view.html: an interactive 3-D view of the run in DIR, one file that opens in any browser");
+  sub->add_option("DIR", args->dir, "output folder of `softpinch simulate` (trajectory.csv, summary.json)")
+      ->required()
+      ->type_name("DIR");
+  sub->add_option("--out", args->out, "write the page here instead of DIR/view.html")->type_name("FILE");
+  return {sub, [args] { return run_view(*args); }};
+}
+
+}  // namespace softpinch::cli

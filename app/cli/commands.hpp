@@ -1,0 +1,59 @@
+// The softpinch command line: one file per command, each adding its subcommand here.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "softpinch/app/simulate.hpp"
+#include "softpinch/io/run_limits.hpp"
+#include "softpinch/io/scenario.hpp"
+
+namespace softpinch::cli {
+
+// A command's entry point, run after parsing when its subcommand was chosen.
+using Action = std::function<int()>;
+
+struct Command {
+  CLI::App* app;
+  Action run;
+};
+
+// SCENARIO and --set NAME=VALUE..., shared by every command that reads a scenario.
+struct ScenarioArgs {
+  std::string scenario = "paper";
+  std::vector<std::string> sets;
+};
+void add_scenario_args(CLI::App* sub, ScenarioArgs& args);
+io::Scenario resolve_scenario(const ScenarioArgs& args);
+
+// --out DIR, or out/SCENARIO when it is not given.
+std::filesystem::path output_directory(const std::string& out_option, const io::Scenario& s);
+// Adds --out DIR; an empty DIR (--out "") is a parse error.
+CLI::Option* add_out_option(CLI::App* sub, std::string& out);
+
+// --max-rows N and --max-steps N: the limits of run_limits.hpp, raised by the user.
+struct LimitArgs {
+  std::string max_rows, max_steps;
+};
+void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows);
+io::RunLimits resolve_limits(const LimitArgs& args);
+
+// The report of a finished simulate run on stdout, then its view.html when VIEW (written
+// after the report, as `softpinch view DIR` would); returns the exit code. Shared by
+// `simulate` and `study --sample I`.
+int finish_simulate_run(const io::Scenario& s, const app::SimulateReport& report, bool view);
+
+Command add_simulate_command(CLI::App& app);
+Command add_desired_compression_command(CLI::App& app);
+Command add_parameters_command(CLI::App& app);
+Command add_stability_command(CLI::App& app);
+Command add_equilibrium_command(CLI::App& app);
+Command add_study_command(CLI::App& app);
+Command add_view_command(CLI::App& app);
+Command add_continuation_command(CLI::App& app);
+
+}  // namespace softpinch::cli

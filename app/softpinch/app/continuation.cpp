@@ -1,0 +1,159 @@
+#include "softpinch/app/continuation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "softpinch/observables.hpp"
+#include "softpinch/io/initial_state.hpp"
+#include "softpinch/io/input_text.hpp"
+
+namespace softpinch::app {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The scenario with the setting at VALUE (every field it sets).
+io::Scenario with_value(const io::Scenario& s, const analysis::BranchParameter& param, double value) {
+  io::Scenario t = s;
+  for (const std::string& f : param.fields) io::find_setting(f)->set(t, value);
+  return t;
+}
+
+}  // namespace
+
+std::string_view continuation_status_name(ContinuationStatus s) {
+  switch (s) {
+    case ContinuationStatus::done: return "done";
+    case ContinuationStatus::start_not_converged: return "start_not_converged";
+    case ContinuationStatus::start_not_physical: return "start_not_physical";
+    case ContinuationStatus::setting_not_in_balance: return "setting_not_in_balance";
+    case ContinuationStatus::interrupted: return "interrupted";
+    case ContinuationStatus::failed: return "failed";
+  }
+  return "unknown";
+}
+
+void parse_parameter_range(const std::string& spec, const io::Scenario& s, ContinuationRequest& request) {
+  const std::string shown_spec = "--param " + io::shown(spec);
+  auto bad = [&](const std::string& why) {
+    return io::ScenarioError(shown_spec + ": " + why + "; allowed is NAME=START:STOP with START != STOP");
+  };
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) throw bad("no '='");
+  try {
+    request.parameter = analysis::parse_branch_parameter(spec.substr(0, eq));
+  } catch (const InvalidValue& e) {
+    throw io::ScenarioError(e.what());
+  }
+  const std::string range = spec.substr(eq + 1);
+  const auto colon = range.find(':');
+  if (colon == std::string::npos || range.find(':', colon + 1) != std::string::npos)
+    throw bad("expected START:STOP after '='");
+  const std::optional<double> start = io::parse_number(range.substr(0, colon)), stop = io::parse_number(range.substr(colon + 1));
+  if (!start || !std::isfinite(*start)) throw bad("START '" + io::shown(range.substr(0, colon)) + "' is not a finite number");
+  if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + io::shown(range.substr(colon + 1)) + "' is not a finite number");
+  if (*start == *stop) throw bad("START = STOP");
+  // START builds the initial pose, so the whole scenario must hold there; along the branch
+  // and at STOP only the parameters' own ranges apply (the §4 conditions end the branch).
+  try {
+    io::validate_scenario(with_value(s, request.parameter, *start));
+  } catch (const io::ScenarioError& e) {
+    throw io::ScenarioError(shown_spec + ": START, " + e.what());
+  }
+  try {
+    validate(with_value(s, request.parameter, *stop).params);
+  } catch (const InvalidValue& e) {
+    throw io::ScenarioError(shown_spec + ": STOP, " + e.what());
+  }
+  request.start = *start;
+  request.stop = *stop;
+}
+
+BranchPointReport report_point(const analysis::EquilibriumBranchProblem& problem, const Configuration<double>& X,
+                               double p) {
+  BranchPointReport r;
+  const Model m = problem.model_at(p);
+  r.stability = analysis::analyse_stability(m, X);
+  r.balance_residual = analysis::balance_residual(m, X);
+  Workspace<double> ws;
+  const Observables o = observe(m, make_state(X, Vec5<double>(Vec5<double>::Zero())), ws);
+  r.q = X.q;
+  r.x = X.x;
+  r.quat = X.quat;
+  r.dx1 = o.dx1;
+  r.dx2 = o.dx2;
+  r.dY = o.Y1 - o.Y2;
+  r.dZ = o.Z1 - o.Z2;
+  r.M_hat_error = o.M_hat - m.p.M;
+  return r;
+}
+
+ContinuationResult run_continuation(
+    const ContinuationRequest& request,
+    const std::function<bool(const analysis::BranchPoint<Configuration<double>>&)>& on_point) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  ContinuationResult out;
+  try {
+    const io::Scenario s = with_value(request.scenario, request.parameter, request.start);
+    std::optional<io::InitialState> init;
+    try {
+      init.emplace(io::initial_state(s));
+    } catch (const std::exception& e) {
+      out.status = ContinuationStatus::start_not_physical;
+      out.message = std::string("the initial pose at ") + request.parameter.name + " = " +
+                    io::format_number(request.start) + ": " + e.what();
+      return out;
+    }
+    out.base_model = init->model;
+    out.start = analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
+    if (!out.start.converged) {
+      out.status = ContinuationStatus::start_not_converged;
+      out.message = "the equilibrium at " + request.parameter.name + " = " + io::format_number(request.start) + ": " +
+                    out.start.message;
+      out.wall_seconds = seconds_since(t0);
+      return out;
+    }
+    const analysis::EquilibriumBranchProblem problem(init->model, request.parameter, 0.01, request.phase);
+    if (!analysis::parameter_moves_equilibrium(problem, out.start.X, request.start)) {
+      out.status = ContinuationStatus::setting_not_in_balance;
+      out.message = request.parameter.name +
+                    " does not enter the balance N(X)^T grad V(X) = 0, so X_d does not move with it (a damping, an "
+                    "inertia or a face size); `softpinch stability --sweep` follows such a setting at a fixed X_d";
+      out.wall_seconds = seconds_since(t0);
+      return out;
+    }
+    bool stopped = false;
+    const auto t1 = std::chrono::steady_clock::now();
+    out.branch = analysis::continue_branch(problem, out.start.X, request.start, request.stop, request.options,
+                                           [&](const analysis::BranchPoint<Configuration<double>>& pt) {
+                                             if (on_point && !on_point(pt)) {
+                                               stopped = true;
+                                               return false;
+                                             }
+                                             return true;
+                                           });
+    out.branch_seconds = seconds_since(t1);
+    if (stopped || out.branch.end == analysis::BranchEnd::interrupted) {
+      out.status = ContinuationStatus::interrupted;
+      out.message = "stopped";
+      out.wall_seconds = seconds_since(t0);
+      return out;
+    }
+    for (const auto& pt : out.branch.points) out.reports.push_back(report_point(problem, pt.X, pt.p));
+    for (const auto& sp : out.branch.special) out.special_reports.push_back(report_point(problem, sp.X, sp.p));
+    out.status = ContinuationStatus::done;
+    out.message = std::string(analysis::branch_end_name(out.branch.end)) +
+                  (out.branch.end_detail.empty() ? "" : ": " + out.branch.end_detail);
+  } catch (const std::exception& e) {
+    out.status = ContinuationStatus::failed;
+    out.message = e.what();
+  }
+  out.wall_seconds = seconds_since(t0);
+  return out;
+}
+
+}  // namespace softpinch::app

@@ -1,0 +1,124 @@
+#include "softpinch/app/continuation_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/io/progress.hpp"
+
+namespace softpinch::app {
+
+namespace {
+
+// A positive number of an option, in the toolkit's number grammar.
+double positive_option(const std::string& name, const std::string& text) {
+  const std::optional<double> v = io::parse_number(text);
+  if (!v || !std::isfinite(*v) || !(*v > 0))
+    throw io::ScenarioError(name + " = " + io::shown(text) + ": allowed is a finite number > 0");
+  return *v;
+}
+
+// --ds, --ds-max and --max-steps into OPTIONS.
+void step_options(const ContinuationOptionsText& a, analysis::ContinuationOptions& options) {
+  if (!a.ds_max.empty()) options.ds_max = positive_option("--ds-max", a.ds_max);
+  if (!a.ds.empty()) {
+    options.ds = positive_option("--ds", a.ds);
+    if (!a.ds_max.empty() && options.ds > options.ds_max)
+      throw io::ScenarioError("--ds = " + io::shown(a.ds) + ": allowed is at most --ds-max = " + io::shown(a.ds_max));
+    options.ds_max = std::max(options.ds_max, options.ds);
+  } else {
+    options.ds = std::min(options.ds, options.ds_max);
+  }
+  if (!a.max_steps.empty()) {
+    const std::optional<long long> n = io::parse_count(a.max_steps);
+    if (!n || *n < 1 || *n > 1000000)
+      throw io::ScenarioError("--max-steps = " + io::shown(a.max_steps) +
+                              ": allowed is a whole number from 1 to 1000000");
+    options.max_steps = static_cast<int>(*n);
+  }
+}
+
+}  // namespace
+
+ContinuationRequest continuation_request(const io::Scenario& s, const ContinuationOptionsText& a,
+                                         ContinuationOutputOptions& outputs) {
+  ContinuationRequest req;
+  req.scenario = s;
+  if (a.param.empty()) throw io::ScenarioError("--param: missing; allowed is NAME=START:STOP, e.g. k=3e5:2e4");
+  parse_parameter_range(a.param, req.scenario, req);
+  step_options(a, req.options);
+  req.equilibrium.solver = analysis::parse_solver(a.solver);
+  req.phase = analysis::parse_branch_phase(a.phase);
+  const std::optional<analysis::PhaseCondition> phase_at = analysis::parse_phase_condition(a.phase_at);
+  if (!phase_at)
+    throw io::ScenarioError("--phase-at = " + io::shown(a.phase_at) + ": allowed is midpoint or previous");
+  req.options.phase = *phase_at;
+  const auto& obs = branch_observables();
+  if (std::find(obs.begin(), obs.end(), a.observable) == obs.end()) {
+    std::string list;
+    for (const auto& o : obs) list += (list.empty() ? "" : ", ") + o;
+    throw io::ScenarioError("--observable = " + io::shown(a.observable) + ": allowed is one of " + list);
+  }
+  if (!a.hopf_curve.empty() && a.hopf_curve != "c_phi")
+    throw io::ScenarioError("--hopf-curve " + io::shown(a.hopf_curve) +
+                            ": no Hopf curve is located in it; allowed is c_phi");
+  if (!a.over.empty() && a.hopf_curve.empty())
+    throw io::ScenarioError("--over " + io::shown(a.over) + ": draws the Hopf curve over a study; it needs "
+                            "--hopf-curve c_phi");
+  // The study is read (and its axes checked) before anything runs.
+  if (!a.over.empty()) read_stiffness_damping_map(a.over, req.parameter.name);
+  outputs.observable = a.observable;
+  outputs.hopf_curve = !a.hopf_curve.empty();
+  outputs.over = a.over.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.over);
+  return req;
+}
+
+bool ContinuationReport::ended_early() const {
+  using analysis::BranchEnd;
+  const BranchEnd end = result.branch.end;
+  return end == BranchEnd::corrector_failed || end == BranchEnd::step_too_small || end == BranchEnd::error;
+}
+
+ContinuationReport continuation_into(const ContinuationRequest& req, const ContinuationOutputOptions& opt,
+                                     const std::filesystem::path& dir) {
+  io::install_interrupt_handlers();
+  io::ensure_writable_directory(dir);
+  ContinuationReport report;
+  report.dir = dir;
+  const double span = std::abs(req.stop - req.start);
+  io::Progress progress("continuation " + req.scenario.name + " along " + req.parameter.name, 100, "% of the range",
+                        io::Progress::style_for(opt.quiet));
+  report.result = run_continuation(req, [&](const analysis::BranchPoint<Configuration<double>>& pt) {
+    progress.update(std::min(100.0, 100.0 * std::abs(pt.p - req.start) / span));
+    return !io::interrupted();
+  });
+  progress.finish();
+  io::throw_if_interrupted();
+  const ContinuationResult& result = report.result;
+  if (result.status != ContinuationStatus::done) return report;
+
+  io::OutputSet outputs;
+  report.files = write_continuation_files(outputs, dir, req, result);
+  if (opt.plot) report.plot = plot_bifurcation(outputs, report.files, dir, req, result, opt.observable);
+  else io::retire_picture(outputs, dir / "bifurcation.gp", dir / "bifurcation.png");
+  // The two-parameter curve c_φ*(p): the Hopf point in c_φ at every branch point (the
+  // branch does not depend on c_φ, which V does not contain).
+  if (opt.hopf_curve) {
+    const analysis::EquilibriumBranchProblem problem(result.base_model, req.parameter);
+    std::vector<analysis::CurveInput> inputs;
+    for (const auto& pt : result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
+    report.curve = analysis::damping_hopf_curve(inputs);
+    report.zeros = analysis::hopf_curve_zeros(report.curve);
+    report.curve_files = stage_hopf_curve(outputs, dir, req.parameter.name, report.curve, report.zeros, opt.over,
+                                          opt.plot,
+                                          "softpinch continuation " + req.scenario.name + ": c_phi*(" +
+                                              req.parameter.name + ")");
+  }
+  io::throw_if_interrupted();
+  outputs.commit();
+  return report;
+}
+
+}  // namespace softpinch::app

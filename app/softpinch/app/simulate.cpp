@@ -1,0 +1,212 @@
+#include "softpinch/app/simulate.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "softpinch/io/initial_state.hpp"
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/json_output.hpp"
+#include "softpinch/io/progress.hpp"
+#include "softpinch/io/trajectory_csv.hpp"
+
+namespace softpinch::app {
+
+namespace fs = std::filesystem;
+
+io::Scenario resolve_scenario(const std::string& name, const std::vector<std::string>& sets) {
+  io::Scenario s = io::load_scenario(name);
+  for (const auto& a : sets) io::apply_setting(s, a);
+  io::validate_scenario(s);
+  return s;
+}
+
+io::Scenario simulate_scenario(const std::string& name, const std::vector<std::string>& sets,
+                               const std::string& t_end, const std::string& dt_out, const io::RunLimits& limits) {
+  io::Scenario s = io::load_scenario(name);
+  for (const auto& set : sets) io::apply_setting(s, set);
+  auto apply_option = [&](const char* option, const char* setting, const std::string& value) {
+    try {
+      io::apply_setting(s, std::string(setting) + "=" + value);
+    } catch (const io::ScenarioError&) {
+      throw io::ScenarioError(std::string(option) + " " + io::shown(value) + ": allowed is a finite number > 0");
+    }
+  };
+  if (!t_end.empty()) apply_option("--t-end", "t_end", t_end);
+  if (!dt_out.empty()) apply_option("--dt-out", "dt_out", dt_out);
+  if (!(s.sim.dt_out > 0))
+    throw io::ScenarioError((dt_out.empty() ? std::string("dt_out = 0") : "--dt-out " + io::shown(dt_out)) +
+                            ": allowed is a number > 0 for simulate (the trajectory needs samples)");
+  // A --t-end shorter than the sample spacing the user did not set is --t-end's error.
+  if (!t_end.empty() && dt_out.empty() && s.sim.dt_out > s.sim.t_end)
+    throw io::ScenarioError("--t-end " + io::shown(t_end) + ": allowed is t_end >= dt_out = " +
+                            io::format_number(s.sim.dt_out) + " s (the sample spacing; --dt-out sets it)");
+  if (!t_end.empty() && s.sim.method == Method::rk4 && s.sim.dt_fixed > s.sim.t_end)
+    throw io::ScenarioError("--t-end " + io::shown(t_end) + ": allowed is t_end >= dt = " +
+                            io::format_number(s.sim.dt_fixed) + " s (the rk4 step)");
+  io::validate_scenario(s);
+  io::RunInputs shown_as = io::run_inputs_as_settings(s.sim);
+  if (!t_end.empty()) shown_as.t_end = "--t-end " + io::shown(t_end);
+  if (!dt_out.empty()) shown_as.dt_out = "--dt-out " + io::shown(dt_out);
+  io::check_run_limits(s.sim, shown_as, true, limits);
+  return s;
+}
+
+namespace {
+
+template <class V>
+nlohmann::json array_of(const V& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+std::string failure_line(const SimulationResult& r, const io::TrajectoryWriter& trajectory,
+                         const std::vector<std::string>& summary_non_finite) {
+  std::string line;
+  if (r.status == Status::integration_failed) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "integration failed at t = %.6g s", r.t_end);
+    line = buf;
+    if (r.failed_check != Check::none)
+      line += ": " + std::string(check_name(r.failed_check)) +
+              (r.failure_message.empty() ? "" : " (" + r.failure_message + ")");
+  }
+  std::string where;
+  if (trajectory.non_finite_rows() > 0) {
+    std::string columns;
+    for (const auto& c : trajectory.non_finite_columns()) columns += (columns.empty() ? "" : ", ") + c;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " from t = %.6g s", trajectory.first_non_finite_t());
+    where = "trajectory.csv (" + io::shown(columns) + buf + ")";
+  }
+  if (!summary_non_finite.empty())
+    where += (where.empty() ? "" : " and ") + std::string("summary.json (") + summary_non_finite.front() +
+             (summary_non_finite.size() > 1 ? ", ..." : "") + ")";
+  if (!where.empty())
+    line += (line.empty() ? "integration failed: " : "; ") + std::string("non-finite numbers in ") + where +
+            ", written as nan/inf and listed in summary.json";
+  return line;
+}
+
+}  // namespace
+
+nlohmann::json summary_json(const io::Scenario& s, const SimulationResult& r, const Observables& final_obs,
+                            const Pose& pose, const DesiredCompression& dxd) {
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["scenario_file"] = s.source.string();
+  j["overrides"] = s.overrides;
+  j["status"] = std::string(status_name(r.status));
+  j["failed_check"] = std::string(check_name(r.failed_check));  // "none" unless integration_failed
+  j["failure_message"] = r.failure_message;
+  j["t_end"] = r.t_end;
+  j["steps"] = r.steps;
+  j["rejected_steps"] = r.rejected_steps;
+  j["rhs_evaluations"] = r.rhs_evaluations;
+  j["wall_seconds"] = r.wall_seconds;
+  j["energy_initial"] = r.energy_initial;
+  j["energy_final"] = r.energy_final;
+  j["dissipated"] = r.dissipated;
+  j["energy_identity_error"] = r.energy_identity_error;
+  j["max_energy_increase"] = r.max_energy_increase;
+  j["max_constraint_residual"] = r.max_constraint_residual;
+  j["max_rim_angle_deg"] = r.max_rim_angle_deg;
+  j["desired_compression"] = {dxd.dx1, dxd.dx2};
+  j["desired_force"] = dxd.F;
+  j["integrator"] = {{"method", s.sim.method == Method::rk4 ? "rk4" : "dopri5"},
+                     {"rtol", s.sim.control.rtol},
+                     {"atol", s.sim.control.atol},
+                     {"dt", s.sim.dt_fixed}};
+  j["initial_pose"] = {{"q", array_of(pose.X.q)},
+                       {"x", array_of(pose.X.x)},
+                       {"quaternion", array_of(pose.X.quat)},
+                       {"newton_iterations", pose.iterations},
+                       {"newton_residual", pose.residual}};
+  j["parameters"] = io::parameters_json(s);
+  j["final"] = io::state_json(final_obs);
+  j["final"]["energy"] = final_obs.energy;
+  j["final"]["paper_dP_W"] = final_obs.paper_potential;
+  return j;
+}
+
+io::PlotResult plot_transients(io::OutputSet& set, io::AtomicFile& csv, const fs::path& out_dir, double dxd1,
+                               double dxd2, double mass, const std::string& title) {
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1500,900 font 'Sans,10'\n"
+     << "set output image\n"
+     << "set datafile separator ','\n"
+     << "set key autotitle columnhead noenhanced\n"
+     << "f = trajectory\n"
+     << "set multiplot layout 2,3 title " << io::gnuplot_quoted(title) << " noenhanced\n"
+     << "set grid\nset xlabel 't [s]'\nset key top right\n"
+     << "set offsets 0, 0, graph 0.05, graph 0.05  # reference lines clear of the border\n"
+     << "set ylabel '[mm]'\nset title 'contact differences'\n"
+     << "plot f using 't':(1e3*column('dY')) with lines lw 2 title 'Y1 - Y2', "
+        "f using 't':(1e3*column('dZ')) with lines lw 2 title 'Z1 - Z2'\n"
+     << "set title 'tip compressions'\n"
+     << "plot f using 't':(1e3*column('dx1')) with lines lw 2 title 'dx1', "
+        "f using 't':(1e3*column('dx2')) with lines lw 2 title 'dx2', "
+     << 1e3 * dxd1 << " with lines dt 2 lc rgb 'black' title 'dx_d1', " << 1e3 * dxd2
+     << " with lines dt 3 lc rgb 'gray40' title 'dx_d2'\n"
+     << "set ylabel '[rad/s]'\nset title 'spin rate e_x^T omega_s'\n"
+     << "plot f using 't':'spin_rate' with lines lw 2 title 'spin rate'\n"
+     << "set ylabel '[kg]'\nset title 'mass estimate'\n"
+     << "plot f using 't':'M_hat' with lines lw 2 title 'M_hat', " << mass
+     << " with lines dt 2 lc rgb 'black' title 'M'\n"
+     << "set ylabel '[J]'\nset title 'energy E and the paper''s dP + W'\n"
+     << "plot f using 't':'E' with lines lw 2 title 'E', f using 't':'paper_dP_W' with lines lw 2 title 'dP + W'\n"
+     << "set ylabel '[deg]'\nset title 'contact angles from the link axes'\n"
+     << "plot f using 't':'rim1_deg' with lines lw 2 title 'finger 1', "
+        "f using 't':'rim2_deg' with lines lw 2 title 'finger 2', 90 with lines dt 2 lc rgb 'red' title 'rim'\n"
+     << "unset multiplot\n";
+  return io::draw_picture(set, out_dir / "transients.gp", "# Transient responses (like the paper's Fig. 5).\n",
+                          {{"trajectory", csv}}, out_dir / "transients.png", gp.str());
+}
+
+SimulateReport simulate_into(const io::Scenario& s, const fs::path& dir, const SimulateOptions& options) {
+  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
+  io::install_interrupt_handlers();
+  if (options.view && !viewer_available()) throw ViewError(viewer_missing_reason());
+  const io::InitialState init = io::initial_state(s);
+  const Model& model = init.model;
+  io::ensure_writable_directory(dir);
+
+  // Every output is staged and renamed at the end, together, or not at all.
+  io::OutputSet outputs;
+  io::AtomicFile& trajectory_file = outputs.add(dir / "trajectory.csv");
+  io::TrajectoryWriter trajectory(trajectory_file);
+  Workspace<double> ws;
+  io::Progress progress("simulate " + s.name + " t =", s.sim.t_end, "s", io::Progress::style_for(options.quiet));
+  SimulateReport report;
+  report.dir = dir;
+  report.run = simulate(model, init.y0, s.sim, [&](double t, const StateVector<double>& y) {
+    io::throw_if_interrupted();
+    trajectory.write(t, observe(model, y, ws));
+    progress.update(t);
+  });
+  progress.finish();
+  io::throw_if_interrupted();
+  const SimulationResult& r = report.run;
+
+  report.final_state = observe(model, r.final_state, ws);
+  report.dxd = model.dxd;
+  nlohmann::json summary = summary_json(s, r, report.final_state, init.pose, model.dxd);
+  nlohmann::json traj_flags = {{"rows", trajectory.non_finite_rows()}, {"columns", trajectory.non_finite_columns()}};
+  if (trajectory.non_finite_rows() > 0) traj_flags["first_t"] = trajectory.first_non_finite_t();
+  summary["trajectory_non_finite"] = traj_flags;
+  const std::vector<std::string> non_finite = io::write_json(outputs.add(dir / "summary.json"), summary);
+
+  if (options.plot)
+    report.plot = plot_transients(outputs, trajectory_file, dir, model.dxd.dx1, model.dxd.dx2, s.params.M,
+                                  "softpinch simulate " + s.name + ": " + std::string(status_name(r.status)));
+  else
+    io::retire_picture(outputs, dir / "transients.gp", dir / "transients.png");
+  io::throw_if_interrupted();
+  outputs.commit();
+
+  report.failure = failure_line(r, trajectory, non_finite);
+  return report;
+}
+
+}  // namespace softpinch::app

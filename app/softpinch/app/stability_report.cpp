@@ -1,0 +1,285 @@
+#include "softpinch/app/stability_report.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "softpinch/observables.hpp"
+#include "softpinch/pose.hpp"
+#include "softpinch/app/hopf_files.hpp"
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/json_output.hpp"
+#include "softpinch/io/number_format.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/io/progress.hpp"
+
+namespace softpinch::app {
+
+namespace {
+
+// Settings whose Hopf point --hopf locates: the closed loop is affine in each, and the spin
+// mode's crossing is what is asked for.
+constexpr std::string_view kHopfParameters[] = {"c_phi"};
+
+std::string joined(const auto& names) {
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+  return list;
+}
+
+nlohmann::json complex_json(std::complex<double> z) { return {z.real(), z.imag()}; }
+
+Model with_value(const Model& m, const std::string& name, double v) {
+  io::Scenario tmp;
+  tmp.params = m.p;
+  io::find_setting(name)->set(tmp, v);
+  return Model(tmp.params, m.q0);
+}
+
+std::string sweep_script(const io::Scenario& s, const Sweep& sweep) {
+  std::ostringstream g;
+  g << "set terminal pngcairo size 1400,600 font 'Sans,10'\nset output image\n"
+    << "set datafile separator ','\nset multiplot layout 1,2 title "
+    << io::gnuplot_quoted("softpinch stability " + s.name + ": sweep of " + sweep.name) << " noenhanced\nset grid\n"
+    << (sweep.log ? "set logscale x\n" : "") << "set xlabel " << io::gnuplot_quoted(sweep.name) << " noenhanced\n"
+    << "set xrange [" << sweep.start << ":" << sweep.stop << "]\nset cbrange ["
+    << (sweep.log ? std::log10(sweep.start) : sweep.start) << ":" << (sweep.log ? std::log10(sweep.stop) : sweep.stop)
+    << "]\n"
+    << "set format x '%g'\nset ylabel 'damping ratio zeta of the spin mode (|zeta|, log)'\nset key top left\n"
+    << "set logscale y\nset format y '%g'\n"
+    << "plot sweep using 1:(abs($9)) every ::1 with linespoints pt 7 ps 0.6 lw 2 title '|zeta|', "
+    << "'' using 1:($9 < 0 ? abs($9) : 1/0) every ::1 with points pt 6 ps 1.5 lc rgb 'red' title 'zeta < 0 (growing)', "
+    << "1 with lines dt 2 lc rgb 'black' title 'critical damping'\n"
+    << "unset logscale x\nunset logscale y\nset autoscale x\nset xlabel 'Re lambda [1/s]'\nset ylabel 'Im lambda [1/s]'\n"
+    << "set cblabel " << io::gnuplot_quoted((sweep.log ? "log10 " : "") + sweep.name) << " noenhanced\n"
+    << "plot eigenvalues using 3:4:(" << (sweep.log ? "log10($1)" : "$1")
+    << ") every ::1 with points pt 7 ps 0.5 palette notitle\n"
+    << "unset multiplot\n";
+  return g.str();
+}
+
+// The equilibrium to linearise at: the scenario's X_d, or --at a stored one, polished.
+analysis::Equilibrium equilibrium_for(const StabilityRequest& req, const Model& model, const Pose& pose) {
+  // Nothing is staged yet: an interrupt may end the process at once.
+  const io::EndAtOnceOnInterrupt end_at_once;
+  const bool from_pose = req.at.empty();
+  const analysis::Equilibrium eq = from_pose ? analysis::find_equilibrium(model, pose.X, req.options)
+                                             : analysis::polish_equilibrium(model, read_configuration(req.at), req.options);
+  // A starting point outside the physical region is bad input.
+  if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
+    throw io::ScenarioError((from_pose ? "equilibrium" : "--at " + io::shown(req.at)) + ": " + eq.message);
+  return eq;
+}
+
+// The sweep's two CSV files and picture, staged in OUTPUTS; rows are written as they are
+// computed.
+void stage_sweep(const StabilityRequest& req, const Model& model, const Configuration<double>& X,
+                 const std::filesystem::path& dir, io::OutputSet& outputs, StabilityResult& result) {
+  const Sweep& sweep = *req.sweep;
+  const std::filesystem::path csv = dir / "stability_sweep.csv", eig = dir / "stability_sweep_eigenvalues.csv";
+  result.sweep_files = {csv, eig};
+  io::AtomicFile& out = outputs.add(csv);
+  io::AtomicFile& out_eig = outputs.add(eig);
+  io::NumberWriter num(12);
+  out << sweep.name
+      << ",verdict,zero_count,spectral_abscissa,spin_re,spin_im,spin_frequency_hz,spin_natural_frequency_hz,"
+         "spin_damping_ratio,spin_share,jacobian_fd_error\n";
+  out_eig << sweep.name << ",index,re,im\n";
+  io::Progress progress("stability sweep of " + sweep.name, sweep.count, "values", io::Progress::style_for(req.quiet));
+  for (int k = 0; k < sweep.count; ++k) {
+    io::throw_if_interrupted();
+    const double v = sweep.value(k);
+    const analysis::StabilityReport r = analysis::analyse_stability(with_value(model, sweep.name, v), X);
+    const std::string value = num(v);
+    out << value << "," << analysis::verdict_name(r.verdict) << "," << std::to_string(r.zero_count) << ","
+        << num(r.spectral_abscissa) << "," << num(r.spin.eigenvalue.real()) << "," << num(r.spin.eigenvalue.imag())
+        << "," << num(r.spin.frequency_hz) << "," << num(r.spin.natural_frequency_hz) << ","
+        << num(r.spin.damping_ratio) << "," << num(r.spin.spin_share) << "," << num(r.jacobian_fd_error) << "\n";
+    for (int i = 0; i < analysis::kNz; ++i)
+      out_eig << value << "," << std::to_string(i) << "," << num(r.eigenvalues[i].real()) << ","
+              << num(r.eigenvalues[i].imag()) << "\n";
+    progress.update(k + 1);
+  }
+  progress.finish();
+  result.sweep_non_finite = num.non_finite();
+  if (!req.plot) {
+    io::retire_picture(outputs, dir / "stability_sweep.gp", dir / "stability_sweep.png");
+    return;
+  }
+  result.plot = io::draw_picture(outputs, dir / "stability_sweep.gp",
+                                 "# Spin mode and spectrum across " + sweep.name + ".\n",
+                                 {{"sweep", out}, {"eigenvalues", out_eig}}, dir / "stability_sweep.png",
+                                 sweep_script(req.scenario, sweep));
+}
+
+}  // namespace
+
+double Sweep::value(int k) const {
+  if (count == 1) return start;
+  const double s = static_cast<double>(k) / (count - 1);
+  return log ? start * std::pow(stop / start, s) : start + (stop - start) * s;
+}
+
+const std::vector<std::string>& sweepable_settings() {
+  static const std::vector<std::string> names = {"c_phi",    "c1",       "c2",   "c20",  "c_delta1", "c_delta2",
+                                                 "I_XX",     "I_YY",     "I_ZZ", "I_XX21", "I_YY11", "I_YY21"};
+  return names;
+}
+
+Sweep parse_sweep(const std::string& spec, const io::Scenario& s) {
+  const std::string shown_spec = "--sweep " + io::shown(spec);
+  auto bad = [&](const std::string& why) {
+    return io::ScenarioError(shown_spec + ": " + why + "; allowed is NAME=START:STOP:N[:log] with 1 <= N <= " +
+                             std::to_string(kMaxSweepValues) + " (log needs 0 < START, STOP)");
+  };
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) throw bad("no '='");
+  Sweep sw;
+  sw.name = spec.substr(0, eq);
+  const auto& sweepable = sweepable_settings();
+  if (std::find(sweepable.begin(), sweepable.end(), sw.name) == sweepable.end())
+    throw io::ScenarioError(shown_spec + ": '" + io::shown(sw.name) +
+                            "' cannot be swept at a fixed equilibrium; allowed are " + joined(sweepable));
+  std::vector<std::string> parts;
+  std::stringstream ss(spec.substr(eq + 1));
+  for (std::string part; std::getline(ss, part, ':');) parts.push_back(part);
+  if (parts.size() < 3 || parts.size() > 4) throw bad("expected 3 or 4 fields after '='");
+  // The number grammar of every option (input_text.hpp).
+  const std::optional<double> start = io::parse_number(parts[0]), stop = io::parse_number(parts[1]);
+  if (!start || !std::isfinite(*start)) throw bad("START '" + io::shown(parts[0]) + "' is not a finite number");
+  if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + io::shown(parts[1]) + "' is not a finite number");
+  const std::optional<long long> count = io::parse_count(parts[2]);
+  if (!count) throw bad("N '" + io::shown(parts[2]) + "' is not a whole number");
+  if (parts.size() == 4) {
+    if (parts[3] != "log") throw bad("the fourth field '" + io::shown(parts[3]) + "' is not 'log'");
+    sw.log = true;
+  }
+  if (*count < 1 || *count > kMaxSweepValues) throw bad("N = " + io::shown(parts[2]));
+  sw.start = *start;
+  sw.stop = *stop;
+  sw.count = static_cast<int>(*count);
+  if (sw.log && !(sw.start > 0 && sw.stop > 0)) throw bad("log spacing needs START, STOP > 0");
+  // Every value against the setting's bounds and the scenario's rules.
+  const io::Setting* setting = io::find_setting(sw.name);
+  for (int k = 0; k < sw.count; ++k) {
+    io::Scenario t = s;
+    const double v = sw.value(k);
+    setting->set(t, v);
+    try {
+      if (!std::isfinite(v)) throw io::ScenarioError(sw.name + " = " + io::format_number(v));
+      io::validate_scenario(t);
+    } catch (const io::ScenarioError& e) {
+      throw io::ScenarioError(shown_spec + ": value " + std::to_string(k + 1) + " of " + std::to_string(sw.count) +
+                              ", " + e.what());
+    }
+  }
+  return sw;
+}
+
+void check_hopf_parameter(const std::string& name) {
+  for (auto n : kHopfParameters)
+    if (n == name) return;
+  throw io::ScenarioError("--hopf " + io::shown(name) + ": no Hopf point is located in '" + io::shown(name) +
+                          "'; allowed is " + joined(kHopfParameters));
+}
+
+Configuration<double> read_configuration(const std::filesystem::path& path) {
+  const std::string at = "--at " + io::shown(path.string());
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw io::ScenarioError(at + ": is a folder; allowed is a file, an equilibrium.json (or a summary.json, "
+                            "its final state)");
+  if (!std::filesystem::exists(path, ec)) throw io::ScenarioError(at + ": no such file");
+  std::ifstream in(path);
+  if (!in) throw io::ScenarioError(at + ": cannot read the file: " + std::strerror(errno));
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw io::ScenarioError(at + ": not JSON (" + io::shown(e.what(), 120) + ")");
+  }
+  const nlohmann::json& b = j.contains("q") ? j : (j.contains("final") ? j["final"] : j);
+  Configuration<double> X;
+  try {
+    for (int i = 0; i < 3; ++i) X.q[i] = b.at("q").at(i).get<double>();
+    for (int i = 0; i < 3; ++i) X.x[i] = b.at("x").at(i).get<double>();
+    for (int i = 0; i < 4; ++i) X.quat[i] = b.at("quaternion").at(i).get<double>();
+  } catch (const nlohmann::json::exception&) {
+    throw io::ScenarioError(at + ": needs q [3], x [3] and quaternion [4] at the top or under \"final\"");
+  }
+  return X;
+}
+
+nlohmann::json stability_json(const analysis::StabilityReport& r) {
+  nlohmann::json ev = nlohmann::json::array(), vec = nlohmann::json::array();
+  for (int i = 0; i < analysis::kNz; ++i) {
+    ev.push_back(complex_json(r.eigenvalues[i]));
+    nlohmann::json col = nlohmann::json::array();
+    for (int k = 0; k < analysis::kNz; ++k) col.push_back(complex_json(r.eigenvectors(k, i)));
+    vec.push_back(col);
+  }
+  return {{"eigenvalues", ev},
+          {"eigenvectors", vec},
+          {"state_order", "dq11 dq20 dq21 dx dy dz dthX dthY dthZ | nu: dq11 dq20 dq21 u_X omega_X"},
+          {"zero_count", r.zero_count},
+          {"zero_tolerance", r.zero_tolerance},
+          {"verdict", std::string(analysis::verdict_name(r.verdict))},
+          {"spectral_abscissa", r.spectral_abscissa},
+          {"spin_mode",
+           {{"eigenvalue", complex_json(r.spin.eigenvalue)},
+            {"partner", complex_json(r.spin.partner)},
+            {"frequency_hz", r.spin.frequency_hz},
+            {"natural_frequency_hz", r.spin.natural_frequency_hz},
+            {"damping_ratio", r.spin.damping_ratio},
+            {"spin_share", r.spin.spin_share},
+            {"overdamped", r.spin.eigenvalue.imag() == 0 && r.spin.damping_ratio > 1}}},
+          {"jacobian_fd_error", r.jacobian_fd_error},
+          {"rest_residual", r.rest_residual}};
+}
+
+StabilityResult stability_into(const StabilityRequest& req, const std::filesystem::path& dir) {
+  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
+  io::install_interrupt_handlers();
+  const io::Scenario& s = req.scenario;
+  const Pose pose = build_initial_pose(s.params, io::resolved_pose(s));
+  const Model model(s.params, pose.X.q);
+  if (!req.at.empty()) read_configuration(req.at);
+  io::ensure_writable_directory(dir);
+
+  StabilityResult result;
+  result.dir = dir;
+  result.equilibrium = equilibrium_for(req, model, pose);
+  const analysis::Equilibrium& eq = result.equilibrium;
+  result.equilibrium_source = req.at.empty() ? "minimising movement (" + eq.solver + ")" : req.at;
+  if (!eq.converged) return result;
+  result.report = [&] {
+    const io::EndAtOnceOnInterrupt end_at_once;
+    return analysis::analyse_stability(model, eq.X);
+  }();
+
+  io::OutputSet outputs;
+  Workspace<double> ws;
+  const Observables o = observe(model, make_state(eq.X, Vec5<double>(Vec5<double>::Zero())), ws);
+  nlohmann::json& j = result.json;
+  j = stability_json(*result.report);
+  j["scenario"] = s.name;
+  j["equilibrium"] = io::state_json(o);
+  j["equilibrium"]["balance_residual"] = eq.balance_residual;
+  j["equilibrium"]["source"] = result.equilibrium_source;
+  j["parameters"] = io::parameters_json(s);
+  // The Hopf point at the same equilibrium (V has no c_phi: X stays an equilibrium for all).
+  if (req.hopf) {
+    result.hopf = analysis::locate_damping_hopf(model, eq.X);
+    j["hopf"] = hopf_json(*result.hopf);
+  }
+  result.json_non_finite = io::write_json(outputs.add(dir / "stability.json"), j);
+  if (req.sweep) stage_sweep(req, model, eq.X, dir, outputs, result);
+  io::throw_if_interrupted();
+  outputs.commit();
+  return result;
+}
+
+}  // namespace softpinch::app

@@ -1,0 +1,82 @@
+// `softpinch stability` as a library call: the linearised closed loop at an equilibrium
+// (MODEL.md §13), a sweep of a setting that leaves the equilibrium where it is, and the
+// Hopf point c_φ* of the spin mode (analysis/hopf.hpp); written to DIR/stability.json and
+// the sweep's CSV files and picture.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "softpinch/analysis/equilibrium.hpp"
+#include "softpinch/analysis/hopf.hpp"
+#include "softpinch/analysis/stability.hpp"
+#include "softpinch/io/gnuplot.hpp"
+#include "softpinch/io/scenario.hpp"
+
+namespace softpinch::app {
+
+// A sweep NAME=START:STOP:N[:log] of one setting at the fixed equilibrium.
+struct Sweep {
+  std::string name;
+  double start = 0, stop = 0;
+  int count = 0;
+  bool log = false;
+  double value(int k) const;  // the k-th of the N values
+};
+
+// The most values a sweep may have.
+inline constexpr int kMaxSweepValues = 100000;
+
+// The settings a sweep may vary: those that enter the dynamics but not V, so that sweeping
+// them leaves X_d where it is.
+const std::vector<std::string>& sweepable_settings();
+
+// Parses NAME=START:STOP:N[:log] and checks every value it will use against NAME's bounds
+// (on the scenario S), so a bad range is refused before anything is written. Throws
+// ScenarioError naming --sweep, the text and the rule.
+Sweep parse_sweep(const std::string& spec, const io::Scenario& s);
+
+// The settings whose Hopf point is located (--hopf NAME): c_phi. Throws ScenarioError.
+void check_hopf_parameter(const std::string& name);
+
+// A stored equilibrium: q, x, quaternion at the top (equilibrium.json) or under "final" (a
+// simulation's summary.json). Throws ScenarioError naming --at and the file.
+Configuration<double> read_configuration(const std::filesystem::path& path);
+
+struct StabilityRequest {
+  io::Scenario scenario;               // checked
+  analysis::EquilibriumOptions options;
+  std::string at;                      // a stored equilibrium to polish (--at), or "": the scenario's X_d
+  std::optional<Sweep> sweep;          // parse_sweep's
+  bool hopf = false;                   // locate c_phi*
+  bool plot = true;                    // draw the sweep's picture
+  bool quiet = false;                  // no progress line on stderr
+};
+
+struct StabilityResult {
+  std::filesystem::path dir;
+  analysis::Equilibrium equilibrium;
+  std::string equilibrium_source;      // "minimising movement (ipopt)", or the --at file
+  // Set when the equilibrium converged; otherwise nothing is written and the command says so.
+  std::optional<analysis::StabilityReport> report;
+  std::optional<analysis::DampingHopf> hopf;
+  std::optional<io::PlotResult> plot;  // the sweep's picture, when drawn or tried
+  std::vector<std::filesystem::path> sweep_files;  // stability_sweep.csv and _eigenvalues.csv
+  std::vector<std::string> json_non_finite;       // pointers of non-finite numbers in stability.json
+  long sweep_non_finite = 0;                      // non-finite numbers in the sweep's CSVs
+  nlohmann::json json;                            // stability.json as written
+};
+
+// stability.json's block of one linearisation.
+nlohmann::json stability_json(const analysis::StabilityReport& r);
+
+// Finds the equilibrium, linearises there and writes the outputs, all committed together.
+// Inputs are checked first (the pose, the --at file, the folder). Installs the interrupt
+// handlers. Throws ScenarioError, PoseError, OutputError and io::Interrupted.
+StabilityResult stability_into(const StabilityRequest& request, const std::filesystem::path& dir);
+
+}  // namespace softpinch::app

@@ -1,0 +1,24 @@
+#include "softpinch/app/study_replay.hpp"
+
+#include <string>
+
+namespace softpinch::app {
+
+SampleReplay replay_sample(const studies::StudyDesign& d, std::int64_t i, const std::filesystem::path& study_dir,
+                           const SimulateOptions& options) {
+  if (i >= d.sample_count())
+    throw studies::StudyError("--sample " + std::to_string(i) + ": allowed is 0 to " +
+                              std::to_string(d.sample_count() - 1));
+  SampleReplay replay;
+  studies::SampleWorkspace w;
+  replay.sample = studies::evaluate_sample(d, i, w);
+  replay.row = studies::samples_csv_row(d, replay.sample);
+  if (!replay.sample.simulated) return replay;
+  replay.scenario = studies::sample_scenario(d, replay.sample.inputs);
+  replay.scenario.name = d.name + "_sample_" + std::to_string(i);
+  io::validate_scenario(replay.scenario);
+  replay.run = simulate_into(replay.scenario, study_dir / ("sample_" + std::to_string(i)), options);
+  return replay;
+}
+
+}  // namespace softpinch::app

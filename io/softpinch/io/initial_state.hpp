@@ -1,0 +1,25 @@
+// From a scenario to what a run starts from: the pose of MODEL.md §15, the model (whose
+// controller references q(0)), and the initial state with the scenario's velocities.
+// `simulate`, the equilibrium commands and every study sample start here, so a study row
+// and a `simulate` run with the same inputs begin from the same bits.
+#pragma once
+
+#include "softpinch/closed_loop.hpp"
+#include "softpinch/model.hpp"
+#include "softpinch/pose.hpp"
+#include "softpinch/io/scenario.hpp"
+
+namespace softpinch::io {
+
+struct InitialState {
+  Pose pose;
+  Model model;
+  Vec5<double> nu0;          // free velocities at t = 0 (initial_free_velocity)
+  StateVector<double> y0;    // make_state(pose.X, nu0)
+};
+
+// Throws PoseError (pose not buildable or not physical, spin rate not settable) and
+// InvalidValue (parameters).
+InitialState initial_state(const Scenario& s);
+
+}  // namespace softpinch::io

@@ -1,0 +1,36 @@
+// JSON pieces shared by the commands' outputs, and writing a file in one piece.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "softpinch/observables.hpp"
+#include "softpinch/simulator.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/io/scenario.hpp"
+
+namespace softpinch::io {
+
+// Every setting of the scenario as used ("desired" compressions resolved to numbers).
+nlohmann::json parameters_json(const Scenario& s);
+
+// The state block shared by summary.json and equilibrium.json: q, x, quaternion [w, x, y, z]
+// body to frame, v (MODEL.md §8 order, ω in body components), dx, dY, dZ, M_hat, spin_rate.
+nlohmann::json state_json(const Observables& o);
+
+// JSON has no NaN or infinity (nlohmann would write null). Every non-finite number of J
+// becomes the string "nan", "inf" or "-inf"; returns their JSON pointers ("/final/energy").
+std::vector<std::string> flag_non_finite(nlohmann::json& j);
+
+// J into a staged file of the command's OutputSet, with its non-finite numbers flagged:
+// the key "non_finite" lists their pointers (empty when every number is finite). Returns
+// that list, so the command can say so and set its exit code.
+std::vector<std::string> write_json(AtomicFile& file, nlohmann::json j);
+
+// J written on its own, whole (AtomicFile committed at once), flagged as write_json does.
+std::vector<std::string> write_json_file(const std::filesystem::path& path, const nlohmann::json& j);
+
+}  // namespace softpinch::io

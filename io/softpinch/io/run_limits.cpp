@@ -1,0 +1,54 @@
+#include "softpinch/io/run_limits.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "softpinch/io/input_text.hpp"
+#include "softpinch/io/scenario.hpp"
+
+namespace softpinch::io {
+
+namespace {
+std::string count_text(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, n < 1e7 ? "%.0f" : "%.3g", n);
+  return buf;
+}
+std::string bytes_text(double b) {
+  char buf[32];
+  if (b >= 1e12) std::snprintf(buf, sizeof buf, "%.3g TB", b / 1e12);
+  else if (b >= 1e9) std::snprintf(buf, sizeof buf, "%.3g GB", b / 1e9);
+  else std::snprintf(buf, sizeof buf, "%.3g MB", b / 1e6);
+  return buf;
+}
+}  // namespace
+
+RunInputs run_inputs_as_settings(const SimulationOptions& sim) {
+  return {"t_end = " + format_number(sim.t_end), "dt_out = " + format_number(sim.dt_out),
+          "dt = " + format_number(sim.dt_fixed), "h_max = " + format_number(sim.control.h_max)};
+}
+
+void check_run_limits(const SimulationOptions& sim, const RunInputs& in, bool writes_rows, const RunLimits& limits) {
+  if (writes_rows && sim.dt_out > 0) {
+    const double rows = std::floor(sim.t_end / sim.dt_out) + 2;
+    if (!(rows <= limits.max_rows))
+      throw ScenarioError(in.t_end + " with " + in.dt_out + ": " + count_text(rows) + " trajectory rows (about " +
+                          bytes_text(rows * kBytesPerTrajectoryRow) + "), more than the limit of " +
+                          count_text(limits.max_rows) + "; raise dt_out, lower t_end, or raise the limit with --max-rows");
+  }
+  const bool rk4 = sim.method == Method::rk4;
+  const double steps = std::ceil(sim.t_end / (rk4 ? sim.dt_fixed : sim.control.h_max));
+  if (!(steps <= limits.max_steps))
+    throw ScenarioError(in.t_end + " with " + (rk4 ? in.dt : in.h_max) + ": " + (rk4 ? "" : "at least ") +
+                        count_text(steps) + " integration steps (" + (rk4 ? "rk4, t_end/dt" : "dopri5, t_end/h_max") +
+                        "), more than the limit of " + count_text(limits.max_steps) +
+                        "; lower t_end, or raise the limit with --max-steps");
+}
+
+double parse_limit(const std::string& flag, const std::string& text) {
+  const std::optional<long long> n = parse_count(text);
+  if (!n || *n < 1) throw ScenarioError(flag + " " + shown(text) + ": allowed is a whole number >= 1");
+  return static_cast<double>(*n);
+}
+
+}  // namespace softpinch::io

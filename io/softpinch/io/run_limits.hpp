@@ -1,0 +1,38 @@
+// Runs that cannot finish, or would write an absurd amount, are refused before they start.
+//
+// - rows: trajectory.csv gets t_end/dt_out + 2 rows (about 800 bytes each);
+// - steps: rk4 takes t_end/dt steps; Dormand–Prince at least t_end/h_max (its steps are
+//   never longer than h_max, and usually shorter: the stiff tip modes bound them).
+// Each limit is raised by a flag of the command (--max-rows, --max-steps).
+#pragma once
+
+#include <string>
+
+#include "softpinch/simulator.hpp"
+
+namespace softpinch::io {
+
+struct RunLimits {
+  double max_rows = 1e6;   // --max-rows: trajectory rows (about 0.8 GB)
+  double max_steps = 1e8;  // --max-steps: integration steps (a few minutes)
+};
+
+inline constexpr double kBytesPerTrajectoryRow = 800;
+
+// How the user gave each input, for the message: "--t-end 1e12" or "t_end = 1e+12".
+struct RunInputs {
+  std::string t_end, dt_out, dt, h_max;
+};
+// Every input shown as its setting (NAME = VALUE).
+RunInputs run_inputs_as_settings(const SimulationOptions& sim);
+
+// Throws ScenarioError naming the inputs, the count, the limit and the flag that raises it.
+// WRITES_ROWS: the run's samples are written (simulate's trajectory.csv).
+void check_run_limits(const SimulationOptions& sim, const RunInputs& inputs, bool writes_rows,
+                      const RunLimits& limits);
+
+// Reads the value of a limit flag (FLAG, e.g. "--max-rows"): a whole number >= 1 in the
+// number grammar of input_text.hpp. Throws ScenarioError.
+double parse_limit(const std::string& flag, const std::string& text);
+
+}  // namespace softpinch::io

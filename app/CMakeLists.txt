@@ -34,6 +34,8 @@ add_executable(softpinch
   cli/cmd_continuation.cpp
   cli/cmd_equilibrium.cpp
   cli/cmd_study.cpp
+  cli/cmd_study_merge.cpp
+  cli/study_printing.cpp
   cli/cmd_view.cpp)
 # MPI first on the link line (studies/CMakeLists.txt says why).
 if(TARGET softpinch::studies_mpi)

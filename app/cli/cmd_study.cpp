@@ -8,12 +8,12 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "study_printing.hpp"
 #include "softpinch/io/exit_codes.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/app/study_maps.hpp"
 #include "softpinch/app/study_replay.hpp"
-#include "softpinch/studies/study_merge.hpp"
 #include "softpinch/studies/study_mpi.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
@@ -33,22 +33,10 @@ struct StudyArgs {
   int master_threads = -1;  // --master-threads (MPI rank 0)
 };
 
-// softpinch study merge DIR_1 ... DIR_N --out DIR
-struct MergeArgs {
-  std::vector<std::string> shards;
-  std::string out, study;
-  bool no_plot = false;
-};
-
 std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
   std::string s;
   for (const auto& [k, v] : counts) s += (s.empty() ? "" : ", ") + k + " " + std::to_string(v);
   return s;
-}
-
-void print_maps(const app::StudyMaps& maps) {
-  for (const auto& p : maps.images) std::printf("  picture       %s\n", p.string().c_str());
-  if (!maps.message.empty()) std::printf("  pictures      not drawn: %s\n", maps.message.c_str());
 }
 
 int run_replay(const studies::StudyDesign& d, const StudyArgs& a, const std::filesystem::path& dir) {
@@ -151,49 +139,17 @@ int run_study_command(const StudyArgs& a) {
               static_cast<long long>(sum.total), static_cast<long long>(sum.evaluated),
               static_cast<long long>(sum.resumed), ranks.c_str(), sum.threads, sum.wall_seconds,
               sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0);
+  print_status_counts(st);
   if (!shard.whole()) {
-    std::string counts;
-    for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
-    std::printf("  status        %s\n", counts.c_str());
-    std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+    print_written(dir);
     std::printf("  next          softpinch study merge DIR_1 ... DIR_%lld --out DIR, once every shard is finished\n",
                 static_cast<long long>(shard.count));
     return io::kExitDone;
   }
-  std::string counts;
-  for (const auto& [k, v] : st["counts_by_status"].items()) counts += (counts.empty() ? "" : ", ") + k + " " + v.dump();
-  std::printf("  status        %s\n", counts.c_str());
-  auto print_fraction = [](const char* what, const nlohmann::json& p) {
-    std::printf("  basin         %s %.4g +- %.2g (95 %% Wilson %.4g to %.4g; %lld of %lld)\n", what,
-                p["fraction"].get<double>(), p["standard_error"].get<double>(), p["wilson95_low"].get<double>(),
-                p["wilson95_high"].get<double>(), p["successes"].get<long long>(), p["trials"].get<long long>());
-  };
   print_fraction("held", st["basin_stability"]["held"]);
   if (st["basin_stability"].contains("held_and_stable"))
     print_fraction("held & stable", st["basin_stability"]["held_and_stable"]);
-  std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
-  if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
-  return io::kExitDone;
-}
-
-int run_merge_command(const MergeArgs& a) {
-  io::install_interrupt_handlers();
-  studies::StudyMergeOptions opt;
-  for (const auto& s : a.shards) opt.shards.emplace_back(s);
-  opt.out = a.out;
-  opt.study_file = a.study;
-  const studies::StudyMergeSummary sum = studies::merge_study_shards(opt);
-  const studies::StudyDesign& d = sum.design;
-  const std::filesystem::path dir(a.out);
-  std::printf("softpinch study merge %s  (%s), design %s\n", d.name.c_str(), d.source.string().c_str(),
-              studies::design_hash(d).c_str());
-  std::printf("  samples       %lld from %lld shards, each sample once, %.3g s\n", static_cast<long long>(sum.samples),
-              static_cast<long long>(sum.shard_count), sum.wall_seconds);
-  const auto& held = sum.statistics["basin_stability"]["held"];
-  std::printf("  basin         held %.4g +- %.2g (95 %% Wilson %.4g to %.4g; %lld of %lld)\n",
-              held["fraction"].get<double>(), held["standard_error"].get<double>(), held["wilson95_low"].get<double>(),
-              held["wilson95_high"].get<double>(), held["successes"].get<long long>(), held["trials"].get<long long>());
-  std::printf("  wrote         %s, %s\n", (dir / "samples.csv").string().c_str(), (dir / "study.json").string().c_str());
+  print_written(dir);
   if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
   return io::kExitDone;
 }
@@ -225,17 +181,8 @@ Command add_study_command(CLI::App& app) {
   sub->add_option("--master-threads", args->master_threads,
                   "under mpirun: rank 0's evaluating threads (default --threads; 0: rank 0 only hands out work)")
       ->check(CLI::Range(0, 4096));
-  auto margs = std::make_shared<MergeArgs>();
-  CLI::App* merge = sub->add_subcommand(
-      "merge", "join the finished shards of a study (--shard I/N runs) into one result, checked: one design, "
-               "every sample once; writes DIR/samples.csv, study.json, basin.csv and maps");
-  merge->add_option("shards", margs->shards, "the shards' folders (DIR_1 ... DIR_N, any order)")->required();
-  merge->add_option("--out", margs->out, "the merged result's folder")->required()->type_name("DIR");
-  merge->add_option("--study", margs->study,
-                    "the study file the shards ran (default: the one their design.json names)")
-      ->type_name("FILE");
-  merge->add_flag("--no-plot", margs->no_plot, "do not draw the maps");
-  return {sub, [args, margs, merge] { return merge->parsed() ? run_merge_command(*margs) : run_study_command(*args); }};
+  const Command merge = add_study_merge_command(sub);
+  return {sub, [args, merge] { return merge.app->parsed() ? merge.run() : run_study_command(*args); }};
 }
 
 }  // namespace softpinch::cli

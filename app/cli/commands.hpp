@@ -53,6 +53,7 @@ Command add_parameters_command(CLI::App& app);
 Command add_stability_command(CLI::App& app);
 Command add_equilibrium_command(CLI::App& app);
 Command add_study_command(CLI::App& app);
+Command add_study_merge_command(CLI::App* study);  // `study merge`, added by add_study_command
 Command add_view_command(CLI::App& app);
 Command add_continuation_command(CLI::App& app);
 

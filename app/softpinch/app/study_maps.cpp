@@ -10,6 +10,7 @@
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/gnuplot.hpp"
 #include "softpinch/studies/statistics.hpp"
+#include "softpinch/studies/sample_columns.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -23,13 +24,7 @@ namespace {
 std::string num(double v) { return std::isfinite(v) ? io::format_number(v) : std::string(); }
 
 std::string unit_of(const std::string& name) {
-  static const std::map<std::string, std::string> units = {
-      {"t_stop", "s"},         {"spin_peak", "rad/s"},        {"spin_rms_final", "rad/s"},
-      {"t_spin_settle", "s"},  {"dx1", "m"},                   {"dx2", "m"},
-      {"dY", "m"},             {"dZ", "m"},                    {"M_hat", "kg"},
-      {"energy_identity_error", "J"}, {"max_constraint_residual", "m/s"}, {"spectral_abscissa", "1/s"},
-      {"spin_frequency_hz", "Hz"}, {"spin_zeta", ""},          {"balance_residual", ""}};
-  if (auto it = units.find(name); it != units.end()) return it->second;
+  if (const studies::SampleColumn* c = studies::find_sample_column(name)) return std::string(c->unit);
   if (const io::Setting* st = io::find_setting(name)) return std::string(st->unit);
   return "";
 }

@@ -12,6 +12,7 @@
 
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/json_output.hpp"
+#include "softpinch/studies/sample_columns.hpp"
 
 #ifndef SOFTPINCH_SOURCE_STUDY_DIR
 #define SOFTPINCH_SOURCE_STUDY_DIR ""
@@ -151,14 +152,6 @@ class Reader {
  private:
   std::string where_;
 };
-
-const std::vector<std::string>& numeric_columns() {
-  static const std::vector<std::string> cols = {
-      "t_stop", "spin_peak", "spin_rms_final", "t_spin_settle", "dx1", "dx2", "dY", "dZ", "M_hat",
-      "energy_identity_error", "max_constraint_residual", "spectral_abscissa", "spin_frequency_hz", "spin_zeta",
-      "balance_residual"};
-  return cols;
-}
 
 std::string leading_comment(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -303,7 +296,7 @@ void read_evaluate(const Reader& rd, const toml::table& t, StudyDesign& d) {
 void read_maps(const Reader& rd, const toml::table& t, StudyDesign& d) {
   const std::string table = "[maps]";
   rd.only_keys(t, table, {"metric", "scatter"});
-  d.maps.metric = rd.choice(t, table, "metric", d.maps.metric, numeric_columns());
+  d.maps.metric = rd.choice(t, table, "metric", d.maps.metric, numeric_sample_columns());
   d.maps.scatter = rd.strings(t, table, "scatter");
 }
 

@@ -9,6 +9,7 @@
 #include "softpinch/observables.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/studies/sample_columns.hpp"
 
 namespace softpinch::studies {
 
@@ -198,38 +199,27 @@ SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspa
 std::string samples_csv_header(const StudyDesign& d) {
   std::string h = "sample";
   for (const auto& n : d.input_names()) h += "," + n;
-  h += ",status,failure,t_stop,spin_peak,spin_rms_final,t_spin_settle,dx1,dx2,dY,dZ,M_hat,energy_identity_error,"
-       "max_constraint_residual";
-  if (d.evaluate.stability)
-    h += ",equilibrium_source,verdict,spectral_abscissa,spin_frequency_hz,spin_zeta,balance_residual";
-  h += ",error";
+  for (const SampleColumn& c : sample_columns())
+    if (d.evaluate.stability || !c.with_stability) h += "," + std::string(c.name);
   return h;
 }
 
 std::string samples_csv_row(const StudyDesign& d, const SampleResult& r) {
   std::string out = std::to_string(r.inputs.index);
   for (double v : r.inputs.values) put_number(out, v);
-  const double none = std::nan("");
-  const bool sim = r.simulated;
-  put_text(out, r.status_text());
-  put_text(out, sample_failure_name(r.failure));
-  put_number(out, sim ? r.t_stop : none);
-  put_number(out, sim ? r.spin.peak : none);
-  put_number(out, sim ? r.spin.rms_final : none);
-  put_number(out, sim ? r.spin.t_settle : none);
-  for (double v : {r.dx1, r.dx2, r.dY, r.dZ, r.M_hat, r.energy_identity_error, r.max_constraint_residual})
-    put_number(out, sim ? v : none);
-  if (d.evaluate.stability) {
-    put_text(out, r.equilibrium_source);
-    const bool st = r.has_stability;
-    put_text(out, st ? analysis::verdict_name(r.verdict) : "");
-    put_number(out, st ? r.spectral_abscissa : none);
-    put_number(out, st ? r.spin_frequency_hz : none);
-    put_number(out, st ? r.spin_zeta : none);
-    put_number(out, r.equilibrium_source.empty() ? none : r.balance_residual);
+  for (const SampleColumn& c : sample_columns()) {
+    if (c.with_stability && !d.evaluate.stability) continue;
+    switch (c.kind) {
+      case ColumnKind::number: put_number(out, c.number(r)); break;
+      case ColumnKind::text: put_text(out, c.text(r)); break;
+      case ColumnKind::quoted: {
+        const std::string s = c.text(r);
+        if (s.empty()) out += ',';
+        else put_quoted(out, s);
+        break;
+      }
+    }
   }
-  if (r.error.empty()) out += ',';
-  else put_quoted(out, r.error);
   out += '\n';
   return out;
 }

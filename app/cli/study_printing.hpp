@@ -1,0 +1,17 @@
+// What the study commands (study, study merge) print of a study's results.
+#pragma once
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "softpinch/app/study_maps.hpp"
+
+namespace softpinch::cli {
+
+void print_maps(const app::StudyMaps& maps);                   // the pictures drawn, or why not
+void print_fraction(const char* what, const nlohmann::json& p);  // a basin fraction of study.json
+void print_status_counts(const nlohmann::json& statistics);      // the samples by status
+void print_written(const std::filesystem::path& dir);            // samples.csv and study.json
+
+}  // namespace softpinch::cli

@@ -6,6 +6,7 @@ add_library(softpinch_studies
   softpinch/studies/study_design.cpp
   softpinch/studies/study_sample.cpp
   softpinch/studies/sample_columns.cpp
+  softpinch/studies/study_map_data.cpp
   softpinch/studies/study_run.cpp
   softpinch/studies/study_merge.cpp
   softpinch/studies/sampling.cpp

@@ -1,0 +1,95 @@
+#include "softpinch/studies/study_map_data.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "softpinch/io/number_format.hpp"
+#include "softpinch/studies/statistics.hpp"
+#include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::studies {
+
+double MapCell::metric_mean() const {
+  return with_metric ? metric_sum / static_cast<double>(with_metric) : std::nan("");
+}
+
+std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples) {
+  std::ifstream in(samples);
+  std::string line;
+  if (!std::getline(in, line) || line != samples_csv_header(d))
+    throw StudyError(samples.string() + ": missing, or not the samples of this design; run the study first");
+  const std::vector<std::string> header = split_csv_line(line);
+  auto column = [&](const std::string& name) {
+    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const int c_metric = column(d.maps.metric), c_status = column("status");
+  const int c_verdict = d.evaluate.stability ? column("verdict") : -1;
+  if (c_metric >= static_cast<int>(header.size()))
+    throw StudyError("[maps] metric = \"" + d.maps.metric + "\": not a column of this study's samples.csv" +
+                     (d.evaluate.stability ? "" : " (stability columns need [evaluate] stability = true)"));
+  std::vector<MapCell> cells(static_cast<size_t>(d.grid_points()));
+  long rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = split_csv_line(line);
+    if (f.size() != header.size()) continue;
+    const std::int64_t i = std::stoll(f[0]);
+    MapCell& c = cells[static_cast<size_t>(i / d.replicates)];
+    ++rows;
+    ++c.samples;
+    const bool held = f[c_status] == "held";
+    c.held += held;
+    c.failed += !held;
+    if (c_verdict >= 0) {
+      c.stable += held && f[c_verdict] == "stable_on_family";
+      c.unstable += f[c_verdict] == "unstable";
+    }
+    if (!f[c_metric].empty()) {
+      c.metric_sum += std::stod(f[c_metric]);
+      ++c.with_metric;
+    }
+  }
+  if (rows != d.sample_count())
+    throw StudyError(samples.string() + " holds " + std::to_string(rows) + " of " + std::to_string(d.sample_count()) +
+                     " samples; finish the study (run it again) before drawing its maps");
+  return cells;
+}
+
+void write_map_csv(io::AtomicFile& csv, const StudyDesign& d, const std::vector<MapCell>& cells) {
+  std::string h = "grid_point";
+  for (size_t a = 0; a < d.axes.size(); ++a) h += ",i" + std::to_string(a);
+  for (const auto& ax : d.axes) h += "," + ax.name;
+  h += ",samples," + d.maps.metric + "_mean,held_fraction,held_wilson95_low,held_wilson95_high,stable_fraction,"
+       "stable_wilson95_low,stable_wilson95_high,failed,unstable";
+  csv << h << "\n";
+  for (std::int64_t g = 0; g < d.grid_points(); ++g) {
+    const MapCell& c = cells[static_cast<size_t>(g)];
+    std::string row = std::to_string(g);
+    auto field = [&row](const std::string& v) {
+      row += ',';
+      row += v;
+    };
+    // The grid point's index along each axis, the last axis fastest.
+    std::int64_t rest = g;
+    std::vector<std::int64_t> idx(d.axes.size());
+    for (size_t a = d.axes.size(); a-- > 0;) {
+      idx[a] = rest % static_cast<std::int64_t>(d.axes[a].values.size());
+      rest /= static_cast<std::int64_t>(d.axes[a].values.size());
+    }
+    for (auto k : idx) field(std::to_string(k));
+    for (double v : grid_values(d, g)) field(io::format_or_empty(v));
+    const Proportion held = proportion(c.held, c.samples), stable = proportion(c.stable, c.samples);
+    field(std::to_string(c.samples));
+    field(c.with_metric ? io::format_or_empty(c.metric_mean()) : std::string());
+    for (double v : {held.fraction, held.wilson_low, held.wilson_high}) field(io::format_or_empty(v));
+    for (double v : {stable.fraction, stable.wilson_low, stable.wilson_high})
+      field(d.evaluate.stability ? io::format_or_empty(v) : std::string());
+    field(std::to_string(c.failed));
+    field(std::to_string(c.unstable));
+    csv << row << "\n";
+  }
+}
+
+}  // namespace softpinch::studies

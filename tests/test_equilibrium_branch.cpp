@@ -3,6 +3,9 @@
 // linearisation, ∂F/∂p agrees with central differences for settings of every kind, and a
 // setting that does not enter the balance is recognised.
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -73,6 +76,22 @@ TEST(EquilibriumBranch, SettingsOutsideTheBalanceAreRecognised) {
     const EquilibriumBranchProblem problem(f.sc.model, parse_branch_parameter(name));
     EXPECT_FALSE(parameter_moves_equilibrium(problem, f.X, parameter_value(f.sc.model, problem.parameter()))) << name;
   }
+}
+
+// The list the stability command's sweeps have used so far ("parameters that enter the
+// dynamics but not V"), as a set: the settings analysis derives must be exactly these.
+TEST(EquilibriumBranch, SettingsAtFixedEquilibriumAreTheSweepableOnes) {
+  const Fixture f;
+  const std::vector<std::string> got = settings_at_fixed_equilibrium(f.sc.model, f.X);
+  const std::set<std::string> expected = {"c_phi", "c1",     "c2",     "c20",    "c_delta1", "c_delta2",
+                                          "I_XX",  "I_YY",   "I_ZZ",   "I_XX21", "I_YY11",   "I_YY21"};
+  EXPECT_EQ(std::set<std::string>(got.begin(), got.end()), expected);
+  EXPECT_EQ(got.size(), expected.size());  // no name twice
+  // In the order of parameter_table().
+  std::vector<std::string> table_order;
+  for (const ParameterInfo& info : parameter_table())
+    if (expected.count(std::string(info.name))) table_order.emplace_back(info.name);
+  EXPECT_EQ(got, table_order);
 }
 
 TEST(EquilibriumBranch, NamesAndRangesAreChecked) {

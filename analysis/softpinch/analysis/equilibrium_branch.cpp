@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
+#include "softpinch/analysis/equilibrium_internal.hpp"
 #include "softpinch/analysis/stability.hpp"
 #include "softpinch/simulator.hpp"
 
@@ -98,10 +100,7 @@ std::string EquilibriumBranchProblem::stop_reason(const Point& X, double p) cons
     const Model m = model_at(p);
     Workspace<double> ws;
     compute_positions(m, X, ws);
-    const Margins mg = physical_margins(m, ws.geo);
-    for (int j = 0; j < kNumMargins; ++j)
-      if (!(mg.value[j] > 0)) return std::string(status_name(Margins::status_of(j)));
-    return "";
+    return std::string(detail::failed_condition(physical_margins(m, ws.geo)));
   } catch (const InvalidValue& e) {
     return e.what();
   }
@@ -119,6 +118,19 @@ bool parameter_moves_equilibrium(const EquilibriumBranchProblem& problem, const 
   for (int a = 0; a < r.size(); ++a)
     if (r[a].der != 0) return true;
   return false;
+}
+
+std::vector<std::string> settings_at_fixed_equilibrium(const Model& m, const Configuration<double>& X) {
+  std::vector<std::string> out;
+  const Matrix14 J = closed_loop_jacobian(m, X);
+  for (const ParameterInfo& info : parameter_table()) {
+    const EquilibriumBranchProblem problem(m, parse_branch_parameter(info.name));
+    const double value = parameter_value(m, problem.parameter());
+    if (parameter_moves_equilibrium(problem, X, value)) continue;
+    const Model changed = problem.model_at(value != 0 ? 2 * value : 1.0);
+    if (closed_loop_jacobian(changed, X) != J) out.emplace_back(info.name);
+  }
+  return out;
 }
 
 }  // namespace softpinch::analysis

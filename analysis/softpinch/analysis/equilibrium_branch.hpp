@@ -129,4 +129,13 @@ class EquilibriumBranchProblem {
 bool parameter_moves_equilibrium(const EquilibriumBranchProblem& problem, const Configuration<double>& X,
                                  double value);
 
+// The settings that a stability sweep may vary at X without moving the equilibrium: the
+// parameters of parameter_table(), in its order, that leave F unchanged
+// (parameter_moves_equilibrium is false at M's value: ∂F/∂p = 0 exactly) and change the closed
+// loop linearised at X (closed_loop_jacobian of the model with the setting doubled, or set to 1
+// where it is 0, differs from M's). For the paper scenario: the dampings c_phi, c1, c2, c20,
+// c_delta1, c_delta2 and the inertias I_XX, I_YY, I_ZZ, I_XX21, I_YY11, I_YY21 (not h, d: they
+// enter only the conditions of §4; not r0, I_XX11: they enter nothing).
+std::vector<std::string> settings_at_fixed_equilibrium(const Model& m, const Configuration<double>& X);
+
 }  // namespace softpinch::analysis

@@ -125,7 +125,7 @@ class StepNlp : public Ipopt::TNLP {
   const MovementStep* st_ = nullptr;
   bool have_ = false;
   MovementStep::Vec eta_, grad_;
-  Eigen::Matrix<double, 14, 5> jac_;
+  Eigen::Matrix<double, kNumMargins, 5> jac_;
 };
 
 class IpoptStepSolver : public StepSolver {

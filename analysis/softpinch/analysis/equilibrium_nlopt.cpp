@@ -15,7 +15,7 @@ struct Callback {
   const MovementStep* st = nullptr;
   MovementStep::Vec eta = MovementStep::Vec::Zero();
   MovementStep::Vec grad = MovementStep::Vec::Zero();
-  Eigen::Matrix<double, 14, 5> jac = Eigen::Matrix<double, 14, 5>::Zero();
+  Eigen::Matrix<double, kNumMargins, 5> jac = Eigen::Matrix<double, kNumMargins, 5>::Zero();
   bool have = false;
   int evaluations = 0;
 

@@ -29,6 +29,9 @@ namespace softpinch::analysis {
 struct JetUninitialised {};  // a result whose every field the operation writes
 
 template <int N>
+struct Jet2;
+
+template <int N>
 struct Jet {
   double val;
   std::array<double, N> der;
@@ -59,6 +62,11 @@ SOFTPINCH_JET_INLINE Jet<N> jet_chain(const Jet<N>& a, double f, double df) {
   for (int i = 0; i < N; ++i) r.der[i] = df * a.der[i];
   return r;
 }
+// a·b for a double b: the linear case of jet_chain.
+template <int N>
+SOFTPINCH_JET_INLINE Jet<N> jet_scale(const Jet<N>& a, double val, double b) {
+  return jet_chain(a, val, b);
+}
 
 template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(const Jet<N>& a, const Jet<N>& b) {
   Jet<N> r{JetUninitialised{}};
@@ -87,32 +95,40 @@ template <int N> SOFTPINCH_JET_INLINE Jet<N> operator/(const Jet<N>& a, const Je
   for (int i = 0; i < N; ++i) r.der[i] = (a.der[i] - r.val * b.der[i]) * inv;
   return r;
 }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(const Jet<N>& a) { return jet_chain(a, -a.val, -1.0); }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(const Jet<N>& a) { return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(Jet<N> a, double b) { a.val += b; return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator+(double b, Jet<N> a) { a.val += b; return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(Jet<N> a, double b) { a.val -= b; return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator-(double b, const Jet<N>& a) { return jet_chain(a, b - a.val, -1.0); }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator*(const Jet<N>& a, double b) { return jet_chain(a, a.val * b, b); }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator*(double b, const Jet<N>& a) { return jet_chain(a, a.val * b, b); }
 template <int N> SOFTPINCH_JET_INLINE Jet<N> operator/(const Jet<N>& a, double b) {
   Jet<N> r{JetUninitialised{}};
   r.val = a.val / b;
   for (int i = 0; i < N; ++i) r.der[i] = a.der[i] / b;
   return r;
 }
-template <int N> SOFTPINCH_JET_INLINE Jet<N> operator/(double b, const Jet<N>& a) { return Jet<N>(b) / a; }
 
-template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet<N>& a, const Jet<N>& b) { return a.val < b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet<N>& a, const Jet<N>& b) { return a.val > b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator<=(const Jet<N>& a, const Jet<N>& b) { return a.val <= b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>=(const Jet<N>& a, const Jet<N>& b) { return a.val >= b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator==(const Jet<N>& a, const Jet<N>& b) { return a.val == b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator!=(const Jet<N>& a, const Jet<N>& b) { return a.val != b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet<N>& a, double b) { return a.val < b; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet<N>& a, double b) { return a.val > b; }
-template <int N> SOFTPINCH_JET_INLINE bool operator<(double a, const Jet<N>& b) { return a < b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>(double a, const Jet<N>& b) { return a > b.val; }
+// What both kinds of jet do alike: the operations with a double that are linear (through
+// jet_scale), and comparisons, which look at values only.
+template <class T> inline constexpr bool kIsJet = false;
+template <int N> inline constexpr bool kIsJet<Jet<N>> = true;
+template <int N> inline constexpr bool kIsJet<Jet2<N>> = true;
+template <class T> concept AnyJet = kIsJet<T>;
+
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator-(const J& a) { return jet_scale(a, -a.val, -1.0); }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator+(const J& a) { return a; }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator+(J a, double b) { a.val += b; return a; }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator+(double b, J a) { a.val += b; return a; }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator-(J a, double b) { a.val -= b; return a; }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator-(double b, const J& a) { return jet_scale(a, b - a.val, -1.0); }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator*(const J& a, double b) { return jet_scale(a, a.val * b, b); }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator*(double b, const J& a) { return jet_scale(a, a.val * b, b); }
+template <AnyJet J> SOFTPINCH_JET_INLINE J operator/(double b, const J& a) { return J(b) / a; }
+
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator<(const J& a, const J& b) { return a.val < b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator>(const J& a, const J& b) { return a.val > b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator<=(const J& a, const J& b) { return a.val <= b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator>=(const J& a, const J& b) { return a.val >= b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator==(const J& a, const J& b) { return a.val == b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator!=(const J& a, const J& b) { return a.val != b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator<(const J& a, double b) { return a.val < b; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator>(const J& a, double b) { return a.val > b; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator<(double a, const J& b) { return a < b.val; }
+template <AnyJet J> SOFTPINCH_JET_INLINE bool operator>(double a, const J& b) { return a > b.val; }
 
 template <int N> SOFTPINCH_JET_INLINE Jet<N> sin(const Jet<N>& a) { return jet_chain(a, std::sin(a.val), std::cos(a.val)); }
 template <int N> SOFTPINCH_JET_INLINE Jet<N> cos(const Jet<N>& a) { return jet_chain(a, std::cos(a.val), -std::sin(a.val)); }
@@ -220,27 +236,8 @@ template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator/(const Jet2<N>& a, const 
       r.h[k] = (a.h[k] - r.val * b.h[k] - r.g[i] * b.g[j] - r.g[j] * b.g[i]) * inv;
   return r;
 }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(const Jet2<N>& a) { return jet_scale(a, -a.val, -1.0); }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(const Jet2<N>& a) { return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(Jet2<N> a, double b) { a.val += b; return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator+(double b, Jet2<N> a) { a.val += b; return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(Jet2<N> a, double b) { a.val -= b; return a; }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator-(double b, const Jet2<N>& a) { return jet_scale(a, b - a.val, -1.0); }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator*(const Jet2<N>& a, double b) { return jet_scale(a, a.val * b, b); }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator*(double b, const Jet2<N>& a) { return jet_scale(a, a.val * b, b); }
 template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator/(const Jet2<N>& a, double b) { return a * (1.0 / b); }
-template <int N> SOFTPINCH_JET_INLINE Jet2<N> operator/(double b, const Jet2<N>& a) { return Jet2<N>(b) / a; }
 
-template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet2<N>& a, const Jet2<N>& b) { return a.val < b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet2<N>& a, const Jet2<N>& b) { return a.val > b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator<=(const Jet2<N>& a, const Jet2<N>& b) { return a.val <= b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>=(const Jet2<N>& a, const Jet2<N>& b) { return a.val >= b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator==(const Jet2<N>& a, const Jet2<N>& b) { return a.val == b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator!=(const Jet2<N>& a, const Jet2<N>& b) { return a.val != b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator<(const Jet2<N>& a, double b) { return a.val < b; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>(const Jet2<N>& a, double b) { return a.val > b; }
-template <int N> SOFTPINCH_JET_INLINE bool operator<(double a, const Jet2<N>& b) { return a < b.val; }
-template <int N> SOFTPINCH_JET_INLINE bool operator>(double a, const Jet2<N>& b) { return a > b.val; }
 
 template <int N> SOFTPINCH_JET_INLINE Jet2<N> sin(const Jet2<N>& a) {
   const double s = std::sin(a.val), c = std::cos(a.val);
@@ -262,6 +259,22 @@ template <int N> SOFTPINCH_JET_INLINE Jet2<N> exp(const Jet2<N>& a) {
 template <int N> SOFTPINCH_JET_INLINE Jet2<N> log(const Jet2<N>& a) {
   const double inv = 1.0 / a.val;
   return jet_chain(a, std::log(a.val), inv, -inv * inv);
+}
+
+// The first-order part of a jet: Jet<N>'s der, Jet2<N>'s g.
+template <int N> SOFTPINCH_JET_INLINE std::array<double, N>& first_order(Jet<N>& a) { return a.der; }
+template <int N> SOFTPINCH_JET_INLINE std::array<double, N>& first_order(Jet2<N>& a) { return a.g; }
+
+// The jet vector d0 + D ε along the N columns of D: component j has the value d0_j and the
+// first-order part D(j, ·), nothing of higher order.
+template <class J, int R, int N>
+Eigen::Matrix<J, R, 1> jet_along(const Eigen::Matrix<double, R, 1>& d0, const Eigen::Matrix<double, R, N>& D) {
+  Eigen::Matrix<J, R, 1> out;
+  for (int j = 0; j < R; ++j) {
+    out[j] = J(d0[j]);
+    for (int a = 0; a < N; ++a) first_order(out[j])[a] = D(j, a);
+  }
+  return out;
 }
 
 }  // namespace softpinch::analysis

@@ -13,6 +13,7 @@
 //   kSameDerivative two exact ways to one derivative, relative to the largest entry (rounding)
 #include <cmath>
 #include <random>
+#include <string>
 #include <utility>
 
 #include <gtest/gtest.h>
@@ -196,6 +197,29 @@ TEST(equilibrium, NewtonStepsGiveTheReferenceRestPointPaper) {
 TEST(equilibrium, NewtonStepsGiveTheReferenceRestPointCentred) {
   expect_same_as_reference("centred", EquilibriumSolver::ipopt);
   expect_same_as_reference("centred", EquilibriumSolver::nlopt);
+}
+
+// The trace travels in the result, one line a step (rejected tries have their own), and the
+// library writes nothing itself; without opt.trace it stays empty and nothing else changes.
+TEST(equilibrium, TraceComesBackInTheResult) {
+  const ScenarioSetup st("paper");
+  EquilibriumOptions opt;
+  const Equilibrium plain = find_equilibrium(st.model, st.pose.X, opt);
+  opt.trace = true;
+  testing::internal::CaptureStderr();
+  testing::internal::CaptureStdout();
+  const Equilibrium traced = find_equilibrium(st.model, st.pose.X, opt);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_TRUE(plain.trace.empty());
+  int steps = 0;
+  for (const std::string& line : traced.trace) {
+    EXPECT_EQ(line.rfind("step ", 0), 0u) << line;
+    if (line.find("rejected") == std::string::npos) ++steps;
+  }
+  EXPECT_EQ(steps, traced.iterations);
+  EXPECT_EQ(traced.iterations, plain.iterations);
+  EXPECT_TRUE(traced.X.q == plain.X.q && traced.X.x == plain.X.x && traced.X.quat == plain.X.quat);
 }
 
 TEST(equilibrium, ParseSolverAndStatusNames) {

@@ -34,6 +34,7 @@ if(SOFTPINCH_SANITIZE)
   add_link_options(${SOFTPINCH_SANITIZE_FLAGS})
 endif()
 
+include(cmake/softpinchLibrary.cmake)  # softpinch_add_library: one layer's target
 add_subdirectory(src)
 add_subdirectory(analysis)
 add_subdirectory(io)

@@ -2,7 +2,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(NLopt REQUIRED)
 
-add_library(softpinch_analysis
+# The equilibrium's private header (*_internal.hpp) is not installed.
+softpinch_add_library(analysis SOURCES
   softpinch/analysis/balance.cpp
   softpinch/analysis/equilibrium.cpp
   softpinch/analysis/equilibrium_branch.cpp
@@ -11,15 +12,7 @@ add_library(softpinch_analysis
   softpinch/analysis/movement_step.cpp
   softpinch/analysis/stability.cpp
   softpinch/analysis/hopf.cpp
-  softpinch/analysis/paper_claims.cpp)
-add_library(softpinch::analysis ALIAS softpinch_analysis)
-set_target_properties(softpinch_analysis PROPERTIES EXPORT_NAME analysis OUTPUT_NAME softpinch_analysis)
-target_include_directories(softpinch_analysis PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  softpinch/analysis/paper_claims.cpp
+  EXCLUDE "*_internal.hpp")
 target_link_libraries(softpinch_analysis PUBLIC softpinch::core PRIVATE PkgConfig::IPOPT NLopt::nlopt)
 
-install(TARGETS softpinch_analysis EXPORT softpinchTargets)
-# The public headers and the template code they include (*.hxx); the equilibrium's private
-# header stays out.
-install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp" PATTERN "*.hxx"
-        PATTERN "*_internal.hpp" EXCLUDE)

@@ -2,7 +2,7 @@
 # result structs (the simulate, equilibrium and stability reports, continuation, the Hopf
 # point and curve, the study pictures, the 3-D view). The command line (app/cli/) and the
 # Python module share it. Nothing here prints: diagnostics travel in the results.
-add_library(softpinch_app
+softpinch_add_library(app SOURCES
   softpinch/app/continuation.cpp
   softpinch/app/continuation_files.cpp
   softpinch/app/hopf_files.cpp
@@ -13,23 +13,16 @@ add_library(softpinch_app
   softpinch/app/stability_report.cpp
   softpinch/app/continuation_report.cpp
   softpinch/app/study_replay.cpp)
-add_library(softpinch::app ALIAS softpinch_app)
-set_target_properties(softpinch_app PROPERTIES EXPORT_NAME app OUTPUT_NAME softpinch_app)
-target_include_directories(softpinch_app PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(softpinch_app PUBLIC softpinch::studies softpinch::analysis softpinch::io)
 # The 3-D run viewer's page template (viewer/viewer.cmake: option SOFTPINCH_BUILD_VIEWER).
 include(${PROJECT_SOURCE_DIR}/viewer/viewer.cmake)
-install(TARGETS softpinch_app EXPORT softpinchTargets)
-install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 
 # The softpinch command: parse, call app, print (one file per command).
 add_executable(softpinch
   cli/main.cpp
   cli/scenario_args.cpp
   cli/cmd_simulate.cpp
-  cli/cmd_desired_compression.cpp
-  cli/cmd_parameters.cpp
+  cli/cmd_scenario_info.cpp
   cli/cmd_stability.cpp
   cli/cmd_continuation.cpp
   cli/cmd_equilibrium.cpp

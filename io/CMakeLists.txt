@@ -2,7 +2,7 @@
 # (all-or-nothing files and folders), the one number formatter, JSON and CSV writing, the
 # TOML scenario files, the gnuplot runner, progress lines, interrupts, run limits and exit
 # codes.
-add_library(softpinch_io
+softpinch_add_library(io SOURCES
   softpinch/io/output_file.cpp
   softpinch/io/input_text.cpp
   softpinch/io/number_format.cpp
@@ -14,15 +14,9 @@ add_library(softpinch_io
   softpinch/io/progress.cpp
   softpinch/io/interrupt.cpp
   softpinch/io/run_limits.cpp)
-add_library(softpinch::io ALIAS softpinch_io)
-set_target_properties(softpinch_io PROPERTIES EXPORT_NAME io OUTPUT_NAME softpinch_io)
-target_include_directories(softpinch_io PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(softpinch_io PUBLIC softpinch::core nlohmann_json::nlohmann_json
                                    PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(softpinch_io PRIVATE
   SOFTPINCH_SOURCE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios"
   SOFTPINCH_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/softpinch/scenarios")
 
-install(TARGETS softpinch_io EXPORT softpinchTargets)
-install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

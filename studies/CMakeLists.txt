@@ -2,7 +2,8 @@
 # sample's evaluation, the journal and resume, the parallel run, shards and their merge,
 # statistics. It draws no picture and prints nothing (app/ does). The MPI runner is a
 # target of its own, softpinch::studies_mpi.
-add_library(softpinch_studies
+# The MPI runner's header (study_mpi.hpp) is the command's, not the libraries': not installed.
+softpinch_add_library(studies SOURCES
   softpinch/studies/study_design.cpp
   softpinch/studies/study_sample.cpp
   softpinch/studies/sample_columns.cpp
@@ -10,11 +11,8 @@ add_library(softpinch_studies
   softpinch/studies/study_run.cpp
   softpinch/studies/study_merge.cpp
   softpinch/studies/sampling.cpp
-  softpinch/studies/statistics.cpp)
-add_library(softpinch::studies ALIAS softpinch_studies)
-set_target_properties(softpinch_studies PROPERTIES EXPORT_NAME studies OUTPUT_NAME softpinch_studies)
-target_include_directories(softpinch_studies PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  softpinch/studies/statistics.cpp
+  EXCLUDE "study_mpi.hpp")
 target_link_libraries(softpinch_studies PUBLIC softpinch::io softpinch::analysis PRIVATE tomlplusplus::tomlplusplus)
 # The studies' parallel loop (parallel_for.hpp); without OpenMP it runs on std::thread.
 find_package(OpenMP)
@@ -63,8 +61,5 @@ else()
   message(STATUS "softpinch: studies without MPI (SOFTPINCH_WITH_MPI=${SOFTPINCH_WITH_MPI}, MPI found: ${MPI_CXX_FOUND})")
 endif()
 
-install(TARGETS softpinch_studies EXPORT softpinchTargets)
-install(DIRECTORY softpinch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"
-        PATTERN "study_mpi.hpp" EXCLUDE)  # the MPI runner is the command's, not the libraries'
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/scenarios)
 install(FILES spin_map.toml stiffness_damping_map.toml pose_basin.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)

@@ -1,11 +1,10 @@
-// softpinch view DIR: the 3-D view of a run, DIR/view.html (studies/softpinch/studies/view.hpp).
+// softpinch view DIR: the 3-D view of a run, DIR/view.html (app/view.hpp).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include "commands.hpp"
 #include "softpinch/io/exit_codes.hpp"
-#include "softpinch/io/output_file.hpp"
 #include "softpinch/app/view.hpp"
 
 namespace softpinch::cli {
@@ -17,26 +16,16 @@ struct ViewArgs {
 };
 
 int run_view(const ViewArgs& a) {
-  try {
-    if (!app::viewer_available()) {
-      std::fprintf(stderr, "softpinch: error: %s\n", app::viewer_missing_reason().c_str());
-      return io::kExitBadInput;
-    }
-    const app::ViewResult r = app::write_view(std::filesystem::path(a.dir), std::filesystem::path(a.out));
-    std::printf("softpinch view  %s\n", a.dir.c_str());
-    std::printf("  frames        %zu of %zu samples", r.frames, r.samples);
-    if (r.stride > 1) std::printf(" (every %zu-th, and the last)", r.stride);
-    std::printf("\n");
-    if (!r.failure.empty()) std::printf("  ends on       %s\n", r.failure.c_str());
-    std::printf("  wrote         %s (%.2f MB; open it in a browser, it needs no network)\n", r.file.string().c_str(),
-                double(r.bytes) / 1e6);
-    return io::kExitDone;
-  } catch (const app::ViewError& e) {
-    std::fprintf(stderr, "softpinch: error: %s\n", e.what());
-  } catch (const io::OutputError& e) {
-    std::fprintf(stderr, "softpinch: error: %s\n", e.what());
-  }
-  return io::kExitBadInput;
+  if (!app::viewer_available()) throw app::ViewError(app::viewer_missing_reason());
+  const app::ViewResult r = app::write_view(std::filesystem::path(a.dir), std::filesystem::path(a.out));
+  std::printf("softpinch view  %s\n", a.dir.c_str());
+  std::printf("  frames        %zu of %zu samples", r.frames, r.samples);
+  if (r.stride > 1) std::printf(" (every %zu-th, and the last)", r.stride);
+  std::printf("\n");
+  if (!r.failure.empty()) std::printf("  ends on       %s\n", r.failure.c_str());
+  std::printf("  wrote         %s (%.2f MB; open it in a browser, it needs no network)\n", r.file.string().c_str(),
+              double(r.bytes) / 1e6);
+  return io::kExitDone;
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "softpinch/enum_names.hpp"
+
 namespace softpinch {
 
 namespace {
@@ -62,14 +64,11 @@ std::string format_value(double v) {
 
 std::span<const ParameterInfo> parameter_table() { return kTable; }
 
-std::string_view bound_text(Bound b) {
-  switch (b) {
-    case Bound::Positive: return "a finite number > 0";
-    case Bound::NonNegative: return "a finite number >= 0";
-    case Bound::Any: return "a finite number";
-  }
-  return "";
-}
+constexpr Named<Bound> kBoundNames[] = {
+    {Bound::Positive, "a finite number > 0"}, {Bound::NonNegative, "a finite number >= 0"},
+    {Bound::Any, "a finite number"}};
+
+std::string_view bound_text(Bound b) { return name_in(kBoundNames, b, ""); }
 
 InvalidValue::InvalidValue(std::string key, std::string value, std::string allowed)
     : std::invalid_argument(key + " = " + value + ": allowed is " + allowed), key_(std::move(key)) {}

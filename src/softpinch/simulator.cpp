@@ -7,33 +7,24 @@
 #include <limits>
 #include <stdexcept>
 
+#include "softpinch/enum_names.hpp"
 #include "softpinch/observables.hpp"
 
 namespace softpinch {
 
-std::string_view status_name(Status s) {
-  switch (s) {
-    case Status::held: return "held";
-    case Status::contact_lost: return "contact_lost";
-    case Status::tip_crushed: return "tip_crushed";
-    case Status::off_face: return "off_face";
-    case Status::past_rim: return "past_rim";
-    case Status::integration_failed: return "integration_failed";
-  }
-  return "unknown";
-}
+constexpr Named<Status> kStatusNames[] = {
+    {Status::held, "held"}, {Status::contact_lost, "contact_lost"}, {Status::tip_crushed, "tip_crushed"},
+    {Status::off_face, "off_face"}, {Status::past_rim, "past_rim"},
+    {Status::integration_failed, "integration_failed"}};
 
-std::string_view check_name(Check c) {
-  switch (c) {
-    case Check::none: return "none";
-    case Check::step_size_underflow: return "step_size_underflow";
-    case Check::non_finite_state: return "non_finite_state";
-    case Check::energy_identity: return "energy_identity";
-    case Check::energy_increase: return "energy_increase";
-    case Check::constraint_residual: return "constraint_residual";
-  }
-  return "unknown";
-}
+std::string_view status_name(Status s) { return name_in(kStatusNames, s); }
+
+constexpr Named<Check> kCheckNames[] = {
+    {Check::none, "none"}, {Check::step_size_underflow, "step_size_underflow"},
+    {Check::non_finite_state, "non_finite_state"}, {Check::energy_identity, "energy_identity"},
+    {Check::energy_increase, "energy_increase"}, {Check::constraint_residual, "constraint_residual"}};
+
+std::string_view check_name(Check c) { return name_in(kCheckNames, c); }
 
 // Order: Δx_i > 0, r_i − Δx_i > 0, h/2 ∓ Y_i > 0, d/2 ∓ Z_i > 0, cos θ_i > 0.
 Status Margins::status_of(int index) {

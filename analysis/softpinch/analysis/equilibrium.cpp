@@ -1,6 +1,7 @@
 // Equilibria: the driver of the minimising movement and the Newton polish (equilibrium.hpp,
 // MODEL.md §12). The balance lives in balance.cpp, one step of the movement in
 // movement_step.cpp, the sub-problem solvers in equilibrium_ipopt.cpp and equilibrium_nlopt.cpp.
+#include "softpinch/enum_names.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
 
 #include <algorithm>
@@ -16,13 +17,10 @@
 
 namespace softpinch::analysis {
 
-std::string_view solver_name(EquilibriumSolver s) {
-  switch (s) {
-    case EquilibriumSolver::ipopt: return "ipopt";
-    case EquilibriumSolver::nlopt: return "nlopt";
-  }
-  return "unknown";
-}
+constexpr Named<EquilibriumSolver> kEquilibriumSolverNames[] = {
+    {EquilibriumSolver::ipopt, "ipopt"}, {EquilibriumSolver::nlopt, "nlopt"}};
+
+std::string_view solver_name(EquilibriumSolver s) { return name_in(kEquilibriumSolverNames, s); }
 
 EquilibriumSolver parse_solver(std::string_view name) {
   if (name == "ipopt") return EquilibriumSolver::ipopt;
@@ -30,27 +28,21 @@ EquilibriumSolver parse_solver(std::string_view name) {
   throw std::invalid_argument("unknown equilibrium solver '" + std::string(name) + "' (allowed: ipopt, nlopt)");
 }
 
-std::string_view equilibrium_status_name(EquilibriumStatus s) {
-  switch (s) {
-    case EquilibriumStatus::converged: return "converged";
-    case EquilibriumStatus::not_converged: return "not_converged";
-    case EquilibriumStatus::failed: return "failed";
-  }
-  return "unknown";
-}
+constexpr Named<EquilibriumStatus> kEquilibriumStatusNames[] = {
+    {EquilibriumStatus::converged, "converged"}, {EquilibriumStatus::not_converged, "not_converged"},
+    {EquilibriumStatus::failed, "failed"}};
 
-std::string_view equilibrium_failure_name(EquilibriumFailure f) {
-  switch (f) {
-    case EquilibriumFailure::none: return "none";
-    case EquilibriumFailure::starting_point_not_physical: return "starting_point_not_physical";
-    case EquilibriumFailure::metric_not_positive_definite: return "metric_not_positive_definite";
-    case EquilibriumFailure::step_not_solved: return "step_not_solved";
-    case EquilibriumFailure::step_too_long: return "step_too_long";
-    case EquilibriumFailure::rest_point_not_physical: return "rest_point_not_physical";
-    case EquilibriumFailure::internal_error: return "internal_error";
-  }
-  return "unknown";
-}
+std::string_view equilibrium_status_name(EquilibriumStatus s) { return name_in(kEquilibriumStatusNames, s); }
+
+constexpr Named<EquilibriumFailure> kEquilibriumFailureNames[] = {
+    {EquilibriumFailure::none, "none"},
+    {EquilibriumFailure::starting_point_not_physical, "starting_point_not_physical"},
+    {EquilibriumFailure::metric_not_positive_definite, "metric_not_positive_definite"},
+    {EquilibriumFailure::step_not_solved, "step_not_solved"}, {EquilibriumFailure::step_too_long, "step_too_long"},
+    {EquilibriumFailure::rest_point_not_physical, "rest_point_not_physical"},
+    {EquilibriumFailure::internal_error, "internal_error"}};
+
+std::string_view equilibrium_failure_name(EquilibriumFailure f) { return name_in(kEquilibriumFailureNames, f); }
 
 namespace {
 

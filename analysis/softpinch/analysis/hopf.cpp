@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "softpinch/enum_names.hpp"
 #include "softpinch/analysis/chart.hpp"
 
 namespace softpinch::analysis {
@@ -235,15 +236,11 @@ double re_at_zero(const CurveInput& p, const HopfOptions& opt) {
 
 }  // namespace
 
-std::string_view hopf_status_name(HopfStatus s) {
-  switch (s) {
-    case HopfStatus::located: return "located";
-    case HopfStatus::spin_stable_without_damping: return "spin_stable_without_damping";
-    case HopfStatus::no_crossing_found: return "no_crossing_found";
-    case HopfStatus::failed: return "failed";
-  }
-  return "unknown";
-}
+constexpr Named<HopfStatus> kHopfStatusNames[] = {
+    {HopfStatus::located, "located"}, {HopfStatus::spin_stable_without_damping, "spin_stable_without_damping"},
+    {HopfStatus::no_crossing_found, "no_crossing_found"}, {HopfStatus::failed, "failed"}};
+
+std::string_view hopf_status_name(HopfStatus s) { return name_in(kHopfStatusNames, s); }
 
 Model with_spin_damping(const Model& m, double c) {
   Parameters p = m.p;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "softpinch/enum_names.hpp"
 #include "softpinch/analysis/chart.hpp"
 #include "softpinch/dual.hpp"
 
@@ -61,14 +62,11 @@ Matrix14 closed_loop_jacobian_fd(const Model& m, const Configuration<double>& X,
   return J;
 }
 
-std::string_view verdict_name(Verdict v) {
-  switch (v) {
-    case Verdict::stable_on_family: return "stable_on_family";
-    case Verdict::marginal: return "marginal";
-    case Verdict::unstable: return "unstable";
-  }
-  return "unknown";
-}
+constexpr Named<Verdict> kVerdictNames[] = {
+    {Verdict::stable_on_family, "stable_on_family"}, {Verdict::marginal, "marginal"},
+    {Verdict::unstable, "unstable"}};
+
+std::string_view verdict_name(Verdict v) { return name_in(kVerdictNames, v); }
 
 StabilityReport analyse_stability(const Model& m, const Configuration<double>& X, const StabilityOptions& opt) {
   StabilityReport r;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "softpinch/enum_names.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
@@ -25,17 +26,13 @@ io::Scenario with_value(const io::Scenario& s, const analysis::BranchParameter& 
 
 }  // namespace
 
-std::string_view continuation_status_name(ContinuationStatus s) {
-  switch (s) {
-    case ContinuationStatus::done: return "done";
-    case ContinuationStatus::start_not_converged: return "start_not_converged";
-    case ContinuationStatus::start_not_physical: return "start_not_physical";
-    case ContinuationStatus::setting_not_in_balance: return "setting_not_in_balance";
-    case ContinuationStatus::interrupted: return "interrupted";
-    case ContinuationStatus::failed: return "failed";
-  }
-  return "unknown";
-}
+constexpr Named<ContinuationStatus> kContinuationStatusNames[] = {
+    {ContinuationStatus::done, "done"}, {ContinuationStatus::start_not_converged, "start_not_converged"},
+    {ContinuationStatus::start_not_physical, "start_not_physical"},
+    {ContinuationStatus::setting_not_in_balance, "setting_not_in_balance"},
+    {ContinuationStatus::interrupted, "interrupted"}, {ContinuationStatus::failed, "failed"}};
+
+std::string_view continuation_status_name(ContinuationStatus s) { return name_in(kContinuationStatusNames, s); }
 
 void parse_parameter_range(const std::string& spec, const io::Scenario& s, ContinuationRequest& request) {
   const std::string shown_spec = "--param " + io::shown(spec);

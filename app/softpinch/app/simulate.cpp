@@ -54,13 +54,6 @@ io::Scenario simulate_scenario(const std::string& name, const std::vector<std::s
 
 namespace {
 
-template <class V>
-nlohmann::json array_of(const V& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
-
 std::string failure_line(const SimulationResult& r, const io::TrajectoryWriter& trajectory,
                          const std::vector<std::string>& summary_non_finite) {
   std::string line;
@@ -118,9 +111,9 @@ nlohmann::json summary_json(const io::Scenario& s, const SimulationResult& r, co
                      {"rtol", s.sim.control.rtol},
                      {"atol", s.sim.control.atol},
                      {"dt", s.sim.dt_fixed}};
-  j["initial_pose"] = {{"q", array_of(pose.X.q)},
-                       {"x", array_of(pose.X.x)},
-                       {"quaternion", array_of(pose.X.quat)},
+  j["initial_pose"] = {{"q", io::json_array(pose.X.q)},
+                       {"x", io::json_array(pose.X.x)},
+                       {"quaternion", io::json_array(pose.X.quat)},
                        {"newton_iterations", pose.iterations},
                        {"newton_residual", pose.residual}};
   j["parameters"] = io::parameters_json(s);

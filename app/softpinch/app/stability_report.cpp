@@ -8,6 +8,7 @@
 
 #include "softpinch/observables.hpp"
 #include "softpinch/pose.hpp"
+#include "softpinch/analysis/equilibrium_branch.hpp"
 #include "softpinch/app/hopf_files.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
@@ -124,8 +125,13 @@ double Sweep::value(int k) const {
 }
 
 const std::vector<std::string>& sweepable_settings() {
-  static const std::vector<std::string> names = {"c_phi",    "c1",       "c2",   "c20",  "c_delta1", "c_delta2",
-                                                 "I_XX",     "I_YY",     "I_ZZ", "I_XX21", "I_YY11", "I_YY21"};
+  // Which settings V contains does not depend on their values: the defaults' pose answers
+  // for every scenario.
+  static const std::vector<std::string> names = [] {
+    const Parameters p;
+    const Pose pose = build_initial_pose(p, PoseSpec{});
+    return analysis::settings_at_fixed_equilibrium(Model(p, pose.X.q), pose.X);
+  }();
   return names;
 }
 

@@ -32,7 +32,8 @@ struct Sweep {
 inline constexpr int kMaxSweepValues = 100000;
 
 // The settings a sweep may vary: those that enter the dynamics but not V, so that sweeping
-// them leaves X_d where it is.
+// them leaves X_d where it is (analysis::settings_at_fixed_equilibrium), in the parameter
+// table's order.
 const std::vector<std::string>& sweepable_settings();
 
 // Parses NAME=START:STOP:N[:log] and checks every value it will use against NAME's bounds

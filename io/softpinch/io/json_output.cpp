@@ -4,15 +4,6 @@
 
 namespace softpinch::io {
 
-namespace {
-template <class V>
-nlohmann::json array_of(const V& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
-}  // namespace
-
 nlohmann::json parameters_json(const Scenario& s) {
   nlohmann::json j = nlohmann::json::object();
   const PoseSpec pose = resolved_pose(s);
@@ -27,10 +18,10 @@ nlohmann::json parameters_json(const Scenario& s) {
 nlohmann::json state_json(const Observables& o) {
   Vec9<double> v;
   v << o.qd, o.xd, o.omega;
-  return {{"q", array_of(o.q)},
-          {"x", array_of(o.x)},
-          {"quaternion", array_of(o.quat)},
-          {"v", array_of(v)},
+  return {{"q", json_array(o.q)},
+          {"x", json_array(o.x)},
+          {"quaternion", json_array(o.quat)},
+          {"v", json_array(v)},
           {"dx", {o.dx1, o.dx2}},
           {"dY", o.Y1 - o.Y2},
           {"dZ", o.Z1 - o.Z2},

@@ -14,6 +14,14 @@
 
 namespace softpinch::io {
 
+// An Eigen vector (or any sized, indexable one) as a JSON array.
+template <class V>
+nlohmann::json json_array(const V& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) a.push_back(v[i]);
+  return a;
+}
+
 // Every setting of the scenario as used ("desired" compressions resolved to numbers).
 nlohmann::json parameters_json(const Scenario& s);
 

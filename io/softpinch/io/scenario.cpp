@@ -263,11 +263,15 @@ const Setting* find_setting(std::string_view name) {
   return nullptr;
 }
 
-std::filesystem::path scenario_directory() {
-  if (const char* env = std::getenv("SOFTPINCH_SCENARIO_DIR"); env && *env) return env;
-  const std::filesystem::path source = SOFTPINCH_SOURCE_SCENARIO_DIR;
+std::filesystem::path shipped_directory(const char* variable, const std::filesystem::path& source,
+                                        const std::filesystem::path& installed) {
+  if (const char* env = std::getenv(variable); env && *env) return env;
   if (!source.empty() && std::filesystem::is_directory(source)) return source;
-  return SOFTPINCH_INSTALL_SCENARIO_DIR;
+  return installed;
+}
+
+std::filesystem::path scenario_directory() {
+  return shipped_directory("SOFTPINCH_SCENARIO_DIR", SOFTPINCH_SOURCE_SCENARIO_DIR, SOFTPINCH_INSTALL_SCENARIO_DIR);
 }
 
 Scenario load_scenario(const std::string& name_or_path) {

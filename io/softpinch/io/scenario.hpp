@@ -59,6 +59,11 @@ struct Setting {
 std::span<const Setting> settings();
 const Setting* find_setting(std::string_view name);
 
+// A folder of shipped files: $VARIABLE, else SOURCE (the source tree's, while it exists),
+// else INSTALLED (under the install prefix).
+std::filesystem::path shipped_directory(const char* variable, const std::filesystem::path& source,
+                                        const std::filesystem::path& installed);
+
 // The folder of the shipped scenarios: $SOFTPINCH_SCENARIO_DIR, else the source tree's
 // studies/scenarios, else the installed share/softpinch/scenarios.
 std::filesystem::path scenario_directory();

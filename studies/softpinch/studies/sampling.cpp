@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "softpinch/enum_names.hpp"
+
 namespace softpinch::studies {
 
 namespace {
@@ -263,14 +265,11 @@ std::uint64_t permute_index(std::uint64_t i, std::uint64_t n, std::uint64_t seed
   return i;
 }
 
-std::string_view design_method_name(DesignMethod m) {
-  switch (m) {
-    case DesignMethod::monte_carlo: return "monte-carlo";
-    case DesignMethod::latin_hypercube: return "latin-hypercube";
-    case DesignMethod::sobol: return "sobol";
-  }
-  return "unknown";
-}
+constexpr Named<DesignMethod> kDesignMethodNames[] = {
+    {DesignMethod::monte_carlo, "monte-carlo"}, {DesignMethod::latin_hypercube, "latin-hypercube"},
+    {DesignMethod::sobol, "sobol"}};
+
+std::string_view design_method_name(DesignMethod m) { return name_in(kDesignMethodNames, m); }
 
 double sobol_coordinate(std::uint64_t r, int d) {
   return static_cast<double>(sobol_bits(checked_sobol_index(r, d), d)) * 0x1p-32;

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "softpinch/enum_names.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/studies/sample_columns.hpp"
@@ -302,32 +303,21 @@ void read_maps(const Reader& rd, const toml::table& t, StudyDesign& d) {
 
 }  // namespace
 
-std::string_view axis_scale_name(AxisScale s) {
-  switch (s) {
-    case AxisScale::list: return "list";
-    case AxisScale::lin: return "lin";
-    case AxisScale::log: return "log";
-  }
-  return "list";
-}
+constexpr Named<AxisScale> kAxisScaleNames[] = {
+    {AxisScale::list, "list"}, {AxisScale::lin, "lin"}, {AxisScale::log, "log"}};
 
-std::string_view distribution_name(Distribution d) {
-  switch (d) {
-    case Distribution::uniform: return "uniform";
-    case Distribution::log_uniform: return "log-uniform";
-    case Distribution::normal: return "normal";
-  }
-  return "uniform";
-}
+std::string_view axis_scale_name(AxisScale s) { return name_in(kAxisScaleNames, s, "list"); }
 
-std::string_view equilibrium_source_name(EquilibriumSource s) {
-  switch (s) {
-    case EquilibriumSource::simulation: return "simulation";
-    case EquilibriumSource::ipopt: return "ipopt";
-    case EquilibriumSource::nlopt: return "nlopt";
-  }
-  return "simulation";
-}
+constexpr Named<Distribution> kDistributionNames[] = {
+    {Distribution::uniform, "uniform"}, {Distribution::log_uniform, "log-uniform"}, {Distribution::normal, "normal"}};
+
+std::string_view distribution_name(Distribution d) { return name_in(kDistributionNames, d, "uniform"); }
+
+constexpr Named<EquilibriumSource> kEquilibriumSourceNames[] = {
+    {EquilibriumSource::simulation, "simulation"}, {EquilibriumSource::ipopt, "ipopt"},
+    {EquilibriumSource::nlopt, "nlopt"}};
+
+std::string_view equilibrium_source_name(EquilibriumSource s) { return name_in(kEquilibriumSourceNames, s, "simulation"); }
 
 double RandomInput::value(double u) const {
   switch (distribution) {
@@ -352,10 +342,7 @@ std::vector<std::string> StudyDesign::input_names() const {
 }
 
 std::filesystem::path study_directory() {
-  if (const char* env = std::getenv("SOFTPINCH_STUDY_DIR"); env && *env) return env;
-  const std::filesystem::path source = SOFTPINCH_SOURCE_STUDY_DIR;
-  if (!source.empty() && std::filesystem::is_directory(source)) return source;
-  return SOFTPINCH_INSTALL_STUDY_DIR;
+  return io::shipped_directory("SOFTPINCH_STUDY_DIR", SOFTPINCH_SOURCE_STUDY_DIR, SOFTPINCH_INSTALL_STUDY_DIR);
 }
 
 std::string toolkit_version() { return SOFTPINCH_VERSION; }

@@ -5,6 +5,7 @@
 #include <exception>
 #include <optional>
 
+#include "softpinch/enum_names.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/io/initial_state.hpp"
@@ -52,16 +53,13 @@ void fail(SampleResult& r, SampleFailure f, std::string message) {
 
 }  // namespace
 
-std::string_view sample_failure_name(SampleFailure f) {
-  switch (f) {
-    case SampleFailure::none: return "";
-    case SampleFailure::bad_input: return "bad_input";
-    case SampleFailure::pose_not_buildable: return "pose_not_buildable";
-    case SampleFailure::integration_failed: return "integration_failed";
-    case SampleFailure::equilibrium_not_converged: return "equilibrium_not_converged";
-  }
-  return "";
-}
+constexpr Named<SampleFailure> kSampleFailureNames[] = {
+    {SampleFailure::none, ""}, {SampleFailure::bad_input, "bad_input"},
+    {SampleFailure::pose_not_buildable, "pose_not_buildable"},
+    {SampleFailure::integration_failed, "integration_failed"},
+    {SampleFailure::equilibrium_not_converged, "equilibrium_not_converged"}};
+
+std::string_view sample_failure_name(SampleFailure f) { return name_in(kSampleFailureNames, f, ""); }
 
 std::string_view SampleResult::status_text() const { return simulated ? status_name(status) : "failed"; }
 

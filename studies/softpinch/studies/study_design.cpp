@@ -360,7 +360,10 @@ std::filesystem::path study_directory() {
 
 std::string toolkit_version() { return SOFTPINCH_VERSION; }
 
-StudyDesign load_study(const std::string& name_or_path, const std::vector<std::string>& sets) {
+namespace {
+
+// The study file NAME_OR_PATH names: a path, or a name of the study folder's NAME.toml.
+std::filesystem::path study_file_path(const std::string& name_or_path) {
   std::filesystem::path path(name_or_path);
   const bool is_path = path.has_extension() || name_or_path.find('/') != std::string::npos;
   if (!is_path) {
@@ -376,20 +379,22 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
     }
   }
   if (!std::filesystem::is_regular_file(path)) throw StudyError("study file '" + path.string() + "' does not exist");
-  toml::table root;
+  return path;
+}
+
+toml::table parse_study_file(const std::filesystem::path& path) {
   try {
-    root = toml::parse_file(path.string());
+    return toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
     throw StudyError(path.string() + ":" + std::to_string(e.source().begin.line) + ":" +
                      std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
   }
-  const Reader rd(path.filename().string() + ": ");
-  rd.only_keys(root, "the file", {"scenario", "set", "axis", "random", "evaluate", "maps"});
+}
 
-  StudyDesign d;
-  d.name = path.stem().string();
-  d.source = path;
-  d.description = leading_comment(path);
+// The base scenario: scenario = NAME (paper unless given), then the file's [set], then the
+// command's --set, validated together.
+void read_base_scenario(const Reader& rd, const toml::table& root, const std::filesystem::path& path,
+                        const std::vector<std::string>& sets, StudyDesign& d) {
   std::string base_name = "paper";
   if (const toml::node* n = root.get("scenario")) {
     if (!n->is_string()) throw rd.error("scenario = " + node_text(*n) + ": allowed is a scenario name or a .toml path");
@@ -431,42 +436,50 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
   } catch (const io::ScenarioError& e) {
     throw rd.error(std::string("the base scenario with the study's settings: ") + e.what());
   }
+}
 
-  if (const toml::node* n = root.get("axis")) {
-    const toml::array* a = n->as_array();
-    if (!a || !a->is_array_of_tables()) throw rd.error("axis must be written as [[axis]] tables");
-    int i = 0;
-    for (const toml::node& e : *a) d.axes.push_back(read_axis(rd, *e.as_table(), d.base, i++));
+void read_axes(const Reader& rd, const toml::table& root, StudyDesign& d) {
+  const toml::node* n = root.get("axis");
+  if (!n) return;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) throw rd.error("axis must be written as [[axis]] tables");
+  int i = 0;
+  for (const toml::node& e : *a) d.axes.push_back(read_axis(rd, *e.as_table(), d.base, i++));
+}
+
+void read_random(const Reader& rd, const toml::table& root, StudyDesign& d) {
+  const toml::node* n = root.get("random");
+  if (!n) return;
+  const toml::table* t = n->as_table();
+  if (!t) throw rd.error("random must be a table [random]");
+  rd.only_keys(*t, "[random]", {"method", "samples", "seed", "input"});
+  const std::string method =
+      rd.choice(*t, "[random]", "method", "monte-carlo", {"monte-carlo", "latin-hypercube", "sobol"});
+  d.method = method == "sobol"             ? DesignMethod::sobol
+             : method == "latin-hypercube" ? DesignMethod::latin_hypercube
+                                           : DesignMethod::monte_carlo;
+  if (!t->contains("samples")) throw rd.error("[random] needs samples = N (random points per grid point)");
+  d.replicates = rd.integer(*t, "[random]", "samples", 1, 1, 1000000000);
+  if (!t->contains("seed")) throw rd.error("[random] needs seed = S (an integer >= 0; the outputs record it)");
+  d.seed = static_cast<std::uint64_t>(rd.integer(*t, "[random]", "seed", 0, 0, INT64_MAX));
+  const toml::node* in = t->get("input");
+  const toml::array* a = in ? in->as_array() : nullptr;
+  if (!a || a->empty() || !a->is_array_of_tables())
+    throw rd.error("[random] needs at least one [[random.input]] table");
+  int i = 0;
+  for (const toml::node& e : *a) d.random.push_back(read_random_input(rd, *e.as_table(), d.base, i++));
+  if (d.method == DesignMethod::sobol) {
+    if (static_cast<int>(d.random.size()) > kMaxSobolDimensions)
+      throw rd.error("[random] method = \"sobol\" with " + std::to_string(d.random.size()) +
+                     " inputs: allowed is at most " + std::to_string(kMaxSobolDimensions));
+    if (!is_power_of_two(static_cast<std::uint64_t>(d.replicates)))
+      d.warnings.push_back("[random] samples = " + std::to_string(d.replicates) +
+                           " is not a power of 2: a Sobol design is balanced only at powers of 2");
   }
-  if (const toml::node* n = root.get("random")) {
-    const toml::table* t = n->as_table();
-    if (!t) throw rd.error("random must be a table [random]");
-    rd.only_keys(*t, "[random]", {"method", "samples", "seed", "input"});
-    const std::string method =
-        rd.choice(*t, "[random]", "method", "monte-carlo", {"monte-carlo", "latin-hypercube", "sobol"});
-    d.method = method == "sobol"             ? DesignMethod::sobol
-               : method == "latin-hypercube" ? DesignMethod::latin_hypercube
-                                             : DesignMethod::monte_carlo;
-    if (!t->contains("samples")) throw rd.error("[random] needs samples = N (random points per grid point)");
-    d.replicates = rd.integer(*t, "[random]", "samples", 1, 1, 1000000000);
-    if (!t->contains("seed")) throw rd.error("[random] needs seed = S (an integer >= 0; the outputs record it)");
-    d.seed = static_cast<std::uint64_t>(rd.integer(*t, "[random]", "seed", 0, 0, INT64_MAX));
-    const toml::node* in = t->get("input");
-    const toml::array* a = in ? in->as_array() : nullptr;
-    if (!a || a->empty() || !a->is_array_of_tables())
-      throw rd.error("[random] needs at least one [[random.input]] table");
-    int i = 0;
-    for (const toml::node& e : *a) d.random.push_back(read_random_input(rd, *e.as_table(), d.base, i++));
-    if (d.method == DesignMethod::sobol) {
-      if (static_cast<int>(d.random.size()) > kMaxSobolDimensions)
-        throw rd.error("[random] method = \"sobol\" with " + std::to_string(d.random.size()) +
-                       " inputs: allowed is at most " + std::to_string(kMaxSobolDimensions));
-      if (!is_power_of_two(static_cast<std::uint64_t>(d.replicates)))
-        d.warnings.push_back("[random] samples = " + std::to_string(d.replicates) +
-                             " is not a power of 2: a Sobol design is balanced only at powers of 2");
-    }
-  }
-  // Each setting is varied by one input only.
+}
+
+// Each setting is varied by one input only.
+void check_varied_once(const Reader& rd, const StudyDesign& d) {
   std::set<std::string> varied;
   auto claim = [&](const std::string& name) {
     if (!varied.insert(name).second) throw rd.error("setting '" + name + "' is varied by more than one axis, input or tie");
@@ -479,6 +492,10 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
     claim(in.name);
     for (const auto& n : in.tied) claim(n);
   }
+}
+
+// [evaluate] (its defaults when the file has none) and [maps].
+void read_evaluate_and_maps(const Reader& rd, const toml::table& root, StudyDesign& d) {
   if (const toml::node* n = root.get("evaluate")) {
     if (!n->as_table()) throw rd.error("evaluate must be a table [evaluate]");
     read_evaluate(rd, *n->as_table(), d);
@@ -497,9 +514,32 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
       if (std::find(names.begin(), names.end(), s) == names.end())
         throw rd.error("[maps] scatter: '" + s + "' is not an input of the study; allowed are " + join(names, ", "));
   }
+}
+
+void check_sample_count(const Reader& rd, const StudyDesign& d) {
   constexpr std::int64_t kMaxSamples = 1000000000;
   if (d.grid_points() > kMaxSamples || d.sample_count() > kMaxSamples || d.sample_count() / d.replicates != d.grid_points())
     throw rd.error("the design has more than 1e9 samples; allowed is at most 1e9");
+}
+
+}  // namespace
+
+StudyDesign load_study(const std::string& name_or_path, const std::vector<std::string>& sets) {
+  const std::filesystem::path path = study_file_path(name_or_path);
+  const toml::table root = parse_study_file(path);
+  const Reader rd(path.filename().string() + ": ");
+  rd.only_keys(root, "the file", {"scenario", "set", "axis", "random", "evaluate", "maps"});
+
+  StudyDesign d;
+  d.name = path.stem().string();
+  d.source = path;
+  d.description = leading_comment(path);
+  read_base_scenario(rd, root, path, sets, d);
+  read_axes(rd, root, d);
+  read_random(rd, root, d);
+  check_varied_once(rd, d);
+  read_evaluate_and_maps(rd, root, d);
+  check_sample_count(rd, d);
   return d;
 }
 

@@ -83,14 +83,8 @@ class ShardRows {
   std::string line_;
 };
 
-}  // namespace
-
-StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (opt.shards.empty()) throw StudyError("merge: no shard folders given (softpinch study merge DIR_1 ... DIR_N --out DIR)");
-  if (opt.out.empty()) throw StudyError("merge: --out DIR is required (the merged result's folder)");
-
-  // 1. The shards' designs: one hash, one count, each shard once.
+// The shard folders' design.json files, in the order given.
+std::vector<ShardFolder> read_shard_folders(const StudyMergeOptions& opt) {
   std::vector<ShardFolder> shards;
   for (const fs::path& dir : opt.shards) {
     ShardFolder s;
@@ -108,6 +102,11 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
                        "; give the merged result a folder of its own");
     shards.push_back(std::move(s));
   }
+  return shards;
+}
+
+// The first shard of the design most shards hold; throws naming the shards of other designs.
+const ShardFolder& one_design(const std::vector<ShardFolder>& shards) {
   std::map<std::string, int> votes;
   for (const auto& s : shards) ++votes[s.hash];
   std::string hash = shards.front().hash;
@@ -123,10 +122,15 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
   if (!foreign.empty())
     throw StudyError("merge: not shards of one study: " + foreign + ", not design " + hash + " (study '" +
                      reference->study + "') of " + quoted(reference->dir));
-  const std::int64_t N = reference->shard.count;
+  return *reference;
+}
+
+// The shards by index (I - 1), each of REFERENCE's count and given once; a shard not given is null.
+std::vector<const ShardFolder*> shards_by_index(const std::vector<ShardFolder>& shards, const ShardFolder& reference) {
+  const std::int64_t N = reference.shard.count;
   for (const auto& s : shards)
     if (s.shard.count != N)
-      throw StudyError("merge: " + quoted(s.dir) + " holds shard " + s.shard.text() + ", but " + quoted(reference->dir) +
+      throw StudyError("merge: " + quoted(s.dir) + " holds shard " + s.shard.text() + ", but " + quoted(reference.dir) +
                        " is one of " + std::to_string(N) + " shards");
   std::vector<const ShardFolder*> by_index(static_cast<size_t>(N), nullptr);
   for (const auto& s : shards) {
@@ -136,31 +140,75 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
                        quoted(s.dir));
     slot = &s;
   }
+  return by_index;
+}
 
-  // 2. The design itself, loaded again from the study file the shards ran.
-  std::string file = opt.study_file;
-  if (file.empty()) file = reference->design.value("study_file", std::string());
-  if (file.empty())
-    throw StudyError("merge: " + quoted(reference->dir / "design.json") +
-                     " does not name its study file; give it with --study FILE");
+// The --set the shards ran with, from REFERENCE's design.json.
+std::vector<std::string> shard_sets(const ShardFolder& reference) {
   std::vector<std::string> sets;
-  if (reference->design.contains("sets") && reference->design["sets"].is_array())
-    for (const auto& v : reference->design["sets"]) sets.push_back(v.get<std::string>());
-  StudyMergeSummary sum;
+  if (reference.design.contains("sets") && reference.design["sets"].is_array())
+    for (const auto& v : reference.design["sets"]) sets.push_back(v.get<std::string>());
+  return sets;
+}
+
+// The design itself, loaded again from the study file the shards ran (or --study FILE).
+StudyDesign load_shards_design(const StudyMergeOptions& opt, const ShardFolder& reference,
+                               const std::vector<std::string>& sets) {
+  std::string file = opt.study_file;
+  if (file.empty()) file = reference.design.value("study_file", std::string());
+  if (file.empty())
+    throw StudyError("merge: " + quoted(reference.dir / "design.json") +
+                     " does not name its study file; give it with --study FILE");
+  StudyDesign d;
   try {
-    sum.design = load_study(file, sets);
+    d = load_study(file, sets);
   } catch (const StudyError& e) {
     throw StudyError(std::string("merge: the shards' study: ") + e.what() + " (--study FILE gives it)");
   }
-  const StudyDesign& d = sum.design;
+  const std::string& hash = reference.hash;
   if (design_hash(d) != hash)
     throw StudyError("merge: " + file + " now gives design " + design_hash(d) + ", but the shards hold design " + hash +
                      ": the study file (or its scenario) changed since they ran; give the one they ran with (--study FILE)");
-  const std::int64_t n = d.sample_count();
-  sum.samples = n;
-  sum.shard_count = N;
+  return d;
+}
 
-  // 3. Every shard's samples, each once.
+// Scans shard S's samples.csv (of N samples in all), marking its samples in SEEN; counts its
+// rows and notes whether they are sorted and which it lacks. Returns what it lacks ("" when
+// nothing); throws for a row that is not one of the shard's or a sample met twice.
+std::string scan_shard(ShardFolder& s, const std::string& header, std::int64_t n, std::vector<std::uint8_t>& seen) {
+  const fs::path csv = s.dir / "samples.csv";
+  std::ifstream in(csv, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line) || in.eof() || line != header)
+    throw StudyError("merge: " + quoted(csv) + (in ? " does not start with this design's header" : " is missing"));
+  std::int64_t last = -1;
+  for (long lineno = 2; std::getline(in, line); ++lineno) {
+    if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
+    const std::int64_t i = samples_csv_index(line);
+    if (i < 0 || i >= n || !s.shard.contains(i))
+      throw StudyError("merge: " + quoted(csv) + ":" + std::to_string(lineno) + ": not a row of shard " +
+                       s.shard.text() + " of this design ('" + line.substr(0, 30) + "')");
+    if (seen[static_cast<size_t>(i)])
+      throw StudyError("merge: sample " + std::to_string(i) + " appears twice in " + quoted(csv));
+    seen[static_cast<size_t>(i)] = 1;
+    if (i < last) s.sorted = false;
+    last = i;
+    ++s.rows;
+  }
+  const std::int64_t want = s.shard.size(n);
+  if (s.rows >= want) return "";
+  s.missing_count = want - s.rows;
+  for (std::int64_t k = 0; k < want && s.missing.size() < kListed; ++k)
+    if (!seen[static_cast<size_t>(s.shard.sample(k))]) s.missing.push_back(s.shard.sample(k));
+  return std::string("shard ") + s.shard.text() + " (" + quoted(s.dir) + ") lacks " + std::to_string(s.missing_count) +
+         " of its " + std::to_string(want) + " samples: " + sample_list(s.missing, s.missing_count);
+}
+
+// Every shard's samples, each once: scans every shard, then throws naming the shards not
+// given and the samples the given ones lack.
+void check_every_sample(std::vector<ShardFolder>& shards, const std::vector<const ShardFolder*>& by_index,
+                        const std::string& header, std::int64_t n) {
+  const auto N = static_cast<std::int64_t>(by_index.size());
   std::string not_given;
   std::int64_t not_given_samples = 0;
   for (std::int64_t I = 1; I <= N; ++I)
@@ -169,38 +217,11 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
       not_given += (not_given.empty() ? "" : ", ") + s.text();
       not_given_samples += s.size(n);
     }
-  const std::string header = samples_csv_header(d);
   std::vector<std::uint8_t> seen(static_cast<size_t>(n), 0);
   std::string lacking;
   for (auto& s : shards) {
-    const fs::path csv = s.dir / "samples.csv";
-    std::ifstream in(csv, std::ios::binary);
-    std::string line;
-    if (!in || !std::getline(in, line) || in.eof() || line != header)
-      throw StudyError("merge: " + quoted(csv) + (in ? " does not start with this design's header" : " is missing"));
-    std::int64_t last = -1;
-    for (long lineno = 2; std::getline(in, line); ++lineno) {
-      if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
-      const std::int64_t i = samples_csv_index(line);
-      if (i < 0 || i >= n || !s.shard.contains(i))
-        throw StudyError("merge: " + quoted(csv) + ":" + std::to_string(lineno) + ": not a row of shard " +
-                         s.shard.text() + " of this design ('" + line.substr(0, 30) + "')");
-      if (seen[static_cast<size_t>(i)])
-        throw StudyError("merge: sample " + std::to_string(i) + " appears twice in " + quoted(csv));
-      seen[static_cast<size_t>(i)] = 1;
-      if (i < last) s.sorted = false;
-      last = i;
-      ++s.rows;
-    }
-    const std::int64_t want = s.shard.size(n);
-    if (s.rows < want) {
-      s.missing_count = want - s.rows;
-      for (std::int64_t k = 0; k < want && s.missing.size() < kListed; ++k)
-        if (!seen[static_cast<size_t>(s.shard.sample(k))]) s.missing.push_back(s.shard.sample(k));
-      lacking += (lacking.empty() ? "" : "; ") + std::string("shard ") + s.shard.text() + " (" + quoted(s.dir) +
-                 ") lacks " + std::to_string(s.missing_count) + " of its " + std::to_string(want) + " samples: " +
-                 sample_list(s.missing, s.missing_count);
-    }
+    const std::string l = scan_shard(s, header, n, seen);
+    if (!l.empty()) lacking += (lacking.empty() ? "" : "; ") + l;
   }
   if (!not_given.empty() || !lacking.empty()) {
     std::string m = "merge: samples are missing: ";
@@ -210,16 +231,12 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
     if (!lacking.empty()) m += (not_given.empty() ? "" : "; ") + lacking + " (run its command again to finish it)";
     throw StudyError(m);
   }
+}
 
-  // 4. The merged result: design.json, then samples.csv, study.json and basin.csv together.
-  io::ensure_writable_directory(opt.out);
-  StudyRunOptions claim;
-  claim.dir = opt.out;
-  claim.sets = sets;
-  claim_study_directory(d, claim);
-  io::OutputSet out;
-  io::AtomicFile& csv = out.add(opt.out / "samples.csv");
-  csv << header << "\n";
+// The merged samples.csv's rows, in sample order, from the shards' (sample i is row i / N of shard i mod N + 1).
+void write_merged_rows(io::AtomicFile& csv, const std::vector<const ShardFolder*>& by_index, std::int64_t n,
+                       const std::string& header) {
+  const auto N = static_cast<std::int64_t>(by_index.size());
   std::vector<std::unique_ptr<ShardRows>> readers;
   for (std::int64_t I = 1; I <= N; ++I)
     readers.push_back(std::make_unique<ShardRows>(*by_index[static_cast<size_t>(I - 1)], n, header));
@@ -228,9 +245,10 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
     if (samples_csv_index(row) != i) throw io::OutputError("merge: a shard's samples.csv changed while it was read");
     csv << row << "\n";
   }
-  readers.clear();
-  csv.close();
-  nlohmann::json run;
+}
+
+// study.json's merged_from: each shard's folder, rows and (from its study.json) how it ran.
+nlohmann::json merged_from(const std::vector<const ShardFolder*>& by_index) {
   nlohmann::json from = nlohmann::json::array();
   for (const ShardFolder* s : by_index) {
     nlohmann::json f = {{"folder", s->dir.string()}, {"shard", s->shard.text()}, {"samples", s->rows}};
@@ -245,7 +263,48 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
     }
     from.push_back(f);
   }
-  run["merged_from"] = from;
+  return from;
+}
+
+}  // namespace
+
+StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (opt.shards.empty()) throw StudyError("merge: no shard folders given (softpinch study merge DIR_1 ... DIR_N --out DIR)");
+  if (opt.out.empty()) throw StudyError("merge: --out DIR is required (the merged result's folder)");
+
+  // 1. The shards' designs: one hash, one count, each shard once.
+  std::vector<ShardFolder> shards = read_shard_folders(opt);
+  const ShardFolder& reference = one_design(shards);
+  const std::vector<const ShardFolder*> by_index = shards_by_index(shards, reference);
+  const auto N = static_cast<std::int64_t>(by_index.size());
+
+  // 2. The design itself, loaded again from the study file the shards ran.
+  const std::vector<std::string> sets = shard_sets(reference);
+  StudyMergeSummary sum;
+  sum.design = load_shards_design(opt, reference, sets);
+  const StudyDesign& d = sum.design;
+  const std::int64_t n = d.sample_count();
+  sum.samples = n;
+  sum.shard_count = N;
+
+  // 3. Every shard's samples, each once.
+  const std::string header = samples_csv_header(d);
+  check_every_sample(shards, by_index, header, n);
+
+  // 4. The merged result: design.json, then samples.csv, study.json and basin.csv together.
+  io::ensure_writable_directory(opt.out);
+  StudyRunOptions claim;
+  claim.dir = opt.out;
+  claim.sets = sets;
+  claim_study_directory(d, claim);
+  io::OutputSet out;
+  io::AtomicFile& csv = out.add(opt.out / "samples.csv");
+  csv << header << "\n";
+  write_merged_rows(csv, by_index, n, header);
+  csv.close();
+  nlohmann::json run;
+  run["merged_from"] = merged_from(by_index);
   run["shards"] = N;
   sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run["wall_seconds"] = sum.wall_seconds;

@@ -125,12 +125,15 @@ double Sweep::value(int k) const {
 }
 
 const std::vector<std::string>& sweepable_settings() {
-  // Which settings V contains does not depend on their values: the defaults' pose answers
-  // for every scenario.
+  // Which settings V contains does not depend on their values: the defaults' equilibrium
+  // answers for every scenario. (At a point that is not at rest the estimator gains would
+  // count too: they scale terms that vanish only at rest.)
   static const std::vector<std::string> names = [] {
     const Parameters p;
     const Pose pose = build_initial_pose(p, PoseSpec{});
-    return analysis::settings_at_fixed_equilibrium(Model(p, pose.X.q), pose.X);
+    const Model model(p, pose.X.q);
+    const analysis::Equilibrium eq = analysis::find_equilibrium(model, pose.X);
+    return analysis::settings_at_fixed_equilibrium(model, eq.X);
   }();
   return names;
 }

@@ -9,13 +9,14 @@ softpinch_add_library(io SOURCES
   softpinch/io/json_output.cpp
   softpinch/io/trajectory_csv.cpp
   softpinch/io/scenario.cpp
+  softpinch/io/toml_text.cpp
   softpinch/io/initial_state.cpp
   softpinch/io/gnuplot.cpp
   softpinch/io/progress.cpp
   softpinch/io/interrupt.cpp
   softpinch/io/run_limits.cpp)
-target_link_libraries(softpinch_io PUBLIC softpinch::core nlohmann_json::nlohmann_json
-                                   PRIVATE tomlplusplus::tomlplusplus)
+# toml++ is public: the study file's reader (studies) shows values as io's toml_text does.
+target_link_libraries(softpinch_io PUBLIC softpinch::core nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 target_compile_definitions(softpinch_io PRIVATE
   SOFTPINCH_SOURCE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios"
   SOFTPINCH_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/softpinch/scenarios")

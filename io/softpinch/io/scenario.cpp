@@ -11,6 +11,7 @@
 
 #include "softpinch/desired_compression.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/toml_text.hpp"
 
 #ifndef SOFTPINCH_SOURCE_SCENARIO_DIR
 #define SOFTPINCH_SOURCE_SCENARIO_DIR ""
@@ -172,15 +173,6 @@ SettingValue convert(const Setting& st, const std::string& where, const std::str
   throw bad(text);
 }
 
-std::string node_text(const toml::node& n) {
-  std::ostringstream os;
-  if (n.is_table()) os << "a table";
-  else if (n.is_array()) os << "an array";
-  else if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
-  else n.visit([&](auto&& v) { os << v; });
-  return os.str();
-}
-
 void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   if (depth > 8) throw ScenarioError(path.string() + ": 'extends' chain is too deep (a cycle?)");
   if (!std::filesystem::is_regular_file(path))
@@ -195,7 +187,7 @@ void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   }
   const std::string where = path.filename().string() + ": ";
   if (auto ext = root["extends"]) {
-    if (!ext.is_string()) throw ScenarioError(where + "extends = " + node_text(*ext.node()) + ": allowed is a scenario name");
+    if (!ext.is_string()) throw ScenarioError(where + "extends = " + toml_text(*ext.node()) + ": allowed is a scenario name");
     // The base is looked up beside this file first, then among the shipped scenarios;
     // "paper" and "paper.toml" name the same file.
     const std::string value = *ext.value<std::string>();
@@ -229,7 +221,7 @@ void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
       if (!st) throw ScenarioError(where + "unknown key '" + name + "' in [" + k + "]; `softpinch parameters` lists them");
       if (st->table != k)
         throw ScenarioError(where + "key '" + name + "' is in [" + k + "] but belongs in [" + std::string(st->table) + "]");
-      st->set(s, convert(*st, where, node_text(value), &value));
+      st->set(s, convert(*st, where, toml_text(value), &value));
     }
   }
 }

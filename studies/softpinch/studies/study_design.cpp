@@ -12,6 +12,7 @@
 
 #include "softpinch/enum_names.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/toml_text.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 
@@ -47,15 +48,6 @@ std::uint64_t grid_seed(std::uint64_t seed, std::int64_t g) {
   return splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(g) + 1));
 }
 
-std::string node_text(const toml::node& n) {
-  std::ostringstream os;
-  if (n.is_table()) os << "a table";
-  else if (n.is_array()) os << "an array";
-  else if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
-  else n.visit([&](auto&& v) { os << v; });
-  return os.str();
-}
-
 // Reads one study file; `where` prefixes every message ("spin_map.toml: ").
 class Reader {
  public:
@@ -76,7 +68,7 @@ class Reader {
     const toml::node* n = t.get(key);
     if (!n) return fallback;
     if (!(n->is_floating_point() || n->is_integer()))
-      throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
+      throw error(table + " " + std::string(key) + " = " + io::toml_text(*n) + ": allowed is " + allowed);
     const double v = *n->value<double>();
     if (!std::isfinite(v) || !ok(v))
       throw error(table + " " + std::string(key) + " = " + io::format_number(v) + ": allowed is " + allowed);
@@ -88,7 +80,7 @@ class Reader {
     const toml::node* n = t.get(key);
     if (!n) return fallback;
     const std::string allowed = "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
-    if (!n->is_integer()) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
+    if (!n->is_integer()) throw error(table + " " + std::string(key) + " = " + io::toml_text(*n) + ": allowed is " + allowed);
     const std::int64_t v = *n->value<std::int64_t>();
     if (v < lo || v > hi) throw error(table + " " + std::string(key) + " = " + std::to_string(v) + ": allowed is " + allowed);
     return v;
@@ -99,7 +91,7 @@ class Reader {
     const toml::node* n = t.get(key);
     if (!n) return fallback;
     const std::string allowed = "one of \"" + join(choices, "\", \"") + "\"";
-    if (!n->is_string()) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is " + allowed);
+    if (!n->is_string()) throw error(table + " " + std::string(key) + " = " + io::toml_text(*n) + ": allowed is " + allowed);
     const std::string v = *n->value<std::string>();
     if (std::find(choices.begin(), choices.end(), v) == choices.end())
       throw error(table + " " + std::string(key) + " = \"" + v + "\": allowed is " + allowed);
@@ -109,7 +101,7 @@ class Reader {
   bool boolean(const toml::table& t, const std::string& table, std::string_view key, bool fallback) const {
     const toml::node* n = t.get(key);
     if (!n) return fallback;
-    if (!n->is_boolean()) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is true or false");
+    if (!n->is_boolean()) throw error(table + " " + std::string(key) + " = " + io::toml_text(*n) + ": allowed is true or false");
     return *n->value<bool>();
   }
 
@@ -118,9 +110,9 @@ class Reader {
     const toml::node* n = t.get(key);
     if (!n) return out;
     const toml::array* a = n->as_array();
-    if (!a) throw error(table + " " + std::string(key) + " = " + node_text(*n) + ": allowed is an array of names");
+    if (!a) throw error(table + " " + std::string(key) + " = " + io::toml_text(*n) + ": allowed is an array of names");
     for (const toml::node& e : *a) {
-      if (!e.is_string()) throw error(table + " " + std::string(key) + ": element " + node_text(e) + " is not a name");
+      if (!e.is_string()) throw error(table + " " + std::string(key) + ": element " + io::toml_text(e) + " is not a name");
       out.push_back(*e.value<std::string>());
     }
     return out;
@@ -181,10 +173,10 @@ GridAxis read_axis(const Reader& rd, const toml::table& t, const io::Scenario& b
   std::vector<double> values;
   if (const toml::node* v = t.get("values")) {
     const toml::array* a = v->as_array();
-    if (!a || a->empty()) throw rd.error(table + " values = " + node_text(*v) + ": allowed is a non-empty array of numbers");
+    if (!a || a->empty()) throw rd.error(table + " values = " + io::toml_text(*v) + ": allowed is a non-empty array of numbers");
     for (const toml::node& e : *a) {
       if (!(e.is_floating_point() || e.is_integer()) || !std::isfinite(*e.value<double>()))
-        throw rd.error(table + " values: element " + node_text(e) + " is not a finite number");
+        throw rd.error(table + " values: element " + io::toml_text(e) + " is not a finite number");
       values.push_back(*e.value<double>());
     }
   }
@@ -384,7 +376,7 @@ void read_base_scenario(const Reader& rd, const toml::table& root, const std::fi
                         const std::vector<std::string>& sets, StudyDesign& d) {
   std::string base_name = "paper";
   if (const toml::node* n = root.get("scenario")) {
-    if (!n->is_string()) throw rd.error("scenario = " + node_text(*n) + ": allowed is a scenario name or a .toml path");
+    if (!n->is_string()) throw rd.error("scenario = " + io::toml_text(*n) + ": allowed is a scenario name or a .toml path");
     base_name = *n->value<std::string>();
   }
   try {
@@ -397,13 +389,13 @@ void read_base_scenario(const Reader& rd, const toml::table& root, const std::fi
   }
   if (const toml::node* n = root.get("set")) {
     const toml::table* t = n->as_table();
-    if (!t) throw rd.error("set = " + node_text(*n) + ": allowed is a table [set] of NAME = VALUE");
+    if (!t) throw rd.error("set = " + io::toml_text(*n) + ": allowed is a table [set] of NAME = VALUE");
     for (auto&& [k, v] : *t) {
       std::string text;
       if (v.is_string()) text = *v.value<std::string>();
       else if (v.is_boolean()) text = *v.value<bool>() ? "true" : "false";
       else if (v.is_integer() || v.is_floating_point()) text = io::format_number(*v.value<double>());
-      else throw rd.error("[set] " + std::string(k.str()) + " = " + node_text(v) + ": allowed is a number, string or boolean");
+      else throw rd.error("[set] " + std::string(k.str()) + " = " + io::toml_text(v) + ": allowed is a number, string or boolean");
       try {
         io::apply_setting(d.base, std::string(k.str()) + "=" + text);
       } catch (const io::ScenarioError& e) {

@@ -14,6 +14,7 @@
 #include <Eigen/QR>
 
 #include "softpinch/analysis/equilibrium_internal.hpp"
+#include "softpinch/stopwatch.hpp"
 
 namespace softpinch::analysis {
 
@@ -49,10 +50,6 @@ namespace {
 using namespace detail;  // NOLINT(google-build-using-namespace): the equilibrium's own private pieces
 
 // ---- Polish and the movement --------------------------------------------------------------
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Newton on N(X)ᵀ∇V(X) = 0: admissible steps δ = −N (J N)⁻¹ r while they converge, then
 // minimum-norm steps δ = −J⁺ r until the residual stops falling. Returns the steps taken.

@@ -8,14 +8,11 @@
 #include "softpinch/observables.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/stopwatch.hpp"
 
 namespace softpinch::app {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // The scenario with the setting at VALUE (every field it sets).
 io::Scenario with_value(const io::Scenario& s, const analysis::BranchParameter& param, double value) {

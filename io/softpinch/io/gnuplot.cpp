@@ -15,6 +15,7 @@
 
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
+#include "softpinch/stopwatch.hpp"
 
 extern char** environ;
 
@@ -27,10 +28,6 @@ namespace {
 constexpr double kGnuplotSeconds = 300;   // a drawing that takes longer is given up
 constexpr double kStopGraceSeconds = 1;   // SIGTERM, then SIGKILL after this
 constexpr int kPollMilliseconds = 20;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // True once the child has exited; it stays a zombie (WNOWAIT), so its process group id
 // cannot be reused while stragglers of the group are stopped.

@@ -33,13 +33,13 @@
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/study_sample.hpp"
+#include "softpinch/stopwatch.hpp"
 
 namespace softpinch::studies {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // CPU seconds of the calling thread (rank 0's MPI thread: what its bookkeeping costs, not
 // counting the time its core spent on the evaluating threads).
@@ -208,11 +208,8 @@ class Backoff {
 
 std::string host_name() {
   char buf[256] = {};
-  if (::gethostname(buf, sizeof buf - 1) != 0) return "?";
-  return buf;
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? buf : "?";
 }
-
-int threads_of(const StudyRunOptions& opt) { return opt.threads > 0 ? opt.threads : default_thread_count(); }
 
 void send_bytes(const std::string& bytes, int dest, int tag) {
   MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD);
@@ -559,7 +556,7 @@ class Master {
 StudyRunSummary run_master(const StudyDesign& d, const StudyRunOptions& opt, int ranks) {
   const auto t0 = Clock::now();
   StudyRunSummary sum;
-  sum.threads = threads_of(opt);
+  sum.threads = run_threads(opt);
   sum.ranks = ranks;
   sum.shard = opt.shard;
   const std::unique_ptr<StudyJournal> journal = open_journal(d, opt);
@@ -593,7 +590,7 @@ StudyRunSummary run_worker(const StudyDesign& d, const StudyRunOptions& opt) {
     sum.outcome = StudyOutcome::failed;  // rank 0 says why
     return sum;
   }
-  const int threads = threads_of(opt);
+  const int threads = run_threads(opt);
   sum.threads = threads;
   send_bytes(design_hash(d) + " " + std::to_string(threads) + " " + host_name(), 0, kHello);
 

@@ -14,6 +14,7 @@
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/study_sample.hpp"
+#include "softpinch/stopwatch.hpp"
 
 namespace softpinch::studies {
 
@@ -23,7 +24,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::int64_t leading_index(std::string_view line) { return samples_csv_index(line); }
 
@@ -356,10 +356,12 @@ void StudyJournal::report_progress(bool force) {
 
 // ---- Running and finishing -------------------------------------------------------------
 
+int run_threads(const StudyRunOptions& opt) { return opt.threads > 0 ? opt.threads : default_thread_count(); }
+
 StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
   const auto t0 = Clock::now();
   StudyRunSummary sum;
-  sum.threads = opt.threads > 0 ? opt.threads : default_thread_count();
+  sum.threads = run_threads(opt);
   sum.shard = opt.shard;
   StudyJournal journal(d, opt);
   sum.total = journal.total();

@@ -73,6 +73,9 @@ struct StudyRunOptions {
   std::vector<std::string> sets{};
 };
 
+// The threads a run uses: opt.threads, or every core.
+int run_threads(const StudyRunOptions& opt);
+
 // failed: an MPI rank failed (StudyRunSummary::message says which and why); what finished
 // is kept and running again continues.
 enum class StudyOutcome { completed, interrupted, failed };

@@ -1,0 +1,45 @@
+// The study maps (app/study_maps.hpp): the map table, the gnuplot scripts and, with gnuplot,
+// the pictures of a small study, with nothing half-written left behind.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "study_files.hpp"
+#include "test_files.hpp"
+#include "softpinch/app/study_maps.hpp"
+#include "softpinch/studies/study_design.hpp"
+#include "softpinch/studies/study_run.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace softpinch::studies;
+using namespace softpinch::app;
+using namespace softpinch::test;
+
+TEST(StudyMaps, WritesTheMapTablesAndScripts) {
+  const StudyDesign d = load_study(write_study("small", kSmallStudy).string());
+  StudyRunOptions o{fresh_dir("maps")};
+  o.threads = 2;
+  run_study(d, o);
+  const StudyMaps maps = write_study_maps(d, o.dir, true);
+  for (const char* f : {"map.csv", "map.gp", "basin.gp", "scatter.gp"}) EXPECT_TRUE(fs::exists(o.dir / f)) << f;
+  if (maps.message.empty()) {  // gnuplot is there: every picture drawn, complete
+    EXPECT_EQ(maps.images.size(), 3u);
+    for (const auto& png : maps.images) EXPECT_GT(fs::file_size(png), 1000u) << png;
+  }
+  std::ifstream in(o.dir / "map.csv");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("grid_point,i0,i1,c_phi,spin_rate0,samples,spin_rms_final_mean,held_fraction", 0), 0u)
+      << header;
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 4);
+  for (const auto& f : fs::directory_iterator(o.dir))
+    EXPECT_NE(f.path().extension(), ".partial") << "left behind: " << f.path();
+}
+
+}  // namespace

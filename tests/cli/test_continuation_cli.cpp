@@ -1,0 +1,106 @@
+// `softpinch continuation`: the files it writes and what they say, the Hopf curve, and its
+// refusals (one line naming the option, the value and what is allowed; exit 2; nothing
+// written).
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace softpinch;
+using namespace softpinch::test;
+
+long count_lines(const fs::path& p) {
+  const std::string text = softpinch::test::read_file(p);
+  return std::count(text.begin(), text.end(), '\n');
+}
+
+TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
+  const fs::path dir = fresh_path("hopf");
+  const auto r = run_command(kExe + " continuation paper --set c_phi=0 --param k=3e5:2e4 "
+                                              "--solver nlopt --ds-max 0.05 --hopf-curve c_phi --quiet --out " +
+                                              dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("hopf          k = "), std::string::npos) << r.out;
+  std::ifstream in(dir / "branch.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["parameter"]["name"], "k");
+  EXPECT_EQ(j["parameter"]["sets"], nlohmann::json::array({"k1", "k2"}));
+  EXPECT_EQ(j["end"]["reason"], "reached_end");
+  EXPECT_TRUE(j["non_finite"].empty());
+  EXPECT_NE(j["start"]["starting_point"].get<std::string>().find("initial pose"), std::string::npos);
+  ASSERT_EQ(j["special_points"].size(), 1u);
+  const nlohmann::json& h = j["special_points"][0];
+  EXPECT_EQ(h["type"], "hopf");
+  EXPECT_LE(h["precision"].get<double>(), 1e-10);
+  // The undamped branch's Hopf point (measured: k = 34964.071 N/m², f = 1.9262869 Hz). It is
+  // refined to 1e-10 relative in k and its frequency is a smooth function of k, so both are
+  // the same deterministic numbers up to rounding and the start's solver tolerance; 1e-6
+  // relative leaves room for another libm or FMA, and is 1e5 times finer than the old
+  // 1.5-2.5 Hz band.
+  EXPECT_NEAR(h["k"].get<double>(), 34964.071, 1e-6 * 34964.071);
+  EXPECT_NEAR(h["frequency_hz"].get<double>(), 1.9262869, 1e-6 * 1.9262869);
+  EXPECT_LE(j["checks"]["max_balance_residual"].get<double>(), 1e-10);
+  EXPECT_EQ(j["checks"]["points_with_zero_check_failed"], 0);
+  // One row per branch point (plus the header), ten eigenvalues each.
+  const long points = j["points"].get<long>();
+  EXPECT_EQ(count_lines(dir / "branch.csv"), points + 1);
+  EXPECT_EQ(count_lines(dir / "branch_eigenvalues.csv"), 10 * points + 1);
+  EXPECT_EQ(count_lines(dir / "special_points.csv"), 2);
+  EXPECT_EQ(count_lines(dir / "hopf_curve.csv"), points + 1);
+  EXPECT_TRUE(fs::exists(dir / "bifurcation.gp"));
+  if (have_gnuplot()) {
+    EXPECT_GT(fs::file_size(dir / "bifurcation.png"), 10000u);
+    EXPECT_GT(fs::file_size(dir / "hopf_curve.png"), 10000u);
+  }
+  // Nothing staged is left behind.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_NE(e.path().extension(), ".partial") << e.path();
+}
+
+TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
+  const fs::path dir = fresh_path("bad");
+  struct Case {
+    std::string args, expect;
+  };
+  const Case cases[] = {
+      {"--param stiffness=1:2", "--param = stiffness"},
+      {"--param k=3e5", "expected START:STOP"},
+      {"--param k=3e5:3e5", "START = STOP"},
+      {"--param k=1e3:3e5", "START"},
+      {"--param k=3e5:2e5 --ds 0", "--ds = 0"},
+      {"--param k=3e5:2e5 --max-steps 0", "--max-steps = 0"},
+      {"--param k=3e5:2e5 --observable speed", "--observable = speed"},
+      {"--param k=3e5:2e5 --hopf-curve c1", "--hopf-curve c1"},
+      {"--param k=3e5:2e5 --over somewhere", "needs --hopf-curve"},
+      {"", "--param: missing"},
+      {"--param k=3e5:2e5 --phase sideways", "--phase: sideways not in {family-normal,rolling}"},
+      {"--param k=3e5:2e5 --phase-at end", "--phase-at: end not in {midpoint,previous}"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_command(kExe + " continuation paper " + c.args + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << ": " << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << ": " << r.out;
+    EXPECT_FALSE(fs::exists(dir / "branch.json")) << c.args;
+  }
+  // A setting that does not move X_d is computed (its start) but refused before writing.
+  const auto r = run_command(kExe + " continuation paper --param c_phi=1e-3:1 --solver nlopt --out " +
+                                              dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("does not enter the balance"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "branch.json"));
+  const auto help = run_command(kExe + " continuation --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--param"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--hopf-curve"), std::string::npos) << help.out;
+}
+
+}  // namespace

@@ -1,0 +1,136 @@
+// `softpinch study` as a user meets it: the dry run, bad files, an unwritable folder, a study
+// killed (SIGKILL) or interrupted (SIGINT) mid-run and run again, and replaying one sample.
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace softpinch;
+using namespace softpinch::test;
+
+// Starts softpinch with ARGS in the background (output to LOG); returns its pid.
+pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+  std::string cmd = SOFTPINCH_EXE;
+  for (const auto& a : args) cmd += " '" + a + "'";
+  return test::start_command(cmd, log);
+}
+
+// About 2 s of work on one thread: 160 undamped, spinning 4 s runs.
+fs::path long_study() {
+  const fs::path f = test_root() / "long.toml";
+  fs::create_directories(f.parent_path());
+  std::ofstream(f) << "# a study long enough to be stopped\nscenario = \"paper\"\n[set]\nt_end = 4.0\nc_phi = 0.0\n"
+                      "[[axis]]\nname = \"spin_rate0\"\nfrom = 0.0\nto = 15.0\nn = 16\n"
+                      "[random]\nmethod = \"monte-carlo\"\nsamples = 10\nseed = 3\n"
+                      "[[random.input]]\nname = \"mean_Z0\"\nlow = -6e-3\nhigh = -4e-3\n";
+  return f;
+}
+
+TEST(StudyCli, DryRunPrintsTheDesignAndWritesNothing) {
+  const fs::path dir = fresh_path("dry");
+  const CommandResult r = run("study spin_map --dry-run --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("samples       132 = 132 grid points"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("axis          c_phi: 12 values, log, from 0 to 0.01"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(StudyCli, BadInputExitsTwoWithOneLineAndWritesNothing) {
+  const fs::path dir = fresh_path("bad");
+  const fs::path f = dir.parent_path() / "bad.toml";
+  std::ofstream(f) << "[[axis]]\nname = \"c_phi\"\nfrom = 0.0\nto = 1e-2\nn = 5\nscale = \"log\"\n";
+  for (const std::string& args : {"study " + f.string() + " --out " + dir.string(),
+                                  "study nosuch --out " + dir.string(),
+                                  "study spin_map --threads 0 --out " + dir.string(),
+                                  "study spin_map --set k1=-1 --out " + dir.string()}) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("error"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(dir)) << args;
+  }
+  // An output path that cannot be a folder is refused before any work.
+  const fs::path file = dir.parent_path() / "a_file";
+  std::ofstream(file) << "x";
+  const CommandResult r = run("study spin_map --out " + (file / "sub").string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(file.string()), std::string::npos) << r.out;
+}
+
+TEST(StudyCli, KilledStudyResumesToTheUninterruptedResult) {
+  const fs::path f = long_study();
+  const fs::path whole = fresh_path("whole"), killed = fresh_path("killed");
+  ASSERT_EQ(run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + whole.string()).exit_code, 0);
+  const std::string expected = read_file(whole / "samples.csv");
+
+  const pid_t pid = start({"study", f.string(), "--threads", "1", "--quiet", "--no-plot", "--out", killed.string()},
+                          killed.parent_path() / "killed.log");
+  ASSERT_GT(pid, 0);
+  // Kill it once some rows are on disk.
+  for (int k = 0; k < 1000 && data_rows(killed / "samples.csv") < 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the study ended before it could be killed; make it longer";
+  const long rows_at_kill = data_rows(killed / "samples.csv");
+  EXPECT_GT(rows_at_kill, 0);
+  EXPECT_LT(rows_at_kill, 160);
+  EXPECT_FALSE(fs::exists(killed / "study.json"));
+
+  const CommandResult again = run("study " + f.string() + " --threads 2 --no-plot --out " + killed.string());
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_NE(again.out.find(std::to_string(rows_at_kill) + " found finished"), std::string::npos) << again.out;
+  EXPECT_EQ(read_file(killed / "samples.csv"), expected);
+}
+
+TEST(StudyCli, InterruptedStudyExits130AndSaysHowToContinue) {
+  const fs::path f = long_study();
+  const fs::path dir = fresh_path("sigint");
+  const fs::path log = dir.parent_path() / "sigint.log";
+  const pid_t pid = start({"study", f.string(), "--threads", "1", "--no-plot", "--out", dir.string()}, log);
+  for (int k = 0; k < 1000 && data_rows(dir / "samples.csv") < 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130) << read_file(log);
+  EXPECT_NE(read_file(log).find("run the same command again to continue"), std::string::npos) << read_file(log);
+  const long kept = data_rows(dir / "samples.csv");
+  EXPECT_GT(kept, 0);
+  const CommandResult again = run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + dir.string());
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_NE(again.out.find(std::to_string(kept) + " found finished"), std::string::npos) << again.out;
+  EXPECT_EQ(data_rows(dir / "samples.csv"), 160);
+}
+
+TEST(StudyCli, ReplayedSampleEqualsItsRow) {
+  const fs::path f = long_study();
+  const fs::path dir = fresh_path("replay");
+  ASSERT_EQ(run("study " + f.string() + " --quiet --no-plot --out " + dir.string()).exit_code, 0);
+  std::istringstream rows(read_file(dir / "samples.csv"));
+  std::string line;
+  for (int k = 0; k <= 37; ++k) std::getline(rows, line);  // header, then samples 0..36
+  const CommandResult r = run("study " + f.string() + " --sample 36 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("row           " + line + "\n"), std::string::npos) << line << "\n" << r.out;
+}
+
+}  // namespace

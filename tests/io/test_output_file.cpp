@@ -1,0 +1,188 @@
+// The checked, all-or-nothing output files (io/output_file.hpp): an atomic file appears only
+// on commit, an output set changes together or not at all, a full disk or a folder in the
+// way is an error naming the file, and an append file keeps its header and journal.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "command_support.hpp"
+#include "test_files.hpp"
+#include "softpinch/io/output_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace softpinch::test;
+using namespace softpinch::io;
+
+void put(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// PATH.partial made a link to /dev/full: every write to it fails with ENOSPC, as on a
+// full disk, and no root or tmpfs is needed.
+void full_disk_for(const fs::path& path) {
+  fs::create_symlink("/dev/full", fs::path(path).concat(".partial"));
+}
+
+bool partial_left(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".partial") return true;
+  return false;
+}
+
+TEST(AtomicFile, AppearsOnlyOnCommit) {
+  const fs::path dir = fresh_dir("commit");
+  put(dir / "a.txt", "old");
+  {
+    AtomicFile f(dir / "a.txt");
+    f << "new " << std::string(200000, 'x');  // past the buffer: some bytes reach the .partial early
+    EXPECT_EQ(read_file(dir / "a.txt"), "old");
+    EXPECT_TRUE(fs::exists(dir / "a.txt.partial"));
+    f.commit();
+  }
+  EXPECT_EQ(read_file(dir / "a.txt").substr(0, 4), "new ");
+  EXPECT_EQ(fs::file_size(dir / "a.txt"), 200004u);
+  EXPECT_FALSE(partial_left(dir));
+}
+
+TEST(AtomicFile, AnUncommittedFileLeavesTheOldOneAndNoPartial) {
+  const fs::path dir = fresh_dir("abandon");
+  put(dir / "a.txt", "old");
+  {
+    AtomicFile f(dir / "a.txt");
+    f << "new";
+    f.close();
+  }
+  EXPECT_EQ(read_file(dir / "a.txt"), "old");
+  EXPECT_FALSE(partial_left(dir));
+}
+
+TEST(AtomicFile, AFullDiskThrowsNamingTheFile) {
+  const fs::path dir = fresh_dir("full");
+  put(dir / "a.txt", "old");
+  full_disk_for(dir / "a.txt");
+  try {
+    AtomicFile f(dir / "a.txt");
+    f << "new";
+    f.commit();  // the small write reaches the disk only here
+    FAIL() << "no error on a full disk";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a.txt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_file(dir / "a.txt"), "old");
+  EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "a.txt.partial")));
+}
+
+TEST(AtomicFile, AFolderInPlaceOfTheFileIsRefusedUpFront) {
+  const fs::path dir = fresh_dir("folder");
+  fs::create_directories(dir / "a.txt");
+  EXPECT_THROW(AtomicFile(dir / "a.txt"), OutputError);
+  EXPECT_FALSE(partial_left(dir));
+}
+
+TEST(OutputSet, FilesChangeTogetherOrNotAtAll) {
+  const fs::path dir = fresh_dir("set");
+  put(dir / "a.csv", "old a");
+  put(dir / "b.json", "old b");
+  full_disk_for(dir / "b.json");
+  {
+    OutputSet set;
+    set.add(dir / "a.csv") << "new a";
+    set.add(dir / "b.json") << "new b";
+    EXPECT_THROW(set.commit(), OutputError);
+  }
+  // b failed, so a, although complete, was not renamed either.
+  EXPECT_EQ(read_file(dir / "a.csv"), "old a");
+  EXPECT_EQ(read_file(dir / "b.json"), "old b");
+  EXPECT_FALSE(partial_left(dir));
+  EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "b.json.partial")));
+
+  OutputSet set;
+  set.add(dir / "a.csv") << "new a";
+  set.add(dir / "b.json") << "new b";
+  set.commit();
+  EXPECT_EQ(read_file(dir / "a.csv"), "new a");
+  EXPECT_EQ(read_file(dir / "b.json"), "new b");
+}
+
+TEST(OutputSet, RetiredAndDiscardedFiles) {
+  const fs::path dir = fresh_dir("retire");
+  put(dir / "old.png", "stale");
+  put(dir / "keep.png", "kept");
+  {
+    OutputSet set;
+    set.retire(dir / "old.png");
+    set.add(dir / "a.csv") << "a";
+    set.abandon();  // an abandoned set removes nothing
+  }
+  EXPECT_TRUE(fs::exists(dir / "old.png"));
+  OutputSet set;
+  set.retire(dir / "old.png");
+  set.retire(dir / "never_there.png");
+  AtomicFile& png = set.add(dir / "keep.png");
+  png << "not drawn";
+  set.discard(png);
+  set.add(dir / "a.csv") << "a";
+  set.commit();
+  EXPECT_FALSE(fs::exists(dir / "old.png"));
+  EXPECT_EQ(read_file(dir / "keep.png"), "kept");
+  EXPECT_EQ(read_file(dir / "a.csv"), "a");
+  EXPECT_FALSE(partial_left(dir));
+}
+
+TEST(OutputFile, WritableDirectory) {
+  const fs::path dir = fresh_dir("writable");
+  EXPECT_NO_THROW(ensure_writable_directory(dir / "x" / "y"));
+  EXPECT_TRUE(fs::is_directory(dir / "x" / "y"));
+  EXPECT_TRUE(fs::is_empty(dir / "x" / "y"));  // the probe is gone
+  put(dir / "file", "");
+  EXPECT_THROW(ensure_writable_directory(dir / "file"), OutputError);
+  EXPECT_THROW(ensure_writable_directory(dir / "file" / "below"), OutputError);
+}
+
+TEST(AppendFile, HeaderJournalAndACutLastLine) {
+  const fs::path dir = fresh_dir("append");
+  const fs::path p = dir / "samples.csv";
+  {
+    AppendFile f(p, "i,x");
+    f.append("0,1.5\n1,2.5\n");
+    f.sync();
+    f.append("2,3.5\n");  // not synced: dropped by the destructor
+  }
+  EXPECT_EQ(read_file(p), "i,x\n0,1.5\n1,2.5\n");
+  put(p, "i,x\n0,1.5\n1,2.");  // a kill cut the last row short
+  {
+    AppendFile f(p, "i,x");
+    EXPECT_EQ(read_file(p), "i,x\n0,1.5\n");
+    f.append("1,2.5\n");
+    f.close();
+  }
+  EXPECT_EQ(read_file(p), "i,x\n0,1.5\n1,2.5\n");
+  put(p, "i,y\n0,1\n");
+  EXPECT_THROW(AppendFile(p, "i,x"), OutputError);
+  put(p, "i,");  // even the header was cut short: start again
+  {
+    AppendFile f(p, "i,x");
+  }
+  EXPECT_EQ(read_file(p), "i,x\n");
+}
+
+TEST(AppendFile, AFullDiskThrows) {
+  const fs::path dir = fresh_dir("append_full");
+  fs::create_symlink("/dev/full", dir / "samples.csv");
+  // /dev/full reads as endless zeros: not this file's header, or a write that fails.
+  EXPECT_THROW(
+      {
+        AppendFile f(dir / "samples.csv", "i,x");
+        f.append("0,1\n");
+        f.sync();
+      },
+      OutputError);
+}
+
+}  // namespace

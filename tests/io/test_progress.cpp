@@ -1,0 +1,40 @@
+// Progress lines (io/progress.hpp): periodic lines off a terminal, nothing when quiet.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/io/progress.hpp"
+
+namespace {
+
+using namespace softpinch::io;
+
+TEST(Progress, PeriodicLinesOffATerminalAndNothingWhenQuiet) {
+  setenv("SOFTPINCH_PROGRESS_SECONDS", "0", 1);  // a line at every update
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(Progress::style_for(false, f), Progress::Style::periodic_lines);
+  EXPECT_EQ(Progress::style_for(true, f), Progress::Style::quiet);
+  {
+    Progress p("simulate paper t =", 6, "s", Progress::style_for(false, f), f);
+    for (double t : {0.0, 3.0, 6.0}) p.update(t);
+  }
+  {
+    Progress p("simulate paper t =", 6, "s", Progress::style_for(true, f), f);
+    p.update(3.0);
+  }
+  std::rewind(f);
+  std::string text;
+  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
+  std::fclose(f);
+  unsetenv("SOFTPINCH_PROGRESS_SECONDS");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << text;
+  EXPECT_NE(text.find("softpinch: simulate paper t = 3 / 6 s (50%)"), std::string::npos) << text;
+  EXPECT_EQ(text.find('\r'), std::string::npos) << text;
+  EXPECT_EQ(Progress::line_interval_seconds(), 10);  // the default: short runs print nothing
+}
+
+}  // namespace

@@ -1,0 +1,38 @@
+// The softpinch command as the command-line tests run it (tests/cli, where SOFTPINCH_EXE is
+// the built executable): a command line, its JSON outputs, each test's own folder.
+#pragma once
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "command_support.hpp"
+#include "test_files.hpp"
+
+namespace softpinch::test {
+
+inline const std::string kExe = SOFTPINCH_EXE;
+
+// ENV ("NAME=VALUE ...", for env(1)) then softpinch ARGS, through the shell.
+inline CommandResult run(const std::string& args, const std::string& env = "") {
+  return run_command((env.empty() ? "" : "env " + env + " ") + kExe + " " + args);
+}
+
+inline nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// The data rows of a CSV file (its lines less the header; 0 for none or no file).
+inline long data_rows(const std::filesystem::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  long n = -1;
+  while (std::getline(in, line)) ++n;
+  return std::max(n, 0L);
+}
+
+}  // namespace softpinch::test

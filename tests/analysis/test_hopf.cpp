@@ -69,14 +69,14 @@ TEST(Hopf, LocatedWhereTheSpinModeCrossesTheImaginaryAxis) {
   EXPECT_LE(h.rounding_floor, 1e-10);
   EXPECT_GT(h.re_at_zero, 0);          // growing without damping
   EXPECT_LT(h.re_derivative, 0);       // transversal: damping pulls it left
-  // The values at this equilibrium (measured: c_phi* = 4.5517493e-8 N m s, f = FREQ Hz; the
+  // The values at this equilibrium (measured: c_phi* = 4.5517493e-8 N m s, f = 2.0084108 Hz; the
   // stored equilibrium of the command's tests, another point of the same family, gives
   // 4.5645209e-8 and 2.0084346 Hz, the paper's 2.008 Hz). Deterministic code from a fixed
   // start: located to 1e-10 relative, after a 30 s run at rtol 1e-11 whose rounding moves
   // the end point far less than 1e-6 relative of c*; 1e-6 relative leaves room for another
   // libm or FMA.
   EXPECT_NEAR(h.c_star, 4.5517493e-8, 1e-6 * 4.5517493e-8);
-  EXPECT_NEAR(h.frequency_hz, FREQ, 1e-6 * FREQ);
+  EXPECT_NEAR(h.frequency_hz, 2.0084108, 1e-6 * 2.0084108);
   EXPECT_GT(h.spin_share, 0.8);
   // Linearised directly at c*: Re λ_spin = 0 to rounding, ~1e-10 of |λ|.
   const StabilityReport at = direct(e.model, e.X, h.c_star);

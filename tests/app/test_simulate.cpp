@@ -104,8 +104,7 @@ std::string scenario_error(F&& call) {
 
 TEST(Simulate, OptionsAreCheckedNamingTheOption) {
   const std::string m = scenario_error([] { app::simulate_scenario("paper", {}, "-1", "", io::RunLimits{}); });
-  EXPECT_NE(m.find("--t-end"), std::string::npos) << m;
-  EXPECT_NE(m.find("allowed is a finite number > 0"), std::string::npos) << m;
+  EXPECT_EQ(m, "--t-end -1: allowed is a finite number > 0");
   const std::string set = scenario_error([] { app::resolve_scenario("paper", {"k9=1"}); });
   EXPECT_NE(set.find("k9"), std::string::npos) << set;
   EXPECT_NE(set.find("unknown name"), std::string::npos) << set;

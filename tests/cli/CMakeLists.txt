@@ -1,11 +1,14 @@
 # The softpinch command, run as a user would: every command's help, outputs and exit codes
 # (test_cli), the continuation, study and view commands, `stability --hopf`, studies split
 # into shards and merged again, and across MPI ranks. They read the command's outputs
-# (nlohmann_json); test_study_shards also compares with the study engine (softpinch::studies)
-# and test_view_cli asks the app whether this build has the viewer (softpinch::app).
-foreach(t cli continuation_cli study_cli hopf_cli)
+# (nlohmann_json); a test that also compares with a library links that one: test_hopf_cli
+# the Hopf point of the analysis (softpinch::analysis), test_study_shards the study engine
+# (softpinch::studies), test_view_cli whether this build has the viewer (softpinch::app).
+foreach(t cli continuation_cli study_cli)
   softpinch_add_cli_test(test_${t} nlohmann_json::nlohmann_json test_${t}.cpp)
 endforeach()
+softpinch_add_cli_test(test_hopf_cli softpinch::analysis test_hopf_cli.cpp)
+target_link_libraries(test_hopf_cli PRIVATE nlohmann_json::nlohmann_json)
 softpinch_add_cli_test(test_view_cli softpinch::app test_view_cli.cpp)
 
 # Studies split into shards (--shard I/N, one job of an array each) and merged again.

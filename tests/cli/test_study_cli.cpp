@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "study_files.hpp"
 
 namespace {
 
@@ -34,13 +35,7 @@ pid_t start(const std::vector<std::string>& args, const fs::path& log) {
 
 // About 2 s of work on one thread: 160 undamped, spinning 4 s runs.
 fs::path long_study() {
-  const fs::path f = test_root() / "long.toml";
-  fs::create_directories(f.parent_path());
-  std::ofstream(f) << "# a study long enough to be stopped\nscenario = \"paper\"\n[set]\nt_end = 4.0\nc_phi = 0.0\n"
-                      "[[axis]]\nname = \"spin_rate0\"\nfrom = 0.0\nto = 15.0\nn = 16\n"
-                      "[random]\nmethod = \"monte-carlo\"\nsamples = 10\nseed = 3\n"
-                      "[[random.input]]\nname = \"mean_Z0\"\nlow = -6e-3\nhigh = -4e-3\n";
-  return f;
+  return write_spin_kick_study("long", {"a study long enough to be stopped", 4.0, "0.0", 16, "monte-carlo", 3});
 }
 
 TEST(StudyCli, DryRunPrintsTheDesignAndWritesNothing) {

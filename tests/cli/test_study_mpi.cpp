@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "study_files.hpp"
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -46,14 +47,7 @@ pid_t start(const std::string& cmd, const fs::path& log) { return test::start_co
 
 // 160 undamped, spinning runs of T_END seconds (about 20 ms each at 6 s).
 fs::path study_file(const std::string& name, double t_end) {
-  const fs::path f = test_root() / (name + ".toml");
-  fs::create_directories(f.parent_path());
-  std::ofstream(f) << "# a study for several ranks\nscenario = \"paper\"\n[set]\nt_end = " << t_end
-                   << "\nc_phi = 0.0\n"
-                      "[[axis]]\nname = \"spin_rate0\"\nfrom = 0.0\nto = 15.0\nn = 16\n"
-                      "[random]\nmethod = \"monte-carlo\"\nsamples = 10\nseed = 3\n"
-                      "[[random.input]]\nname = \"mean_Z0\"\nlow = -6e-3\nhigh = -4e-3\n";
-  return f;
+  return write_spin_kick_study(name, {"a study for several ranks", t_end, "0.0", 16, "monte-carlo", 3});
 }
 
 std::string study_args(const fs::path& f, const fs::path& dir, int threads) {

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "study_files.hpp"
 #include <nlohmann/json.hpp>
 
 #include "softpinch/studies/study_design.hpp"
@@ -28,14 +29,7 @@ using namespace softpinch::studies;
 
 // 40 samples of 2 s runs: 4 spin kicks x 10 random contact positions.
 fs::path small_study(const std::string& name = "shards", double t_end = 2.0) {
-  const fs::path f = test_root() / (name + ".toml");
-  fs::create_directories(f.parent_path());
-  std::ofstream(f) << "# a study to split\nscenario = \"paper\"\n[set]\nt_end = " << t_end
-                   << "\nc_phi = 1e-4\n"
-                      "[[axis]]\nname = \"spin_rate0\"\nfrom = 0.0\nto = 15.0\nn = 4\n"
-                      "[random]\nmethod = \"latin-hypercube\"\nsamples = 10\nseed = 5\n"
-                      "[[random.input]]\nname = \"mean_Z0\"\nlow = -6e-3\nhigh = -4e-3\n";
-  return f;
+  return write_spin_kick_study(name, {"a study to split", t_end, "1e-4", 4, "latin-hypercube", 5});
 }
 
 std::string quiet_run(const fs::path& study, const fs::path& dir, const std::string& extra = "") {

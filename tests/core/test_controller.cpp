@@ -16,6 +16,7 @@
 // Tolerances: the closed form and the library sum the same few terms in another order, so
 // they agree to a few ulps of the largest term (1e-12 relative); central differences with
 // h = 1e-6 carry O(h²) truncation and O(ε/h) rounding, ~1e-9 of the largest entry.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -102,12 +103,12 @@ ControllerOutput<double> control(const Model& m, const Vec3<double>& q, const Ve
 
 // The paper's parameters with nonzero initial estimates, at a state away from q(0) (every
 // term of u is then nonzero).
-struct Setup {
+struct ControllerCase {
   Parameters p;
   Vec3<double> q0{0.25, -0.05, 0.1};
   Vec3<double> q{0.3, -0.1, 0.2};
   Vec3<double> qd{0.7, -1.3, 2.1};
-  Setup() {
+  ControllerCase() {
     p.N_hat1_0 = 0.01;
     p.N_hat2_0 = -0.02;
     p.N_hat02_0 = 0.03;
@@ -123,7 +124,7 @@ void expect_matches(const ControllerOutput<double>& out, const Expected& e) {
 }
 
 TEST(Controller, TorquesAreTheClosedFormOfEq29to33) {
-  const Setup s;
+  const ControllerCase s;
   const Model m(s.p, s.q0);
   const Expected e = closed_form(s.p, s.q0, s.q, s.qd);
   expect_matches(control(m, s.q, s.qd), e);
@@ -159,7 +160,7 @@ TEST(Controller, AtTheStartAtRestOnlyTheInternalForceAndTheMassEstimateAct) {
 // The damping term is −C q̇ exactly: the difference of the torques with and without the
 // velocity, whose power −q̇ᵀC q̇ is negative.
 TEST(Controller, DampingOpposesTheJointVelocities) {
-  const Setup s;
+  const ControllerCase s;
   const Model m(s.p, s.q0);
   const Vec3<double> du = control(m, s.q, s.qd).u - control(m, s.q, Vec3<double>::Zero()).u;
   const Vec3<double> expected(-s.p.c1 * s.qd[0], -s.p.c20 * s.qd[1], -s.p.c2 * s.qd[2]);
@@ -171,7 +172,7 @@ TEST(Controller, DampingOpposesTheJointVelocities) {
 // Blind: no object parameter (mass, inertia, faces, spin viscosity, its initial pose) reaches
 // the torques or the estimates.
 TEST(Controller, UsesNoObjectInformation) {
-  const Setup s;
+  const ControllerCase s;
   Parameters other = s.p;
   other.M *= 3;
   other.I_XX *= 2;
@@ -198,7 +199,7 @@ double finger_potential(const Parameters& p, const Vec3<double>& q) {
 
 // With gravity_compensation the torques gain ∂(P1 + P2)/∂q, here by central differences.
 TEST(Controller, GravityCompensationAddsTheFingersPotentialGradient) {
-  const Setup s;
+  const ControllerCase s;
   Parameters on = s.p;
   on.gravity_compensation = true;
   const Vec3<double> added = control(Model(on, s.q0), s.q, s.qd).u - control(Model(s.p, s.q0), s.q, s.qd).u;
@@ -216,7 +217,7 @@ TEST(Controller, GravityCompensationAddsTheFingersPotentialGradient) {
 // The controller is generic in the scalar: in dual numbers it gives the directional
 // derivative of u (and the estimates) along (δq, δq̇), as the exact Jacobians use it.
 TEST(Controller, DualDerivativeMatchesCentralDifferences) {
-  const Setup s;
+  const ControllerCase s;
   const Model m(s.p, s.q0);
   const Vec3<double> dq(0.4, -0.9, 0.3), dqd(1.1, 0.2, -0.6);
   Vec3<D> q, qd;

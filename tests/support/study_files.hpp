@@ -1,9 +1,11 @@
-// Study files of a test: a study design written into the test's own folder, and a small
-// study shared by the study engine's tests and the maps'.
+// Study files of a test: a study design written into the test's own folder, a small study
+// shared by the study engine's tests and the maps', and the spin-kick studies the command's
+// study tests run (stopped, resumed, split into shards, across MPI ranks).
 #pragma once
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "test_files.hpp"
@@ -41,5 +43,26 @@ distribution = "uniform"
 low = -6e-3
 high = -4e-3
 )";
+
+// A grid of KICKS initial spin rates spin_rate0 from 0 to 15 rad/s, times SAMPLES random
+// contact positions mean_Z0 ∈ [−6, −4] mm each (METHOD, SEED), T_END s runs at C_PHI.
+struct SpinKickStudy {
+  std::string comment;
+  double t_end;
+  std::string c_phi;  // as the TOML text says it
+  int kicks;
+  std::string method;
+  int seed;
+  int samples = 10;
+};
+
+inline std::filesystem::path write_spin_kick_study(const std::string& name, const SpinKickStudy& st) {
+  std::ostringstream text;
+  text << "# " << st.comment << "\nscenario = \"paper\"\n[set]\nt_end = " << st.t_end << "\nc_phi = " << st.c_phi
+       << "\n[[axis]]\nname = \"spin_rate0\"\nfrom = 0.0\nto = 15.0\nn = " << st.kicks << "\n[random]\nmethod = \""
+       << st.method << "\"\nsamples = " << st.samples << "\nseed = " << st.seed
+       << "\n[[random.input]]\nname = \"mean_Z0\"\nlow = -6e-3\nhigh = -4e-3\n";
+  return write_study(name, text.str());
+}
 
 }  // namespace softpinch::test

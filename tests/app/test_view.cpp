@@ -29,7 +29,6 @@
 
 namespace softpinch::app {
 using namespace softpinch::io;
-using namespace softpinch::studies;
 namespace {
 
 struct PaperRun {

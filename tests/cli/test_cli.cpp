@@ -623,12 +623,15 @@ TEST(Messages, OutMustNameAFolder) {
 }
 
 TEST(Messages, AtAFolderNamesAt) {
-  const fs::path dir = fresh_path("at_folder");
+  // A short path of this process's own: messages show at most 60 characters of a path.
+  const fs::path dir = fs::temp_directory_path() / ("softpinch_at_" + std::to_string(getpid()));
+  fs::remove_all(dir);
   fs::create_directories(dir);
   const CommandResult r = run("stability paper --at " + dir.string() + " --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("--at " + dir.string() + ": is a folder"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
 }
 
 TEST(Messages, ExtendsTakesANameWithOrWithoutToml) {

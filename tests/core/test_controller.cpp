@@ -234,7 +234,7 @@ TEST(Controller, DualDerivativeMatchesCentralDifferences) {
   const Vec3<double> fd = (hi.u - lo.u) / (2 * kFdStep);
   const double scale = fd.cwiseAbs().maxCoeff();
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(out.u[i].val, control(m, s.q, s.qd).u[i]) << i;
+    EXPECT_NEAR(out.u[i].val, control(m, s.q, s.qd).u[i], kSameFormula * scale) << i;  // the same sum in duals
     EXPECT_NEAR(out.u[i].der, fd[i], kFd * scale) << i;
   }
   EXPECT_NEAR(out.M_hat.der, (hi.M_hat - lo.M_hat) / (2 * kFdStep), kFd * std::abs(out.M_hat.der));

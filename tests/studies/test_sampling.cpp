@@ -14,7 +14,6 @@
 #include "softpinch/studies/sampling.hpp"
 
 namespace softpinch::studies {
-using namespace softpinch::io;
 namespace {
 
 // ---------------------------------------------------------------------------------------------

@@ -10,7 +10,6 @@
 #include "softpinch/studies/statistics.hpp"
 
 namespace softpinch::studies {
-using namespace softpinch::io;
 namespace {
 
 struct WilsonCase {

@@ -134,9 +134,7 @@ SampledRun run_sampled(const Model& m, const StateVector<double>& y0, Simulation
 // The default scenario over 5 s at the default tolerances (rtol 1e-8, atol 1e-10).
 TEST(Energy, DefaultRunDissipatesAndKeepsTheIdentity) {
   const test::Scenario sc;
-  SimulationOptions opt;
-  opt.t_end = 5.0;
-  opt.dt_out = 0.01;
+  SimulationOptions opt = test::sim_options(5.0, 0.01);
   const SampledRun r = run_sampled(sc.model, sc.y0, opt);
   ASSERT_EQ(r.result.status, Status::held);
   ASSERT_EQ(r.result.t_end, 5.0);
@@ -166,9 +164,7 @@ Parameters undamped() {
 double undamped_energy_error(double rtol) {
   const Parameters p = undamped();
   const test::Scenario sc(p);
-  SimulationOptions opt;
-  opt.t_end = 5.0;
-  opt.dt_out = 0.01;
+  SimulationOptions opt = test::sim_options(5.0, 0.01);
   opt.control.rtol = rtol;
   opt.control.atol = 1e-2 * rtol;
   const SampledRun r = run_sampled(sc.model, sc.y0, opt);

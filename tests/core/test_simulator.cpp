@@ -74,9 +74,7 @@ SimulationOptions event_options() {
 
 TEST(Simulator, HeldRun) {
   const test::Scenario sc;
-  SimulationOptions opt;
-  opt.t_end = 1.0;
-  opt.dt_out = 0.01;
+  SimulationOptions opt = test::sim_options(1.0, 0.01);
   const Sampled s = run(sc.model, sc.y0, opt);
   ASSERT_EQ(s.result.status, Status::held);
   EXPECT_EQ(s.result.t_end, 1.0);
@@ -193,9 +191,7 @@ TEST(Simulator, EventTimeConvergesWithTheTolerance) {
 TEST(Simulator, RerunsAreBitIdentical) {
   for (Method method : {Method::dopri5, Method::rk4}) {
     const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
-    SimulationOptions opt;
-    opt.t_end = 0.5;
-    opt.dt_out = 0.005;
+    SimulationOptions opt = test::sim_options(0.5, 0.005);
     opt.method = method;
     const Sampled a = run(sc.model, sc.y0, opt);
     const Sampled b = run(sc.model, sc.y0, opt);
@@ -214,9 +210,7 @@ TEST(Simulator, RerunsAreBitIdentical) {
 // contact's ω ≈ 200 rad/s) against Dormand–Prince at rtol 1e-11.
 TEST(Simulator, Rk4AgreesWithDormandPrince) {
   const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
-  SimulationOptions opt;
-  opt.t_end = 0.5;
-  opt.dt_out = 0;
+  SimulationOptions opt = test::sim_options(0.5, 0);
   opt.control.rtol = 1e-11;
   opt.control.atol = 1e-13;
   const SimulationResult a = simulate(sc.model, sc.y0, opt);

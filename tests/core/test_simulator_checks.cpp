@@ -111,9 +111,7 @@ TEST(SimulatorChecks, DriftAtALooseToleranceIsCaught) {
   Parameters p;
   p.c_phi = p.c1 = p.c2 = p.c20 = p.c_delta1 = p.c_delta2 = 0;
   const test::Scenario sc(p);
-  SimulationOptions opt;
-  opt.t_end = 10;
-  opt.dt_out = 0;
+  SimulationOptions opt = test::sim_options(10, 0);
   opt.control.rtol = 1e-2;
   const SimulationResult r = simulate(sc.model, sc.y0, opt);
   ASSERT_EQ(status_name(r.status), "integration_failed");
@@ -232,9 +230,7 @@ TEST(SimulatorChecks, TolerancesFollowTheIntegratorsAccuracy) {
 // maxima are at least its values.
 TEST(SimulatorChecks, MaximaIncludeTheEventState) {
   const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(30.0, 0, 0, 0, 0));
-  SimulationOptions opt;
-  opt.t_end = 2.0;
-  opt.dt_out = 0;
+  SimulationOptions opt = test::sim_options(2.0, 0);
   const SimulationResult r = simulate(sc.model, sc.y0, opt);
   ASSERT_EQ(status_name(r.status), "contact_lost");
   EXPECT_EQ(check_name(r.failed_check), "none");
@@ -267,9 +263,7 @@ TEST(SimulatorChecks, MaximaIncludeTheEventStepOfRk4) {
 
 TEST(SimulatorChecks, MaximaIncludeTheFinalStep) {
   const test::Scenario sc;
-  SimulationOptions opt;
-  opt.t_end = 1.0;
-  opt.dt_out = 0;
+  SimulationOptions opt = test::sim_options(1.0, 0);
   const SimulationResult r = simulate(sc.model, sc.y0, opt);
   ASSERT_EQ(status_name(r.status), "held");
   EXPECT_GE(r.max_energy_identity_error, r.energy_identity_error);
@@ -293,9 +287,7 @@ TEST(SimulatorChecks, UndampedSpinOverTenSecondsIsHealthy) {
   Parameters p;
   p.c_phi = 0;
   const test::Scenario sc(p);
-  SimulationOptions opt;
-  opt.t_end = 10;
-  opt.dt_out = 0;
+  SimulationOptions opt = test::sim_options(10, 0);
   expect_healthy(simulate(sc.model, sc.y0, opt), 10.0);
 }
 

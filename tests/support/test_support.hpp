@@ -214,6 +214,15 @@ inline std::string shortest(double x) {
   return std::string(buf, r.ptr);
 }
 
+// Default run options (dopri5 at rtol 1e-8, atol 1e-10) but for the run's length and its
+// sample spacing (0: no samples).
+inline SimulationOptions sim_options(double t_end, double dt_out) {
+  SimulationOptions opt;
+  opt.t_end = t_end;
+  opt.dt_out = dt_out;
+  return opt;
+}
+
 // A run with every sample it produced (t and the state), for the simulator's tests.
 struct Sampled {
   SimulationResult result;

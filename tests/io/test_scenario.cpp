@@ -71,6 +71,11 @@ TEST(Scenario, PaperAndCentredAreTheCoreDefaults) {
   for (const char* name : {"paper", "centred"}) {
     SCOPED_TRACE(name);
     const Scenario s = load_scenario(name);
+    const Parameters defaults;
+    for (const ParameterInfo& info : parameter_table())
+      EXPECT_EQ(s.params.*info.member, defaults.*info.member) << info.name;
+    EXPECT_EQ(s.params.gravity_compensation, defaults.gravity_compensation);
+    EXPECT_TRUE(s.velocity.at_rest());  // the zero velocities the analysis tests start from
     const PoseSpec& r = s.pose;
     EXPECT_EQ(r.rot0, spec.rot0);
     EXPECT_TRUE(std::isnan(r.dx1) && std::isnan(r.dx2));  // "desired", as PoseSpec{}

@@ -1,0 +1,68 @@
+// Study files of a test: a study design written into the test's own folder, a small study
+// shared by the study engine's tests and the maps', and the spin-kick studies the command's
+// study tests run (stopped, resumed, split into shards, across MPI ranks).
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "test_files.hpp"
+
+namespace softpinch::test {
+
+// TEXT as test_root()/files/NAME.toml.
+inline std::filesystem::path write_study(const std::string& name, const std::string& text) {
+  const std::filesystem::path dir = test_root() / "files";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path p = dir / (name + ".toml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+// A small map: c_phi ∈ {0, 1e-3} × spin_rate0 ∈ {0, 5}, 1.5 s runs, plus 3 random samples per
+// cell of the contacts' mean position.
+inline constexpr const char* kSmallStudy = R"(# a small test study
+scenario = "paper"
+[set]
+t_end = 1.5
+[[axis]]
+name = "c_phi"
+values = [0.0, 1e-3]
+[[axis]]
+name = "spin_rate0"
+values = [0.0, 5.0]
+[random]
+method = "latin-hypercube"
+samples = 3
+seed = 7
+[[random.input]]
+name = "mean_Z0"
+distribution = "uniform"
+low = -6e-3
+high = -4e-3
+)";
+
+// A grid of KICKS initial spin rates spin_rate0 from 0 to 15 rad/s, times SAMPLES random
+// contact positions mean_Z0 ∈ [−6, −4] mm each (METHOD, SEED), T_END s runs at C_PHI.
+struct SpinKickStudy {
+  std::string comment;
+  double t_end;
+  std::string c_phi;  // as the TOML text says it
+  int kicks;
+  std::string method;
+  int seed;
+  int samples = 10;
+};
+
+inline std::filesystem::path write_spin_kick_study(const std::string& name, const SpinKickStudy& st) {
+  std::ostringstream text;
+  text << "# " << st.comment << "\nscenario = \"paper\"\n[set]\nt_end = " << st.t_end << "\nc_phi = " << st.c_phi
+       << "\n[[axis]]\nname = \"spin_rate0\"\nfrom = 0.0\nto = 15.0\nn = " << st.kicks << "\n[random]\nmethod = \""
+       << st.method << "\"\nsamples = " << st.samples << "\nseed = " << st.seed
+       << "\n[[random.input]]\nname = \"mean_Z0\"\nlow = -6e-3\nhigh = -4e-3\n";
+  return write_study(name, text.str());
+}
+
+}  // namespace softpinch::test

@@ -117,9 +117,7 @@ Command add_continuation_command(CLI::App& app) {
                   "step) or previous (the point before it; first order)")
       ->check(CLI::IsMember({"midpoint", "previous"}))
       ->capture_default_str();
-  sub->add_option("--solver", args->text.solver, "solver of the starting equilibrium")
-      ->check(CLI::IsMember({"ipopt", "nlopt"}))
-      ->capture_default_str();
+  add_solver_option(sub, args->text.solver, "solver of the starting equilibrium");
   sub->add_option("--observable", args->text.observable, "what the bifurcation picture shows of X_d (a column of branch.csv)")
       ->capture_default_str();
   sub->add_option("--hopf-curve", args->text.hopf_curve,

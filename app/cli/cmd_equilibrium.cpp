@@ -103,9 +103,7 @@ Command add_equilibrium_command(CLI::App& app) {
       "the rest point the closed loop reaches from the initial pose (MODEL.md section 12), the paper's claims "
       "there, and its distance from the end of a simulation; writes DIR/equilibrium.json");
   add_scenario_args(sub, args->scenario);
-  sub->add_option("--solver", args->solver, "solver of the minimising-movement steps")
-      ->check(CLI::IsMember({"ipopt", "nlopt"}))
-      ->capture_default_str();
+  add_solver_option(sub, args->solver, "solver of the minimising-movement steps");
   sub->add_option("--from-simulation", args->from_simulation,
                   "instead of the minimising movement, polish the end state of a T-second simulation")
       ->type_name("T");

@@ -124,9 +124,7 @@ Command add_stability_command(CLI::App& app) {
   sub->add_option("--at", args->at,
                   "a stored equilibrium (equilibrium.json, or a summary.json's final state), polished before use")
       ->type_name("FILE");
-  sub->add_option("--solver", args->solver, "solver of the equilibrium when --at is not given")
-      ->check(CLI::IsMember({"ipopt", "nlopt"}))
-      ->capture_default_str();
+  add_solver_option(sub, args->solver, "solver of the equilibrium when --at is not given");
   sub->add_option("--sweep", args->sweep,
                   "sweep a dynamics-only parameter at the fixed equilibrium: NAME=START:STOP:N[:log], e.g. "
                   "c_phi=1e-5:1e-2:31:log")

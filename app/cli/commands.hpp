@@ -30,6 +30,9 @@ struct ScenarioArgs {
 void add_scenario_args(CLI::App* sub, ScenarioArgs& args);
 io::Scenario resolve_scenario(const ScenarioArgs& args);
 
+// --solver ipopt|nlopt (the solver of an equilibrium's minimising-movement steps).
+CLI::Option* add_solver_option(CLI::App* sub, std::string& solver, const std::string& help);
+
 // --out DIR, or out/SCENARIO when it is not given.
 std::filesystem::path output_directory(const std::string& out_option, const io::Scenario& s);
 // Adds --out DIR; an empty DIR (--out "") is a parse error.

@@ -23,6 +23,10 @@ std::filesystem::path output_directory(const std::string& out_option, const io::
   return out_option.empty() ? std::filesystem::path("out") / s.name : std::filesystem::path(out_option);
 }
 
+CLI::Option* add_solver_option(CLI::App* sub, std::string& solver, const std::string& help) {
+  return sub->add_option("--solver", solver, help)->check(CLI::IsMember({"ipopt", "nlopt"}))->capture_default_str();
+}
+
 CLI::Option* add_out_option(CLI::App* sub, std::string& out) {
   return sub->add_option("--out", out, "output folder (default out/SCENARIO)")
       ->type_name("DIR")

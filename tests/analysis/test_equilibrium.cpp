@@ -260,37 +260,41 @@ TEST(equilibrium_status, StartingPointNotPhysical) {
   }
 }
 
-TEST(equilibrium_status, MovementOutOfStepsIsNotConverged) {
+// X_d of the paper scenario with OPT, by Newton steps and by the solver alone: CHECK on each.
+template <class Check>
+void for_both_step_solves(EquilibriumOptions opt, Check&& check) {
   const ScenarioSetup st("paper");
-  EquilibriumOptions opt;
-  opt.solver = EquilibriumSolver::nlopt;
-  opt.max_steps = 3;
   for (StepSolve how : {StepSolve::newton, StepSolve::solver}) {
     opt.step_solve = how;
     const Equilibrium e = find_equilibrium(st.model, st.pose.X, opt);
     SCOPED_TRACE(e.message);
+    check(e);
+  }
+}
+
+TEST(equilibrium_status, MovementOutOfStepsIsNotConverged) {
+  EquilibriumOptions opt;
+  opt.solver = EquilibriumSolver::nlopt;
+  opt.max_steps = 3;
+  for_both_step_solves(opt, [](const Equilibrium& e) {
     EXPECT_EQ(e.status, EquilibriumStatus::not_converged);
     EXPECT_EQ(e.failure, EquilibriumFailure::none);
     EXPECT_FALSE(e.converged);
     EXPECT_EQ(e.iterations, 3);
     EXPECT_NE(e.message.find("stopped after 3 movement steps"), std::string::npos);
-  }
+  });
 }
 
 TEST(equilibrium_status, MetricNotPositiveDefinite) {
-  const ScenarioSetup st("paper");
   EquilibriumOptions opt;
   opt.solver = EquilibriumSolver::nlopt;
   opt.mass_shift = -1e3;  // G = damping − 1e3/s · mass: negative definite
-  for (StepSolve how : {StepSolve::newton, StepSolve::solver}) {
-    opt.step_solve = how;
-    const Equilibrium e = find_equilibrium(st.model, st.pose.X, opt);
-    SCOPED_TRACE(e.message);
+  for_both_step_solves(opt, [](const Equilibrium& e) {
     EXPECT_EQ(e.status, EquilibriumStatus::failed);
     EXPECT_EQ(e.failure, EquilibriumFailure::metric_not_positive_definite);
     EXPECT_FALSE(e.converged);
     EXPECT_EQ(e.iterations, 0);
-  }
+  });
 }
 
 // ---- Derivatives ------------------------------------------------------------------------

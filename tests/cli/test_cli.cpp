@@ -569,29 +569,31 @@ TEST(Interrupt, DuringThePicture) {
   EXPECT_TRUE(process_gone(grandchild)) << "gnuplot's child outlived softpinch";
 }
 
-// SIGTERM in the middle of a long simulation (seen by its first progress line).
-TEST(Interrupt, DuringTheSimulation) {
-  const fs::path dir = fresh_path("interrupt_simulation");
-  const auto old = plant_old_outputs(dir, kSimulateOutputs);
-  Child c({"simulate", "paper", "--t-end", "20000", "--dt-out", "1", "--out", dir.string()},
-          {"SOFTPINCH_PROGRESS_SECONDS=0"});
+// SIGNAL sent to `softpinch ARGS --out DIR` once it prints WAIT_FOR (a progress line): exit
+// 130, and the earlier OUTPUTS of DIR left as they were.
+void expect_interrupted(const std::string& name, std::vector<std::string> args, const std::string& wait_for, int signal,
+                        const std::vector<std::string>& outputs) {
+  const fs::path dir = fresh_path(name);
+  const auto old = plant_old_outputs(dir, outputs);
+  args.insert(args.end(), {"--out", dir.string()});
+  Child c(args, {"SOFTPINCH_PROGRESS_SECONDS=0"});
   ASSERT_GT(c.pid, 0);
-  ASSERT_TRUE(c.read_until("softpinch: simulate paper t = ")) << c.text;
-  kill(c.pid, SIGTERM);
+  ASSERT_TRUE(c.read_until(wait_for)) << c.text;
+  kill(c.pid, signal);
   EXPECT_EQ(c.finish(), 130) << c.text;
   expect_unchanged(dir, old);
 }
 
+// SIGTERM in the middle of a long simulation (seen by its first progress line).
+TEST(Interrupt, DuringTheSimulation) {
+  expect_interrupted("interrupt_simulation", {"simulate", "paper", "--t-end", "20000", "--dt-out", "1"},
+                     "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs);
+}
+
 // And in an equilibrium's simulation, which writes nothing of its own.
 TEST(Interrupt, DuringAnEquilibriumSimulation) {
-  const fs::path dir = fresh_path("interrupt_equilibrium");
-  const auto old = plant_old_outputs(dir, {"equilibrium.json"});
-  Child c({"equilibrium", "paper", "--from-simulation", "20000", "--out", dir.string()},
-          {"SOFTPINCH_PROGRESS_SECONDS=0"});
-  ASSERT_TRUE(c.read_until("from-simulation t = ")) << c.text;
-  kill(c.pid, SIGINT);
-  EXPECT_EQ(c.finish(), 130) << c.text;
-  expect_unchanged(dir, old);
+  expect_interrupted("interrupt_equilibrium", {"equilibrium", "paper", "--from-simulation", "20000"},
+                     "from-simulation t = ", SIGINT, {"equilibrium.json"});
 }
 
 // ---- Progress, and messages that name what the user wrote -------------------------------

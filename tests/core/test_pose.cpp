@@ -112,21 +112,15 @@ TEST(Pose, UnreachablePoseThrowsPoseError) {
 TEST(Pose, CompressionsOutsideTheTipAreInvalid) {
   const Parameters p;
   for (double dx : {p.r1, 1.5 * p.r1, 0.0, -1e-3}) {
-    PoseSpec s;
-    s.dx1 = dx;
-    try {
-      build_initial_pose(p, s);
-      ADD_FAILURE() << "dx1_0 = " << dx << " accepted";
-    } catch (const InvalidValue& e) {
-      EXPECT_EQ(e.key(), "dx1_0");
-    }
-    PoseSpec s2;
-    s2.dx2 = dx;
-    try {
-      build_initial_pose(p, s2);
-      ADD_FAILURE() << "dx2_0 = " << dx << " accepted";
-    } catch (const InvalidValue& e) {
-      EXPECT_EQ(e.key(), "dx2_0");
+    for (const char* key : {"dx1_0", "dx2_0"}) {
+      PoseSpec s;
+      (key[2] == '1' ? s.dx1 : s.dx2) = dx;
+      try {
+        build_initial_pose(p, s);
+        ADD_FAILURE() << key << " = " << dx << " accepted";
+      } catch (const InvalidValue& e) {
+        EXPECT_EQ(e.key(), key);
+      }
     }
   }
 }

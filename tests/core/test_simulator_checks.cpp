@@ -52,13 +52,18 @@ void expect_healthy(const SimulationResult& r, double t_end) {
 // RK4 with a 0.5 s step from the paper's pose: E reaches ~1e45 J in the first step, whose
 // end is also past the physical boundary. That is an integration failure at t = 0.5, not
 // contact_lost, and the summary's maxima show it.
-TEST(SimulatorChecks, Rk4BlowUpIsAnIntegrationFailure) {
-  const test::Scenario sc;
+// The paper's run by RK4 with step DT, sampled every DT_OUT.
+SimulationOptions rk4_options(double dt, double dt_out) {
   SimulationOptions opt;
   opt.method = Method::rk4;
-  opt.dt_fixed = 0.5;
-  opt.dt_out = 0.002;
-  const Sampled s = run(sc.model, sc.y0, opt);
+  opt.dt_fixed = dt;
+  opt.dt_out = dt_out;
+  return opt;
+}
+
+TEST(SimulatorChecks, Rk4BlowUpIsAnIntegrationFailure) {
+  const test::Scenario sc;
+  const Sampled s = run(sc.model, sc.y0, rk4_options(0.5, 0.002));
   const SimulationResult& r = s.result;
   ASSERT_EQ(status_name(r.status), "integration_failed");
   EXPECT_EQ(check_name(r.failed_check), "energy_identity");
@@ -82,10 +87,7 @@ TEST(SimulatorChecks, Rk4BlowUpIsAnIntegrationFailure) {
 // 40 % of E(0). The identity check stops it first, while the grasp is still physical.
 TEST(SimulatorChecks, Rk4InstabilityIsCaughtBeforeASpuriousEvent) {
   const test::Scenario sc;
-  SimulationOptions opt;
-  opt.method = Method::rk4;
-  opt.dt_fixed = 0.01;
-  opt.dt_out = 0.01;
+  SimulationOptions opt = rk4_options(0.01, 0.01);
   const Sampled s = run(sc.model, sc.y0, opt);
   const SimulationResult& r = s.result;
   ASSERT_EQ(status_name(r.status), "integration_failed");

@@ -7,13 +7,11 @@
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
+#include "test_support.hpp"
 
 namespace softpinch::test {
 
-struct PaperEquilibrium {
-  Parameters p;
-  Pose pose = build_initial_pose(p, PoseSpec{});
-  Model model{p, pose.X.q};
+struct PaperEquilibrium : Scenario {  // p, pose, model, y0 of the paper scenario
   Configuration<double> X;
 
   PaperEquilibrium() {
@@ -22,8 +20,7 @@ struct PaperEquilibrium {
     opt.dt_out = 0;
     opt.control.rtol = 1e-11;
     opt.control.atol = 1e-13;
-    const SimulationResult r = simulate(model, make_state(pose.X, Vec5<double>(Vec5<double>::Zero())), opt);
-    X = analysis::polish_equilibrium(model, configuration_of(r.final_state)).X;
+    X = analysis::polish_equilibrium(model, configuration_of(simulate(model, y0, opt).final_state)).X;
   }
 
   // The model with other parameters, the same q0 (the estimators' reference).

@@ -93,18 +93,15 @@ nlohmann::json summary_json(const io::Scenario& s, const SimulationResult& r, co
   j["status"] = std::string(status_name(r.status));
   j["failed_check"] = std::string(check_name(r.failed_check));  // "none" unless integration_failed
   j["failure_message"] = r.failure_message;
-  j["t_end"] = r.t_end;
   j["steps"] = r.steps;
   j["rejected_steps"] = r.rejected_steps;
   j["rhs_evaluations"] = r.rhs_evaluations;
-  j["wall_seconds"] = r.wall_seconds;
-  j["energy_initial"] = r.energy_initial;
-  j["energy_final"] = r.energy_final;
-  j["dissipated"] = r.dissipated;
-  j["energy_identity_error"] = r.energy_identity_error;
-  j["max_energy_increase"] = r.max_energy_increase;
-  j["max_constraint_residual"] = r.max_constraint_residual;
-  j["max_rim_angle_deg"] = r.max_rim_angle_deg;
+  const std::pair<const char*, double> results[] = {
+      {"t_end", r.t_end}, {"wall_seconds", r.wall_seconds}, {"energy_initial", r.energy_initial},
+      {"energy_final", r.energy_final}, {"dissipated", r.dissipated}, {"energy_identity_error", r.energy_identity_error},
+      {"max_energy_increase", r.max_energy_increase}, {"max_constraint_residual", r.max_constraint_residual},
+      {"max_rim_angle_deg", r.max_rim_angle_deg}};
+  for (const auto& [key, value] : results) j[key] = value;
   j["desired_compression"] = {dxd.dx1, dxd.dx2};
   j["desired_force"] = dxd.F;
   j["integrator"] = {{"method", s.sim.method == Method::rk4 ? "rk4" : "dopri5"},

@@ -266,23 +266,28 @@ std::filesystem::path scenario_directory() {
   return shipped_directory("SOFTPINCH_SCENARIO_DIR", SOFTPINCH_SOURCE_SCENARIO_DIR, SOFTPINCH_INSTALL_SCENARIO_DIR);
 }
 
+ShippedFile shipped_file(const std::string& name_or_path, const std::filesystem::path& dir) {
+  ShippedFile f{name_or_path};
+  if (f.path.has_extension() || name_or_path.find('/') != std::string::npos) return f;
+  f.path = dir / (name_or_path + ".toml");
+  if (std::filesystem::is_regular_file(f.path)) return f;
+  f.found = false;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  for (const auto& n : names) f.names += (f.names.empty() ? "" : ", ") + n;
+  return f;
+}
+
 Scenario load_scenario(const std::string& name_or_path) {
-  std::filesystem::path path(name_or_path);
-  const bool is_path = path.has_extension() || name_or_path.find('/') != std::string::npos;
-  if (!is_path) {
-    path = scenario_directory() / (name_or_path + ".toml");
-    if (!std::filesystem::is_regular_file(path)) {
-      std::vector<std::string> names;
-      if (std::filesystem::is_directory(scenario_directory()))
-        for (const auto& e : std::filesystem::directory_iterator(scenario_directory()))
-          if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
-      std::sort(names.begin(), names.end());
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      throw ScenarioError("scenario '" + shown(name_or_path) + "' not found in " + scenario_directory().string() +
-                          "; allowed are " + (list.empty() ? "a path to a .toml file" : list + " or a path to a .toml file"));
-    }
-  }
+  const ShippedFile file = shipped_file(name_or_path, scenario_directory());
+  if (!file.found)
+    throw ScenarioError("scenario '" + shown(name_or_path) + "' not found in " + scenario_directory().string() +
+                        "; allowed are " +
+                        (file.names.empty() ? "a path to a .toml file" : file.names + " or a path to a .toml file"));
+  const std::filesystem::path& path = file.path;
   Scenario s;
   s.name = path.stem().string();
   s.source = path;

@@ -64,6 +64,16 @@ const Setting* find_setting(std::string_view name);
 std::filesystem::path shipped_directory(const char* variable, const std::filesystem::path& source,
                                         const std::filesystem::path& installed);
 
+// NAME_OR_PATH as a file: a path (it has an extension or a '/'), or NAME.toml of DIR. When
+// it is a name that DIR does not hold, found is false and names lists DIR's *.toml stems,
+// sorted and joined by ", " (for the message that refuses it).
+struct ShippedFile {
+  std::filesystem::path path;
+  bool found = true;
+  std::string names;
+};
+ShippedFile shipped_file(const std::string& name_or_path, const std::filesystem::path& dir);
+
 // The folder of the shipped scenarios: $SOFTPINCH_SCENARIO_DIR, else the source tree's
 // studies/scenarios, else the installed share/softpinch/scenarios.
 std::filesystem::path scenario_directory();

@@ -343,20 +343,11 @@ namespace {
 
 // The study file NAME_OR_PATH names: a path, or a name of the study folder's NAME.toml.
 std::filesystem::path study_file_path(const std::string& name_or_path) {
-  std::filesystem::path path(name_or_path);
-  const bool is_path = path.has_extension() || name_or_path.find('/') != std::string::npos;
-  if (!is_path) {
-    path = study_directory() / (name_or_path + ".toml");
-    if (!std::filesystem::is_regular_file(path)) {
-      std::vector<std::string> names;
-      std::error_code ec;
-      for (const auto& e : std::filesystem::directory_iterator(study_directory(), ec))
-        if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
-      std::sort(names.begin(), names.end());
-      throw StudyError("study '" + name_or_path + "' not found; allowed are " +
-                       (names.empty() ? std::string() : join(names, ", ") + " or ") + "a path to a .toml file");
-    }
-  }
+  const io::ShippedFile file = io::shipped_file(name_or_path, study_directory());
+  if (!file.found)
+    throw StudyError("study '" + name_or_path + "' not found; allowed are " +
+                     (file.names.empty() ? std::string() : file.names + " or ") + "a path to a .toml file");
+  const std::filesystem::path& path = file.path;
   if (!std::filesystem::is_regular_file(path)) throw StudyError("study file '" + path.string() + "' does not exist");
   return path;
 }

@@ -1,0 +1,96 @@
+// The table of samples.csv's columns against what it feeds: the file's header, a row, the
+// maps' metric check, and the columns table of docs/studies.md.
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/studies/sample_columns.hpp"
+#include "softpinch/studies/study_design.hpp"
+#include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_sample.hpp"
+
+namespace softpinch::studies {
+namespace {
+
+struct DocRow {
+  std::string name, unit, meaning;
+};
+
+// The rows of the samples.csv table in docs/studies.md that name one column each:
+// | `name` | unit | meaning |
+std::vector<DocRow> documented_columns() {
+  std::ifstream in(std::string(SOFTPINCH_SOURCE_DIR) + "/docs/studies.md");
+  EXPECT_TRUE(in) << "docs/studies.md not found";
+  std::string line;
+  bool in_section = false;
+  std::vector<DocRow> rows;
+  const std::regex row(R"(^\| `([A-Za-z_0-9]+)` \| ([^|]*) \| (.*) \|$)");
+  while (std::getline(in, line)) {
+    if (line == "### samples.csv") in_section = true;
+    else if (in_section && line.rfind("### ", 0) == 0) break;
+    std::smatch m;
+    if (in_section && std::regex_match(line, m, row)) {
+      std::string unit = m[2];
+      while (!unit.empty() && unit.back() == ' ') unit.pop_back();
+      rows.push_back({m[1], unit, m[3]});
+    }
+  }
+  return rows;
+}
+
+TEST(SampleColumns, TheDocsTableListsEveryColumnInOrderWithItsUnitAndMeaning) {
+  std::vector<DocRow> docs = documented_columns();
+  ASSERT_FALSE(docs.empty());
+  ASSERT_EQ(docs.front().name, "sample");  // the index, before the inputs and the table's columns
+  docs.erase(docs.begin());
+  const auto columns = sample_columns();
+  ASSERT_EQ(docs.size(), columns.size());
+  for (size_t k = 0; k < columns.size(); ++k) {
+    EXPECT_EQ(docs[k].name, columns[k].name) << "row " << k;
+    EXPECT_EQ(docs[k].unit, columns[k].unit) << columns[k].name;
+    EXPECT_EQ(docs[k].meaning, columns[k].meaning) << columns[k].name;
+  }
+}
+
+TEST(SampleColumns, EachColumnHasExactlyOneWayToBeComputed) {
+  for (const SampleColumn& c : sample_columns()) {
+    EXPECT_EQ(c.kind == ColumnKind::number, c.number != nullptr) << c.name;
+    EXPECT_EQ(c.kind != ColumnKind::number, c.text != nullptr) << c.name;
+    EXPECT_EQ(find_sample_column(c.name), &c);
+  }
+  EXPECT_EQ(find_sample_column("no_such_column"), nullptr);
+}
+
+TEST(SampleColumns, TheHeaderIsTheTableWithAndWithoutStability) {
+  for (bool stability : {false, true}) {
+    StudyDesign d;
+    d.evaluate.stability = stability;
+    std::string expected = "sample";
+    for (const SampleColumn& c : sample_columns())
+      if (stability || !c.with_stability) expected += "," + std::string(c.name);
+    EXPECT_EQ(samples_csv_header(d), expected);
+    // A row has a field for every column of the header.
+    SampleResult r;
+    r.simulated = true;
+    r.error = "a \"quoted\" error";
+    const std::vector<std::string> fields = split_csv_line(samples_csv_row(d, r));
+    EXPECT_EQ(fields.size(), split_csv_line(expected).size());
+    EXPECT_EQ(fields.back(), "a \"quoted\" error");
+  }
+}
+
+TEST(SampleColumns, AMapMayShowEveryNumericColumnAndOnlyThose) {
+  std::vector<std::string> numeric;
+  for (const SampleColumn& c : sample_columns())
+    if (c.kind == ColumnKind::number) numeric.emplace_back(c.name);
+  EXPECT_EQ(numeric_sample_columns(), numeric);
+  EXPECT_EQ(numeric.front(), "t_stop");
+  EXPECT_EQ(numeric.back(), "balance_residual");
+}
+
+}  // namespace
+}  // namespace softpinch::studies

@@ -13,7 +13,6 @@ namespace {
 using namespace softpinch;
 using namespace softpinch::studies;
 using namespace softpinch::io;
-using namespace softpinch::app;
 
 const StudyDesign& spin_map() {
   static const StudyDesign d = load_study("spin_map");

@@ -134,7 +134,11 @@ TEST(StabilitySweep, RefusalsNameTheOptionAndTheRule) {
   }
   // A setting that moves X_d: refused with the list of those that may be swept.
   const std::string k = scenario_error([&] { app::parse_sweep("k1=1e5:3e5:3", s); });
-  EXPECT_EQ(k.rfind("--sweep k1=1e5:3e5:3: 'k1' cannot be swept at a fixed equilibrium; allowed are c_phi", 0), 0u) << k;
+  std::string allowed;
+  for (const std::string& n : app::sweepable_settings()) allowed += (allowed.empty() ? "" : ", ") + n;
+  EXPECT_EQ(k, "--sweep k1=1e5:3e5:3: 'k1' cannot be swept at a fixed equilibrium; allowed are " + allowed);
+  // Those are the dampings and inertias (V has none of them), in the parameter table's order.
+  EXPECT_EQ(allowed, "I_YY11, I_XX21, I_YY21, c_delta1, c_delta2, I_XX, I_YY, I_ZZ, c_phi, c1, c20, c2");
   // A value out of the setting's bounds: which value, and the setting's own rule.
   const std::string v = scenario_error([&] { app::parse_sweep("c_phi=1:-1:3", s); });
   EXPECT_EQ(v.rfind("--sweep c_phi=1:-1:3: value 3 of 3, ", 0), 0u) << v;

@@ -28,15 +28,13 @@ std::vector<DocRow> documented_columns() {
   std::string line;
   bool in_section = false;
   std::vector<DocRow> rows;
-  const std::regex row(R"(^\| `([A-Za-z_0-9]+)` \| ([^|]*) \| (.*) \|$)");
+  const std::regex row(R"(^\| `([A-Za-z_0-9]+)` \|\s*([^|]*?)\s*\| (.*) \|$)");
   while (std::getline(in, line)) {
     if (line == "### samples.csv") in_section = true;
     else if (in_section && line.rfind("### ", 0) == 0) break;
     std::smatch m;
     if (in_section && std::regex_match(line, m, row)) {
-      std::string unit = m[2];
-      while (!unit.empty() && unit.back() == ' ') unit.pop_back();
-      rows.push_back({m[1], unit, m[3]});
+      rows.push_back({m[1], m[2], m[3]});
     }
   }
   return rows;
@@ -77,7 +75,10 @@ TEST(SampleColumns, TheHeaderIsTheTableWithAndWithoutStability) {
     SampleResult r;
     r.simulated = true;
     r.error = "a \"quoted\" error";
-    const std::vector<std::string> fields = split_csv_line(samples_csv_row(d, r));
+    std::string line = samples_csv_row(d, r);
+    ASSERT_EQ(line.back(), '\n');
+    line.pop_back();
+    const std::vector<std::string> fields = split_csv_line(line);
     EXPECT_EQ(fields.size(), split_csv_line(expected).size());
     EXPECT_EQ(fields.back(), "a \"quoted\" error");
   }

@@ -25,6 +25,7 @@ softpinch_add_test(test_desired_compression test_desired_compression.cpp)
 softpinch_add_test(test_parameter_derivatives test_parameter_derivatives.cpp)
 softpinch_add_test(test_pose test_pose.cpp)
 softpinch_add_test(test_integrator test_integrator.cpp)
+softpinch_add_test(test_dop853 test_dop853.cpp)
 softpinch_add_test(test_simulator test_simulator.cpp)
 softpinch_add_test(test_simulator_checks test_simulator_checks.cpp)
 

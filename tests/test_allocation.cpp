@@ -1,4 +1,4 @@
-// The hot path allocates nothing: closed_loop_rhs and a Dormand–Prince step on the closed
+// The hot path allocates nothing: closed_loop_rhs and a Dormand–Prince step (5 and 8) on the closed
 // loop, with Eigen's runtime malloc check armed (EIGEN_RUNTIME_NO_MALLOC, assertions on:
 // see tests/CMakeLists.txt) and, because the kernels called here are compiled once in the
 // library (extern templates, built without that check), every malloc of the process
@@ -140,6 +140,30 @@ TEST(Allocation, DormandPrinceStepAllocatesNothing) {
     NoMallocScope scope;
     for (int i = 0; i < 10; ++i) stepped = stepper.step(1.0) && stepped;
     mid = stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));
+    n = scope.count();
+  }
+  EXPECT_TRUE(stepped);
+  EXPECT_TRUE(mid.allFinite());
+  EXPECT_GT(stepper.t(), 0.0);
+  if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
+  EXPECT_EQ(n, 0);
+}
+
+TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
+  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  Workspace<double> ws;
+  DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&sc.model, &ws}, {}, StepControl{});
+  stepper.reset(0.0, sc.y0);
+  ASSERT_TRUE(stepper.step(1.0));  // warm-up
+  long n;
+  bool stepped = true;
+  StateVector<double> mid = StateVector<double>::Zero();
+  {
+    NoMallocScope scope;
+    for (int i = 0; i < 10; ++i) {
+      stepped = stepper.step(1.0) && stepped;
+      mid += stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));  // the extension's stages
+    }
     n = scope.count();
   }
   EXPECT_TRUE(stepped);

@@ -23,6 +23,15 @@ std::string_view status_name(Status s) {
   return "unknown";
 }
 
+std::string_view method_name(Method m) {
+  switch (m) {
+    case Method::dopri5: return "dopri5";
+    case Method::rk4: return "rk4";
+    case Method::dop853: return "dop853";
+  }
+  return "unknown";
+}
+
 std::string_view check_name(Check c) {
   switch (c) {
     case Check::none: return "none";
@@ -376,13 +385,17 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   } else {
     require(opt.control.rtol >= 0 && opt.control.atol > 0 && std::isfinite(opt.control.rtol) &&
                 std::isfinite(opt.control.atol),
-            "rtol must be >= 0 and atol > 0 (dopri5)");
-    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5)");
+            "rtol must be >= 0 and atol > 0 (dopri5, dop853)");
+    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5, dop853)");
   }
   Workspace<double> ws;
   const ClosedLoopOde rhs{&m, &ws};
   if (opt.method == Method::rk4) {
     RungeKutta4<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.dt_fixed);
+    return run(m, y0, opt, sink, stepper, ws);
+  }
+  if (opt.method == Method::dop853) {
+    DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
   DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);

@@ -61,7 +61,7 @@ nlohmann::json summary_json(const Scenario& s, const SimulationResult& r, const 
   j["max_rim_angle_deg"] = r.max_rim_angle_deg;
   j["desired_compression"] = {dxd.dx1, dxd.dx2};
   j["desired_force"] = dxd.F;
-  j["integrator"] = {{"method", s.sim.method == Method::rk4 ? "rk4" : "dopri5"},
+  j["integrator"] = {{"method", std::string(method_name(s.sim.method))},
                      {"rtol", s.sim.control.rtol},
                      {"atol", s.sim.control.atol},
                      {"dt", s.sim.dt_fixed}};

@@ -40,7 +40,7 @@ void check_run_limits(const SimulationOptions& sim, const RunInputs& in, bool wr
   const double steps = std::ceil(sim.t_end / (rk4 ? sim.dt_fixed : sim.control.h_max));
   if (!(steps <= limits.max_steps))
     throw ScenarioError(in.t_end + " with " + (rk4 ? in.dt : in.h_max) + ": " + (rk4 ? "" : "at least ") +
-                        count_text(steps) + " integration steps (" + (rk4 ? "rk4, t_end/dt" : "dopri5, t_end/h_max") +
+                        count_text(steps) + " integration steps (" + (rk4 ? std::string("rk4, t_end/dt") : std::string(method_name(sim.method)) + ", t_end/h_max") +
                         "), more than the limit of " + count_text(limits.max_steps) +
                         "; lower t_end, or raise the limit with --max-steps");
 }

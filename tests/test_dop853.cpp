@@ -1,0 +1,413 @@
+// Dormand–Prince 8(5,3) (DormandPrince853 of integrator.hpp, method dop853 of simulate):
+// orders of the steps and of the continuous extension on a nonlinear problem with an exact
+// solution, adaptive accuracy and step control on the harmonic oscillator, FSAL and the
+// cost of the dense output; on the closed loop: the run's energy identity and rolling
+// constraint at every step, agreement with dopri5, events located as precisely as with
+// dopri5, bit-identical reruns.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/integrator.hpp"
+#include "softpinch/observables.hpp"
+#include "softpinch/simulator.hpp"
+#include "test_support.hpp"
+
+namespace softpinch {
+namespace {
+
+using Vec1 = Eigen::Matrix<double, 1, 1>;
+using Vec2 = Eigen::Vector2d;
+
+// y' = 1 + y², y(0) = 0: y = tan t. Nonlinear, so every elementary differential of the
+// order conditions is non-zero (a linear problem would test only the stability function).
+struct Riccati {
+  void operator()(double, const Vec1& y, Vec1& dy) const { dy[0] = 1 + y[0] * y[0]; }
+};
+template <class V>
+struct NoProjection {
+  void operator()(V&) const {}
+};
+using DP8Riccati = DormandPrince853<1, Riccati, NoProjection<Vec1>>;
+
+constexpr double kOmega = 2 * std::numbers::pi;  // period 1 s
+struct Oscillator {  // y' = A y, A = [[0, 1], [−ω², 0]]
+  void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(y[1], -kOmega * kOmega * y[0]); }
+};
+Vec2 exact(double t) { return Vec2(std::cos(kOmega * t), -kOmega * std::sin(kOmega * t)); }
+double scaled_error(const Vec2& y, double t) {
+  const Vec2 e = y - exact(t);
+  return std::max(std::abs(e[0]), std::abs(e[1]) / kOmega);
+}
+using DP8 = DormandPrince853<2, Oscillator, NoProjection<Vec2>>;
+
+// A step of h fixed: h_initial = h_max = h, and a tolerance loose enough to accept it.
+StepControl fixed_step(double h) {
+  StepControl ctl;
+  ctl.rtol = ctl.atol = 1e6;
+  ctl.h_initial = ctl.h_max = h;
+  return ctl;
+}
+
+// Global error at t = 1.4 of n fixed steps on tan t (tan 1.4 = 5.8): eighth order, ×2⁸
+// per halving. Measured 7.67 and 7.92 over n = 20 … 80 (the errors 1e-7 … 2e-12, above
+// rounding); within 0.4 of 8.
+TEST(DormandPrince853, StepsAreEighthOrder) {
+  constexpr double kT = 1.4;
+  double prev = 0;
+  for (int n : {20, 40, 80}) {
+    DP8Riccati s(Riccati{}, {}, fixed_step(kT / n));
+    s.reset(0.0, Vec1(0.0));
+    long steps = 0;
+    while (s.t() < kT) {
+      ASSERT_TRUE(s.step(kT));
+      ++steps;
+    }
+    EXPECT_EQ(steps, n);
+    EXPECT_EQ(s.rejected(), 0);
+    const double err = std::abs(s.y()[0] - std::tan(kT));
+    if (prev > 0) {
+      EXPECT_NEAR(std::log2(prev / err), 8.0, 0.4) << "n = " << n << ", error " << err;
+    }
+    prev = err;
+  }
+}
+
+// The continuous extension, one step of h = 0.25/n from the exact y(t0), t0 = 1.2: its
+// local error at θ is O(h⁸) (order 7), so ×2⁸ per halving (errors 2e-6 … 4e-14 over
+// n = 2 … 16, the rate falling towards 8 as h does): from n = 8 to 16 within 0.4 of 7. The step's own
+// end is more accurate still (local order ≥ 9: O(h⁹), order 8).
+TEST(DormandPrince853, DenseOutputIsSeventhOrder) {
+  constexpr double t0 = 1.2;
+  for (double theta : {0.3, 0.5, 0.7}) {
+    double prev = 0, prev_end = 0;
+    for (int n : {2, 4, 8, 16}) {
+      const double h = 0.25 / n;
+      DP8Riccati s(Riccati{}, {}, fixed_step(h));
+      s.reset(t0, Vec1(std::tan(t0)));
+      ASSERT_TRUE(s.step(1e9));
+      const double t = t0 + theta * h;
+      const double err = std::abs(s.interpolate(t)[0] - std::tan(t));
+      const double err_end = std::abs(s.y()[0] - std::tan(t0 + h));
+      // The last halving (n = 8 → 16) is the nearest to the asymptotic rate.
+      if (n == 16) {
+        EXPECT_NEAR(std::log2(prev / err) - 1, 7.0, 0.4) << "theta " << theta << ", error " << err;
+      }
+      if (prev_end > 0 && n <= 8) {  // n = 16: rounding
+        EXPECT_GT(std::log2(prev_end / err_end) - 1, 7.7) << "n = " << n;
+      }
+      prev = err;
+      prev_end = err_end;
+    }
+  }
+}
+
+// Largest error at the step ends and inside the steps (dense output at 9 points each).
+struct Errors {
+  double at_steps = 0, dense = 0;
+  long steps = 0;
+};
+Errors run_oscillator(DP8& s, double t_end) {
+  Errors e;
+  s.reset(0.0, exact(0));
+  while (s.t() < t_end) {
+    EXPECT_TRUE(s.step(t_end));
+    e.at_steps = std::max(e.at_steps, scaled_error(s.y(), s.t()));
+    for (int j = 1; j < 10; ++j) {
+      const double t = s.t_prev() + 0.1 * j * (s.t() - s.t_prev());
+      e.dense = std::max(e.dense, scaled_error(s.interpolate(t), t));
+    }
+    ++e.steps;
+  }
+  EXPECT_EQ(s.t(), t_end) << "the last step lands on t_end exactly";
+  return e;
+}
+
+TEST(DormandPrince853, AdaptiveStepsAndDenseOutputAreAccurate) {
+  StepControl ctl;
+  ctl.rtol = 1e-10;
+  ctl.atol = 1e-12;
+  ctl.h_max = 1.0;
+  DP8 s(Oscillator{}, {}, ctl);
+  const Errors e = run_oscillator(s, 3.0);
+  // Three periods at rtol 1e-10, the same bound as dopri5's test: 1e-9 at the step ends
+  // and inside the steps.
+  constexpr double kGlobalTol = 1e-9;
+  EXPECT_LT(e.at_steps, kGlobalTol);
+  EXPECT_LT(e.dense, kGlobalTol);
+  EXPECT_GT(e.steps, 10) << "the step control did work";
+  EXPECT_EQ(s.interpolate(s.t()), s.y());
+  constexpr double kEndPointTol = 1e-14;  // θ = 0: rounding of O(ω) = O(6) numbers
+  EXPECT_LT((s.interpolate(s.t_prev()) - s.y_prev()).cwiseAbs().maxCoeff(), kEndPointTol);
+}
+
+TEST(DormandPrince853, ErrorFollowsTheTolerance) {
+  double prev = 0;
+  long prev_steps = 0;
+  for (double rtol : {1e-6, 1e-8, 1e-10}) {
+    StepControl ctl;
+    ctl.rtol = rtol;
+    ctl.atol = rtol * 1e-2;
+    ctl.h_max = 1.0;
+    DP8 s(Oscillator{}, {}, ctl);
+    const Errors e = run_oscillator(s, 2.0);
+    constexpr double kMinGain = 30;  // 100× tighter: ~100× smaller; require 30×, as dopri5's test
+    if (prev > 0) {
+      EXPECT_GT(prev, kMinGain * e.dense) << "rtol " << rtol;
+      // Eighth order: 100× tighter costs about 100^(1/8) = 1.8× the steps, dopri5 100^(1/5) = 2.5×.
+      EXPECT_LT(e.steps, 2.5 * prev_steps) << "rtol " << rtol;
+    }
+    prev = e.dense;
+    prev_steps = e.steps;
+  }
+}
+
+// FSAL: 12 evaluations per accepted step and 11 per rejected one, plus 2 at the start
+// (f(y0) and the starting-step probe); the continuous extension adds 3, once per step,
+// and only when asked for. Asking does not change the steps.
+TEST(DormandPrince853, FsalAndTheCostOfTheDenseOutput) {
+  StepControl ctl;
+  ctl.rtol = 1e-9;
+  ctl.atol = 1e-11;
+  ctl.h_max = 1.0;
+  DP8 plain(Oscillator{}, {}, ctl), dense(Oscillator{}, {}, ctl);
+  plain.reset(0.0, exact(0));
+  dense.reset(0.0, exact(0));
+  long sampled = 0;
+  while (plain.t() < 2.0) {
+    ASSERT_TRUE(plain.step(2.0));
+    ASSERT_TRUE(dense.step(2.0));
+    for (int j = 1; j < 4; ++j) dense.interpolate(dense.t_prev() + 0.25 * j * (dense.t() - dense.t_prev()));
+    ++sampled;
+    EXPECT_EQ(plain.y(), dense.y());
+    EXPECT_EQ(plain.t(), dense.t());
+  }
+  EXPECT_EQ(plain.evaluations(), 2 + 12 * plain.accepted() + 11 * plain.rejected());
+  EXPECT_EQ(dense.evaluations(), plain.evaluations() + 3 * sampled);
+}
+
+TEST(DormandPrince853, ProjectionAppliesAfterEachStep) {
+  struct Rotation {
+    void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(-y[1], y[0]); }
+  };
+  struct ToUnitCircle {
+    void operator()(Vec2& y) const { y.normalize(); }
+  };
+  StepControl ctl;
+  ctl.rtol = 1e-3;
+  DormandPrince853<2, Rotation, ToUnitCircle> s(Rotation{}, {}, ctl);
+  constexpr double kNormTol = 1e-15;  // |y| after normalize(): rounding
+  s.reset(0.0, Vec2(1, 0));
+  while (s.t() < 5.0) {
+    ASSERT_TRUE(s.step(5.0));
+    EXPECT_NEAR(s.y().norm(), 1.0, kNormTol);
+  }
+  constexpr double kLooseTol = 1e-2;
+  EXPECT_NEAR(s.y()[0], std::cos(5.0), kLooseTol);
+}
+
+TEST(DormandPrince853, LastStepAfterRoundingShortfall) {
+  for (int n : {7, 10, 80}) {
+    DP8 s(Oscillator{}, {}, fixed_step(1.0 / n));
+    s.reset(0.0, exact(0));
+    for (int k = 0; k < n + 1 && s.t() < 1.0; ++k) ASSERT_TRUE(s.step(1.0)) << "n = " << n << ", t = " << s.t();
+    EXPECT_EQ(s.t(), 1.0);
+  }
+}
+
+TEST(DormandPrince853Death, ZeroAbsoluteToleranceDoesNotHang) {
+  EXPECT_EXIT(
+      {
+        alarm(5);
+        StepControl ctl;
+        ctl.rtol = 1e-8;
+        ctl.atol = 0;
+        DP8 s(Oscillator{}, {}, ctl);
+        s.reset(0.0, exact(0));
+        s.step(1.0);
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+TEST(DormandPrince853, StepSizeUnderflowIsReported) {
+  StepControl ctl;
+  ctl.rtol = 0;
+  ctl.atol = 1e-150;
+  DP8 s(Oscillator{}, {}, ctl);
+  s.reset(0.0, exact(0));
+  EXPECT_FALSE(s.step(1.0));
+  EXPECT_EQ(s.t(), 0.0);
+}
+
+// ---- On the closed loop ----------------------------------------------------------------
+
+struct Sampled {
+  SimulationResult result;
+  std::vector<double> t;
+  std::vector<StateVector<double>> y;
+};
+Sampled run(const Model& m, const StateVector<double>& y0, const SimulationOptions& opt) {
+  Sampled s;
+  s.result = simulate(m, y0, opt, [&](double t, const StateVector<double>& y) {
+    s.t.push_back(t);
+    s.y.push_back(y);
+  });
+  return s;
+}
+
+SimulationOptions dop853(double t_end, double dt_out) {
+  SimulationOptions opt;
+  opt.method = Method::dop853;
+  opt.t_end = t_end;
+  opt.dt_out = dt_out;
+  return opt;
+}
+
+// The run's checks at every accepted step (energy identity, rise of E, |A v|) pass far
+// inside their tolerances, as for dopri5 (test_simulator_checks); and the samples, from
+// the continuous extension, satisfy the identity and A v = 0 themselves.
+void expect_healthy_samples(const test::Scenario& sc, const Sampled& s, double t_end) {
+  const SimulationResult& r = s.result;
+  EXPECT_EQ(status_name(r.status), "held") << r.failure_message;
+  EXPECT_EQ(check_name(r.failed_check), "none");
+  EXPECT_EQ(r.t_end, t_end);
+  constexpr double kInside = 1e-2;  // as expect_healthy of test_simulator_checks
+  EXPECT_LT(r.max_energy_identity_error, kInside * r.energy_tolerance);
+  EXPECT_LT(r.max_energy_increase, kInside * r.energy_tolerance);
+  ASSERT_GT(s.t.size(), 100u);
+  Workspace<double> ws;
+  for (size_t k = 0; k < s.t.size(); ++k) {
+    const Observables o = observe(sc.model, s.y[k], ws);
+    const double identity = std::abs(o.energy - r.energy_initial + s.y[k][StateIndex::dissipated] -
+                                     sc.y0[StateIndex::dissipated]);
+    ASSERT_LT(identity, kInside * r.energy_tolerance) << "t = " << s.t[k];
+    // v = N ν makes A v vanish to rounding at any state, interpolated ones included
+    // (|A v| ≤ 3e-14 of its terms, of size ≲ 1 m/s here).
+    constexpr double kResidualTol = 1e-12;  // [m/s]
+    ASSERT_LT(o.constraint_residual, kResidualTol) << "t = " << s.t[k];
+  }
+}
+
+TEST(Dop853Simulation, PaperRunIsHealthy) {
+  const test::Scenario sc;
+  expect_healthy_samples(sc, run(sc.model, sc.y0, dop853(6.0, 0.01)), 6.0);
+}
+
+TEST(Dop853Simulation, UndampedTenSecondsAreHealthy) {
+  Parameters p;
+  p.c_phi = 0;
+  const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0, 0, 0, 0, 5.0));
+  expect_healthy_samples(sc, run(sc.model, sc.y0, dop853(10.0, 0.01)), 10.0);
+}
+
+// The same motion as dopri5's: at rtol 1e-11 both are within ~1e-10 of the solution.
+TEST(Dop853Simulation, AgreesWithDormandPrince5) {
+  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  SimulationOptions opt = dop853(1.0, 0);
+  opt.control.rtol = 1e-11;
+  opt.control.atol = 1e-13;
+  const SimulationResult a = simulate(sc.model, sc.y0, opt);
+  opt.method = Method::dopri5;
+  const SimulationResult b = simulate(sc.model, sc.y0, opt);
+  ASSERT_EQ(a.status, Status::held);
+  ASSERT_EQ(b.status, Status::held);
+  EXPECT_LT(a.rhs_evaluations, b.rhs_evaluations) << "eighth order is cheaper at rtol 1e-11";
+  const double scale = b.final_state.cwiseAbs().maxCoeff();
+  constexpr double kAgreeTol = 1e-8;  // relative to the largest component; rtol 1e-11 over 1 s
+  EXPECT_LT((a.final_state - b.final_state).cwiseAbs().maxCoeff(), kAgreeTol * scale);
+}
+
+TEST(Dop853Simulation, RerunsAreBitIdentical) {
+  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  const SimulationOptions opt = dop853(0.5, 0.005);
+  const Sampled a = run(sc.model, sc.y0, opt);
+  const Sampled b = run(sc.model, sc.y0, opt);
+  ASSERT_EQ(a.result.status, Status::held);
+  EXPECT_EQ(a.result.final_state, b.result.final_state);
+  EXPECT_EQ(a.result.steps, b.result.steps);
+  EXPECT_EQ(a.t, b.t);
+  for (size_t k = 0; k < a.y.size(); ++k) EXPECT_EQ(a.y[k], b.y[k]) << "sample " << k;
+  // Sampling does not change the steps: the end state is that of a run with no samples.
+  SimulationOptions quiet = opt;
+  quiet.dt_out = 0;
+  const SimulationResult c = simulate(sc.model, sc.y0, quiet);
+  EXPECT_EQ(c.final_state, a.result.final_state);
+  EXPECT_EQ(c.steps, a.result.steps);
+  EXPECT_LT(c.rhs_evaluations, a.result.rhs_evaluations) << "the extension's stages only when sampled";
+}
+
+Margins margins_at(const Model& m, const StateVector<double>& y) {
+  Workspace<double> ws;
+  compute_positions(m, configuration_of(y), ws);
+  return physical_margins(m, ws.geo);
+}
+
+// d/dt of margin j at y along the admissible motion (central difference along X ⊞ h v).
+double margin_rate(const Model& m, const StateVector<double>& y, int j) {
+  Workspace<double> ws;
+  evaluate_state(m, y, ws);
+  const Configuration<double> X = configuration_of(y);
+  constexpr double h = 1e-7;
+  return (margins_at(m, make_state(test::config_plus(X, ws.v, h), Vec5<double>(Vec5<double>::Zero()))).value[j] -
+          margins_at(m, make_state(test::config_plus(X, ws.v, -h), Vec5<double>(Vec5<double>::Zero()))).value[j]) /
+         (2 * h);
+}
+
+// Events with dop853: the same status as dopri5, the event state on the boundary to what
+// the event tolerance allows (as test_simulator's expect_event), and the event time that
+// of dopri5 at a tight tolerance to within the same 1e-9 s as dopri5's own convergence test.
+void expect_event_as_dopri5(const test::Scenario& sc, Status expected) {
+  SimulationOptions opt = dop853(2.0, 1e-3);
+  const Sampled s = run(sc.model, sc.y0, opt);
+  const SimulationResult& r = s.result;
+  ASSERT_EQ(status_name(r.status), status_name(expected)) << r.failure_message;
+  EXPECT_EQ(check_name(r.failed_check), "none");
+  const Margins mg = margins_at(sc.model, r.final_state);
+  int j = 0;
+  for (int i = 0; i < kNumMargins; ++i)
+    if (mg.value[i] < mg.value[j]) j = i;
+  EXPECT_EQ(status_name(Margins::status_of(j)), status_name(expected));
+  const double rate = margin_rate(sc.model, r.final_state, j);
+  EXPECT_LT(rate, 0);
+  EXPECT_LE(mg.value[j], 0.0);
+  constexpr double kRoundingTol = 1e-16;
+  EXPECT_GE(mg.value[j], -(2 * opt.event_time_tol * std::abs(rate) + kRoundingTol));
+  for (size_t k = 0; k + 1 < s.t.size(); ++k)
+    for (int i = 0; i < kNumMargins; ++i) ASSERT_GT(margins_at(sc.model, s.y[k]).value[i], 0) << "t = " << s.t[k];
+  EXPECT_EQ(s.t.back(), r.t_end);
+  SimulationOptions ref = opt;
+  ref.method = Method::dopri5;
+  ref.dt_out = 0;
+  ref.control.rtol = 1e-10;
+  ref.control.atol = 1e-12;
+  const SimulationResult b = simulate(sc.model, sc.y0, ref);
+  ASSERT_EQ(b.status, expected);
+  constexpr double kEventTimeTol = 1e-9;
+  EXPECT_NEAR(r.t_end, b.t_end, kEventTimeTol);
+}
+
+TEST(Dop853Simulation, PastRimIsLocated) {
+  PoseSpec spec;
+  spec.dY = -4e-3;
+  expect_event_as_dopri5(test::Scenario(Parameters{}, spec), Status::past_rim);
+}
+
+TEST(Dop853Simulation, OffFaceIsLocated) {
+  PoseSpec spec;
+  spec.mean_Z = 0.0145;
+  expect_event_as_dopri5(test::Scenario(Parameters{}, spec), Status::off_face);
+}
+
+TEST(Dop853Simulation, ContactLostIsLocated) {
+  expect_event_as_dopri5(test::Scenario(Parameters{}, PoseSpec{}, Vec5<double>(30.0, 0, 0, 0, 0)),
+                         Status::contact_lost);
+}
+
+}  // namespace
+}  // namespace softpinch

@@ -25,12 +25,23 @@ struct FingerKinematics {
 };
 
 // Positions and Jacobians from q = (q11, q20, q21).
+// sin x and cos x; for double one call of the C library's sincos, the same values as
+// sin and cos (glibc computes both with the same argument reduction and kernels).
+template <class S>
+void sin_cos(const S& x, S& s, S& c) {
+  using std::cos; using std::sin;
+  s = sin(x);
+  c = cos(x);
+}
+#if defined(__GLIBC__)
+inline void sin_cos(double x, double& s, double& c) { ::sincos(x, &s, &c); }
+#endif
+
 template <class S, class T>
 void compute_finger_kinematics(const BasicParameters<T>& p, const Vec3<S>& q, FingerKinematics<S>& k) {
-  using std::cos; using std::sin;
-  k.s11 = sin(q[0]); k.c11 = cos(q[0]);
-  k.s20 = sin(q[1]); k.c20 = cos(q[1]);
-  k.s21 = sin(q[2]); k.c21 = cos(q[2]);
+  sin_cos(q[0], k.s11, k.c11);
+  sin_cos(q[1], k.s20, k.c20);
+  sin_cos(q[2], k.s21, k.c21);
   k.a1 << -k.s11, k.c11, S(0);
   k.x01 = p.l11 * k.a1;
   k.J01 << -p.l11 * k.c11, -p.l11 * k.s11, S(0);

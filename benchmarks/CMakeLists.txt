@@ -31,3 +31,26 @@ target_link_libraries(bench_equilibrium PRIVATE softpinch::analysis)
 
 softpinch_add_benchmark(bench_study bench_study.cpp)
 target_link_libraries(bench_study PRIVATE softpinch::studies)
+
+# The work-precision diagram (work_precision.cpp, reports/performance.md), built only where
+# Boost.Odeint and SUNDIALS CVODE are found (Debian: libboost-dev, libsundials-dev). A
+# benchmark program, not a test: run it by hand.
+find_package(Boost QUIET)
+find_path(SOFTPINCH_CVODE_INCLUDE_DIR cvode/cvode.h)
+find_library(SOFTPINCH_CVODE_LIBRARY sundials_cvode)
+find_library(SOFTPINCH_NVECSERIAL_LIBRARY sundials_nvecserial)
+if(Boost_FOUND AND SOFTPINCH_CVODE_INCLUDE_DIR AND SOFTPINCH_CVODE_LIBRARY AND SOFTPINCH_NVECSERIAL_LIBRARY)
+  add_executable(work_precision work_precision.cpp)
+  target_include_directories(work_precision PRIVATE ${SOFTPINCH_CVODE_INCLUDE_DIR})
+  target_compile_options(work_precision PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)  # inside Boost.Odeint
+  target_link_libraries(work_precision PRIVATE softpinch::core Boost::headers ${SOFTPINCH_CVODE_LIBRARY}
+                                               ${SOFTPINCH_NVECSERIAL_LIBRARY})
+  foreach(_lib sundials_sunlinsoldense sundials_sunmatrixdense sundials_sunnonlinsolfixedpoint)
+    find_library(SOFTPINCH_${_lib}_LIBRARY ${_lib})
+    if(SOFTPINCH_${_lib}_LIBRARY)
+      target_link_libraries(work_precision PRIVATE ${SOFTPINCH_${_lib}_LIBRARY})
+    endif()
+  endforeach()
+else()
+  message(STATUS "softpinch: work_precision not built (needs Boost headers and SUNDIALS CVODE)")
+endif()

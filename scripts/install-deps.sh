@@ -10,6 +10,7 @@ export DEBIAN_FRONTEND=noninteractive
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev \
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev \
   coinor-libipopt-dev libnlopt-cxx-dev \
+  libboost-dev libsundials-dev \
   gnuplot-nox
 # Studies across MPI ranks (softpinch study under mpirun; CMake option SOFTPINCH_WITH_MPI):
 # Open MPI. Without it softpinch builds and runs as before, on one machine.

@@ -1,6 +1,10 @@
 // The hot path: one right-hand side (forward dynamics with the rolling multipliers), one
-// Dormand–Prince step, and a whole 6 s run of the paper's scenario at rtol 1e-8.
+// Dormand–Prince step (5 and 8), a whole 6 s run of the paper's scenario at rtol 1e-8, and
+// 10 s runs of the shipped settings with each method (steps, right-hand sides and the
+// final state's error against a dop853 run at rtol 1e-13 as counters).
 #include <benchmark/benchmark.h>
+
+#include <string>
 
 #include "paper_fixture.hpp"
 
@@ -47,6 +51,25 @@ void BM_Dopri5Step(benchmark::State& state) {
 }
 BENCHMARK(BM_Dopri5Step);
 
+void BM_Dop853Step(benchmark::State& state) {
+  const bench::PaperFixture& f = bench::paper_fixture();
+  Workspace<double> ws;
+  StepControl ctl;
+  constexpr int kBatch = 100;
+  DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, ctl);
+  for (auto _ : state) {
+    state.PauseTiming();
+    stepper.reset(0.3, moving_state());
+    state.ResumeTiming();
+    for (int i = 0; i < kBatch; ++i) stepper.step(1e9);
+    benchmark::DoNotOptimize(stepper.y());
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+  state.counters["step"] = benchmark::Counter(static_cast<double>(state.iterations() * kBatch),
+                                              benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Dop853Step);
+
 void BM_PaperSimulation6s(benchmark::State& state) {
   const bench::PaperFixture& f = bench::paper_fixture();
   SimulationOptions opt;
@@ -63,5 +86,56 @@ void BM_PaperSimulation6s(benchmark::State& state) {
   state.SetLabel("rtol 1e-8, t_end 6 s");
 }
 BENCHMARK(BM_PaperSimulation6s)->Unit(benchmark::kMillisecond);
+
+// 10 s from the paper's pose (rtol 1e-8, atol 1e-10, no samples) with one method: the
+// damped paper run, the centred contacts, c_φ = 0 (undamped spin) and the stiffest shipped
+// tips (k1 = k2 = 1e6, stiffness_damping_map's upper end). Arguments: case, method
+// (0 dopri5, 1 dop853).
+struct TenSecondCase {
+  const char* name;
+  Parameters p;
+  PoseSpec spec;
+};
+TenSecondCase ten_second_case(int i) {
+  TenSecondCase c{"paper", Parameters{}, PoseSpec{}};
+  if (i == 1) { c.name = "centred"; c.spec.mean_Z = 0; }
+  if (i == 2) { c.name = "undamped"; c.p.c_phi = 0; }
+  if (i == 3) { c.name = "k=1e6"; c.p.k1 = c.p.k2 = 1e6; }
+  return c;
+}
+
+void BM_TenSeconds(benchmark::State& state) {
+  const TenSecondCase c = ten_second_case(static_cast<int>(state.range(0)));
+  const Pose pose = build_initial_pose(c.p, c.spec);
+  const Model model(c.p, pose.X.q);
+  const StateVector<double> y0 = make_state(pose.X, Vec5<double>(Vec5<double>::Zero()));
+  SimulationOptions ref;
+  ref.t_end = 10.0;
+  ref.dt_out = 0;
+  ref.method = Method::dop853;
+  ref.control.rtol = 1e-13;
+  ref.control.atol = 1e-15;
+  ref.control.h_max = 1e-3;
+  const StateVector<double> y_ref = simulate(model, y0, ref).final_state;
+  SimulationOptions opt;
+  opt.t_end = 10.0;
+  opt.dt_out = 0;
+  opt.method = state.range(1) == 0 ? Method::dopri5 : Method::dop853;
+  SimulationResult r;
+  for (auto _ : state) {
+    r = simulate(model, y0, opt);
+    benchmark::DoNotOptimize(r.final_state);
+  }
+  state.counters["steps"] = static_cast<double>(r.steps);
+  state.counters["rejected"] = static_cast<double>(r.rejected_steps);
+  state.counters["rhs"] = static_cast<double>(r.rhs_evaluations);
+  // The error of the final state, component by component relative to max(|y_ref,i|, 1e-3 |y_ref|_∞).
+  const double floor = 1e-3 * y_ref.cwiseAbs().maxCoeff();
+  state.counters["error"] =
+      ((r.final_state - y_ref).cwiseAbs().array() / y_ref.cwiseAbs().cwiseMax(floor).array()).maxCoeff();
+  state.SetLabel(std::string(c.name) + ", " + std::string(method_name(opt.method)) + ", " +
+                 std::string(status_name(r.status)));
+}
+BENCHMARK(BM_TenSeconds)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

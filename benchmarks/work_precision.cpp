@@ -235,16 +235,16 @@ int main(int argc, char** argv) {
       StepControl ctl;
       ctl.rtol = rtol;
       ctl.atol = kAtolRatio * rtol;
-      record("softpinch dopri5", rtol, [&] { return run_softpinch<DormandPrince5>(pb, ctl); });
-      record("softpinch dop853", rtol, [&] { return run_softpinch<DormandPrince853>(pb, ctl); });
+      record("softpinch-dopri5", rtol, [&] { return run_softpinch<DormandPrince5>(pb, ctl); });
+      record("softpinch-dop853", rtol, [&] { return run_softpinch<DormandPrince853>(pb, ctl); });
       namespace ode = boost::numeric::odeint;
-      record("odeint runge_kutta_dopri5", rtol, [&] { return run_odeint<ode::runge_kutta_dopri5<Array>>(pb, rtol); });
-      record("odeint runge_kutta_fehlberg78", rtol,
+      record("odeint-runge_kutta_dopri5", rtol, [&] { return run_odeint<ode::runge_kutta_dopri5<Array>>(pb, rtol); });
+      record("odeint-runge_kutta_fehlberg78", rtol,
              [&] { return run_odeint<ode::runge_kutta_fehlberg78<Array>>(pb, rtol); });
-      record("CVODE Adams", rtol, [&] { return run_cvode(pb, rtol, CV_ADAMS); });
-      record("CVODE BDF", rtol, [&] { return run_cvode(pb, rtol, CV_BDF); });
+      record("CVODE-Adams", rtol, [&] { return run_cvode(pb, rtol, CV_ADAMS); });
+      record("CVODE-BDF", rtol, [&] { return run_cvode(pb, rtol, CV_BDF); });
     }
-    for (double dt : rk4_steps) record("softpinch rk4", dt, [&] { return run_rk4(pb, dt); });
+    for (double dt : rk4_steps) record("softpinch-rk4", dt, [&] { return run_rk4(pb, dt); });
   }
   return 0;
 }

@@ -125,7 +125,7 @@ TEST(ScenarioErrors, KeyOutsideATable) {
 TEST(ScenarioErrors, WrongType) {
   expect_clear(load_error("[tips]\nk1 = \"stiff\"\n"), "k1", "\"stiff\"", "a finite number > 0");
   expect_clear(load_error("[controller]\ngravity_compensation = 1\n"), "gravity_compensation", "1", "true or false");
-  expect_clear(load_error("[simulation]\nmethod = \"euler\"\n"), "method", "euler", "dopri5, rk4");
+  expect_clear(load_error("[simulation]\nmethod = \"euler\"\n"), "method", "euler", "dopri5, dop853, rk4");
 }
 
 TEST(ScenarioErrors, OutOfRange) {
@@ -160,7 +160,7 @@ TEST(ScenarioErrors, BadSetAssignments) {
   expect_clear(set_error("k1=1e5x"), "k1", "'1e5x'", "a finite number > 0");
   expect_clear(set_error("k1=-1"), "k1", "-1", "> 0");
   expect_clear(set_error("k1=nan"), "k1", "nan", "> 0");
-  expect_clear(set_error("method=euler"), "method", "euler", "dopri5, rk4");
+  expect_clear(set_error("method=euler"), "method", "euler", "dopri5, dop853, rk4");
   expect_clear(set_error("gravity_compensation=yes"), "gravity_compensation", "yes", "true or false");
   expect_clear(set_error("dx1_0=0.011"), "dx1_0", "0.011", "dx1_0 < r1");
   expect_clear(set_error("dt_out=7"), "dt_out", "7", "dt_out <= t_end");

@@ -203,7 +203,7 @@ TEST(Simulator, EventTimeConvergesWithTheTolerance) {
 }
 
 TEST(Simulator, RerunsAreBitIdentical) {
-  for (Method method : {Method::dopri5, Method::rk4}) {
+  for (Method method : {Method::dopri5, Method::dop853, Method::rk4}) {
     const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
     SimulationOptions opt;
     opt.t_end = 0.5;

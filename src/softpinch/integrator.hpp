@@ -184,7 +184,8 @@ class DormandPrince5 {
 //   err = h E5² / sqrt(N (E5² + 0.01 E3²)),
 // E5² and E3² the sums of squares of the scaled fifth- and third-order estimates (scale
 // atol + rtol max(|y_i|, |y_new_i|), as dopri5's); the new step is h · 0.9 err^(-1/8),
-// kept within [h/3, 6 h] (dop853's defaults, β = 0). The
+// kept within [h/3, 6 h] (dop853's defaults, β = 0), and not above h right after a
+// rejection. The
 // continuous extension of order 7 needs k14 … k16: they are evaluated at the first
 // interpolate() after a step, so a run that never samples inside a step pays 12 (FSAL)
 // evaluations per step, and the step's results do not depend on whether it samples.
@@ -208,6 +209,7 @@ class DormandPrince853 {
   bool step(double t_limit) {
     constexpr double kSafe = 0.9, kFacMin = 1.0 / 3.0, kFacMax = 6.0;  // dop853: fac1 = 0.333, fac2 = 6
     constexpr double kExpo = 1.0 / 8.0;  // dop853's exponent 1/8 − 0.2 β with β = 0
+    bool rejected = false;  // as dop853: a step accepted after a rejection does not grow the next
     for (;;) {
       double h = std::min(h_, ctl_.h_max);
       bool last = false;
@@ -233,11 +235,12 @@ class DormandPrince853 {
         have_step_ = true;
         dense_valid_ = false;
         const double fac = std::clamp(fac11 / kSafe, 1.0 / kFacMax, 1.0 / kFacMin);
-        h_ = h / fac;
+        h_ = rejected ? std::min(h / fac, h) : h / fac;
         ++accepted_;
         return true;
       }
       h_ = h / std::min(1.0 / kFacMin, fac11 / kSafe);
+      rejected = true;
       ++rejected_;
     }
   }

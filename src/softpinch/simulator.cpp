@@ -19,6 +19,11 @@ constexpr Named<Status> kStatusNames[] = {
 
 std::string_view status_name(Status s) { return name_in(kStatusNames, s); }
 
+constexpr Named<Method> kMethodNames[] = {
+    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}};
+
+std::string_view method_name(Method m) { return name_in(kMethodNames, m); }
+
 constexpr Named<Check> kCheckNames[] = {
     {Check::none, "none"}, {Check::step_size_underflow, "step_size_underflow"},
     {Check::non_finite_state, "non_finite_state"}, {Check::energy_identity, "energy_identity"},
@@ -367,13 +372,17 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   } else {
     require(opt.control.rtol >= 0 && opt.control.atol > 0 && std::isfinite(opt.control.rtol) &&
                 std::isfinite(opt.control.atol),
-            "rtol must be >= 0 and atol > 0 (dopri5)");
-    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5)");
+            "rtol must be >= 0 and atol > 0 (dopri5, dop853)");
+    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5, dop853)");
   }
   Workspace<double> ws;
   const ClosedLoopOde rhs{&m, &ws};
   if (opt.method == Method::rk4) {
     RungeKutta4<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.dt_fixed);
+    return run(m, y0, opt, sink, stepper, ws);
+  }
+  if (opt.method == Method::dop853) {
+    DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
   DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);

@@ -104,7 +104,7 @@ nlohmann::json summary_json(const io::Scenario& s, const SimulationResult& r, co
   for (const auto& [key, value] : results) j[key] = value;
   j["desired_compression"] = {dxd.dx1, dxd.dx2};
   j["desired_force"] = dxd.F;
-  j["integrator"] = {{"method", s.sim.method == Method::rk4 ? "rk4" : "dopri5"},
+  j["integrator"] = {{"method", std::string(method_name(s.sim.method))},
                      {"rtol", s.sim.control.rtol},
                      {"atol", s.sim.control.atol},
                      {"dt", s.sim.dt_fixed}};

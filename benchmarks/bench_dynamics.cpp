@@ -31,13 +31,14 @@ void BM_RightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_RightHandSide);
 
-// MuJoCo-style: restore a saved state, then time a batch of accepted steps.
-void BM_Dopri5Step(benchmark::State& state) {
+// MuJoCo-style: restore a saved state, then time a batch of accepted steps of STEPPER.
+template <template <int, class, class> class Stepper>
+void accepted_steps(benchmark::State& state) {
   const bench::PaperFixture& f = bench::paper_fixture();
   Workspace<double> ws;
   StepControl ctl;
   constexpr int kBatch = 100;
-  DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, ctl);
+  Stepper<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, ctl);
   for (auto _ : state) {
     state.PauseTiming();
     stepper.reset(0.3, moving_state());
@@ -49,25 +50,11 @@ void BM_Dopri5Step(benchmark::State& state) {
   state.counters["step"] = benchmark::Counter(static_cast<double>(state.iterations() * kBatch),
                                               benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+void BM_Dopri5Step(benchmark::State& state) { accepted_steps<DormandPrince5>(state); }
 BENCHMARK(BM_Dopri5Step);
 
-void BM_Dop853Step(benchmark::State& state) {
-  const bench::PaperFixture& f = bench::paper_fixture();
-  Workspace<double> ws;
-  StepControl ctl;
-  constexpr int kBatch = 100;
-  DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, ctl);
-  for (auto _ : state) {
-    state.PauseTiming();
-    stepper.reset(0.3, moving_state());
-    state.ResumeTiming();
-    for (int i = 0; i < kBatch; ++i) stepper.step(1e9);
-    benchmark::DoNotOptimize(stepper.y());
-  }
-  state.SetItemsProcessed(state.iterations() * kBatch);
-  state.counters["step"] = benchmark::Counter(static_cast<double>(state.iterations() * kBatch),
-                                              benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
+void BM_Dop853Step(benchmark::State& state) { accepted_steps<DormandPrince853>(state); }
 BENCHMARK(BM_Dop853Step);
 
 void BM_PaperSimulation6s(benchmark::State& state) {

@@ -94,8 +94,7 @@ int run_continuation_command(const ContinuationArgs& a) {
 }  // namespace
 
 Command add_continuation_command(CLI::App& app) {
-  auto args = std::make_shared<ContinuationArgs>();
-  CLI::App* sub = app.add_subcommand(
+  const auto [sub, args] = add_subcommand<ContinuationArgs>(app,
       "continuation", "follow X_d along one setting: the branch, its stability, folds and Hopf points");
   add_scenario_args(sub, args->scenario);
   sub->add_option("--param", args->text.param,

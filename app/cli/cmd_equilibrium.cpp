@@ -97,8 +97,7 @@ int run_equilibrium(const EquilibriumArgs& a) {
 }  // namespace
 
 Command add_equilibrium_command(CLI::App& app) {
-  auto args = std::make_shared<EquilibriumArgs>();
-  CLI::App* sub = app.add_subcommand(
+  const auto [sub, args] = add_subcommand<EquilibriumArgs>(app,
       "equilibrium",
       "the rest point the closed loop reaches from the initial pose (MODEL.md section 12), the paper's claims "
       "there, and its distance from the end of a simulation; writes DIR/equilibrium.json");

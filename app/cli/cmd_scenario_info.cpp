@@ -13,8 +13,7 @@ namespace {
 // A command of SCENARIO and --set that prints something of the scenario.
 Command add_scenario_command(CLI::App& app, const char* name, const char* help,
                              void (*print)(const io::Scenario& s)) {
-  auto args = std::make_shared<ScenarioArgs>();
-  CLI::App* sub = app.add_subcommand(name, help);
+  const auto [sub, args] = add_subcommand<ScenarioArgs>(app, name, help);
   add_scenario_args(sub, *args);
   return {sub, [args, print] {
             print(resolve_scenario(*args));

@@ -64,8 +64,7 @@ int finish_simulate_run(const io::Scenario& s, const app::SimulateReport& report
 }
 
 Command add_simulate_command(CLI::App& app) {
-  auto args = std::make_shared<SimulateArgs>();
-  CLI::App* sub = app.add_subcommand(
+  const auto [sub, args] = add_subcommand<SimulateArgs>(app,
       "simulate", "simulate the closed loop; writes DIR/trajectory.csv, DIR/summary.json and DIR/transients.png");
   add_scenario_args(sub, args->scenario);
   sub->add_option("--t-end", args->t_end, "end time T [s] (default 6, or the scenario's t_end)")->type_name("T");

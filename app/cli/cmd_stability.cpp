@@ -115,8 +115,7 @@ int run_stability(const StabilityArgs& a) {
 }  // namespace
 
 Command add_stability_command(CLI::App& app) {
-  auto args = std::make_shared<StabilityArgs>();
-  CLI::App* sub = app.add_subcommand(
+  const auto [sub, args] = add_subcommand<StabilityArgs>(app,
       "stability",
       "eigenvalues of the linearised closed loop at an equilibrium, the spin mode, c_phi sweeps, and the Hopf point "
       "c_phi* of the spin mode");

@@ -157,8 +157,7 @@ int run_study_command(const StudyArgs& a) {
 }  // namespace
 
 Command add_study_command(CLI::App& app) {
-  auto args = std::make_shared<StudyArgs>();
-  CLI::App* sub = app.add_subcommand(
+  const auto [sub, args] = add_subcommand<StudyArgs>(app,
       "study", "a parameter study over a grid and/or random inputs, in parallel and resumable; writes "
                "DIR/samples.csv, DIR/study.json and maps (docs/studies.md)");
   sub->add_option("study", args->file, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path");

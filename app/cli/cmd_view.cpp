@@ -31,8 +31,7 @@ int run_view(const ViewArgs& a) {
 }  // namespace
 
 Command add_view_command(CLI::App& app) {
-  auto args = std::make_shared<ViewArgs>();
-  CLI::App* sub = app.add_subcommand(
+  const auto [sub, args] = add_subcommand<ViewArgs>(app,
       "view", "write DIR/view.html: an interactive 3-D view of the run in DIR, one file that opens in any browser");
   sub->add_option("DIR", args->dir, "output folder of `softpinch simulate` (trajectory.csv, summary.json)")
       ->required()

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,14 @@ struct Command {
   CLI::App* app;
   Action run;
 };
+
+// A subcommand NAME of APP and the arguments its options fill (kept alive by the command's
+// action, which runs after parsing).
+template <class Args>
+std::pair<CLI::App*, std::shared_ptr<Args>> add_subcommand(CLI::App& app, const std::string& name,
+                                                           const std::string& help) {
+  return {app.add_subcommand(name, help), std::make_shared<Args>()};
+}
 
 // SCENARIO and --set NAME=VALUE..., shared by every command that reads a scenario.
 struct ScenarioArgs {

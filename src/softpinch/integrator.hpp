@@ -28,6 +28,33 @@ struct StepControl {
   double h_min = 1e-14;   // the step-size underflow limit [s]
 };
 
+// Hairer's starting step for a pair of order ORDER (HNW I, §II.4; dop853's HINIT): balance
+// the first and second derivative estimates at (T, Y), F0 = f(T, Y). TMP and F1 are scratch;
+// EVAL(t, y, f) evaluates the right-hand side.
+template <int N, class Eval>
+double starting_step(const StepControl& ctl, int order, double t, const Eigen::Matrix<double, N, 1>& y,
+                     const Eigen::Matrix<double, N, 1>& f0, Eigen::Matrix<double, N, 1>& tmp,
+                     Eigen::Matrix<double, N, 1>& f1, Eval&& eval) {
+  auto scaled_norm = [&](const Eigen::Matrix<double, N, 1>& v) {
+    double s = 0;
+    for (int i = 0; i < N; ++i) {
+      const double sc = ctl.atol + ctl.rtol * std::abs(y[i]);
+      if (sc > 0) s += (v[i] / sc) * (v[i] / sc);
+    }
+    return std::sqrt(s / N);
+  };
+  const double d0 = scaled_norm(y), d1 = scaled_norm(f0);
+  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  h0 = std::min(h0, ctl.h_max);
+  tmp = y + h0 * f0;
+  eval(t + h0, tmp, f1);
+  const double d2 = scaled_norm(Eigen::Matrix<double, N, 1>(f1 - f0)) / h0;
+  const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3)
+                                              : std::pow(0.01 / std::max(d1, d2), 1.0 / order);
+  const double h = std::min({100 * h0, h1, ctl.h_max});
+  return std::isfinite(h) && h > 0 ? h : std::min(1e-6, ctl.h_max);
+}
+
 template <int N, class Rhs, class Project>
 class DormandPrince5 {
  public:
@@ -146,26 +173,10 @@ class DormandPrince5 {
     dense_valid_ = true;
   }
 
-  // Hairer's starting step: balance the first and second derivative estimates.
+  // Hairer's starting step for order 5 (starting_step).
   double initial_step() {
-    auto scaled_norm = [&](const Vec& v) {
-      double s = 0;
-      for (int i = 0; i < N; ++i) {
-        const double sc = ctl_.atol + ctl_.rtol * std::abs(y_[i]);
-        if (sc > 0) s += (v[i] / sc) * (v[i] / sc);
-      }
-      return std::sqrt(s / N);
-    };
-    const double d0 = scaled_norm(y_), d1 = scaled_norm(k_[0]);
-    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-    h0 = std::min(h0, ctl_.h_max);
-    tmp_ = y_ + h0 * k_[0];
-    eval(t_ + h0, tmp_, k_[1]);
-    const double d2 = scaled_norm(Vec(k_[1] - k_[0])) / h0;
-    const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3)
-                                                : std::pow(0.01 / std::max(d1, d2), 1.0 / 5.0);
-    const double h = std::min({100 * h0, h1, ctl_.h_max});
-    return std::isfinite(h) && h > 0 ? h : std::min(1e-6, ctl_.h_max);
+    return starting_step<N>(ctl_, 5, t_, y_, k_[0], tmp_, k_[1],
+                            [this](double t, const Vec& y, Vec& f) { eval(t, y, f); });
   }
 
   Rhs rhs_;
@@ -451,26 +462,10 @@ class DormandPrince853 {
     dense_valid_ = true;
   }
 
-  // Hairer's starting step for order 8 (dop853's HINIT).
+  // Hairer's starting step for order 8 (starting_step).
   double initial_step() {
-    auto scaled_norm = [&](const Vec& v) {
-      double s = 0;
-      for (int i = 0; i < N; ++i) {
-        const double sc = ctl_.atol + ctl_.rtol * std::abs(y_[i]);
-        if (sc > 0) s += (v[i] / sc) * (v[i] / sc);
-      }
-      return std::sqrt(s / N);
-    };
-    const double d0 = scaled_norm(y_), d1 = scaled_norm(k_[0]);
-    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-    h0 = std::min(h0, ctl_.h_max);
-    tmp_ = y_ + h0 * k_[0];
-    eval(t_ + h0, tmp_, k_[1]);
-    const double d2 = scaled_norm(Vec(k_[1] - k_[0])) / h0;
-    const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3)
-                                                : std::pow(0.01 / std::max(d1, d2), 1.0 / 8.0);
-    const double h = std::min({100 * h0, h1, ctl_.h_max});
-    return std::isfinite(h) && h > 0 ? h : std::min(1e-6, ctl_.h_max);
+    return starting_step<N>(ctl_, 8, t_, y_, k_[0], tmp_, k_[1],
+                            [this](double t, const Vec& y, Vec& f) { eval(t, y, f); });
   }
 
   Rhs rhs_;

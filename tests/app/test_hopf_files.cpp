@@ -138,15 +138,7 @@ metric = "spin_zeta"
 
 TEST(HopfOutputs, RefusesAStudyOverOtherAxes) {
   // Axes c_phi × spin_rate0: not a stiffness–damping study. Only design.json is needed.
-  const studies::StudyDesign d = write_and_load_study("spin_axes", R"(
-scenario = "paper"
-[[axis]]
-name = "c_phi"
-values = [0.0, 1e-3]
-[[axis]]
-name = "spin_rate0"
-values = [0.0, 5.0]
-)");
+  const studies::StudyDesign d = write_and_load_study("spin_axes", kSmallStudy);
   studies::StudyRunOptions o{fresh_dir("spin_axes_study")};
   studies::claim_study_directory(d, o);
   const std::vector<HopfCurvePoint> curve = damping_hopf_curve({stiffness_branch().front()});

@@ -127,32 +127,13 @@ TEST(Allocation, ClosedLoopRhsAllocatesNothing) {
   EXPECT_EQ(n, 0);
 }
 
-TEST(Allocation, DormandPrinceStepAllocatesNothing) {
+// Ten accepted steps of STEPPER on the closed loop, each with a dense-output sample (for
+// dop853: the extension's stages), under the malloc counter.
+template <template <int, class, class> class Stepper>
+void expect_steps_allocate_nothing() {
   const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
   Workspace<double> ws;
-  DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&sc.model, &ws}, {}, StepControl{});
-  stepper.reset(0.0, sc.y0);
-  ASSERT_TRUE(stepper.step(1.0));  // warm-up
-  long n;
-  bool stepped = true;
-  StateVector<double> mid;
-  {
-    NoMallocScope scope;
-    for (int i = 0; i < 10; ++i) stepped = stepper.step(1.0) && stepped;
-    mid = stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));
-    n = scope.count();
-  }
-  EXPECT_TRUE(stepped);
-  EXPECT_TRUE(mid.allFinite());
-  EXPECT_GT(stepper.t(), 0.0);
-  if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
-  EXPECT_EQ(n, 0);
-}
-
-TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
-  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
-  Workspace<double> ws;
-  DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&sc.model, &ws}, {}, StepControl{});
+  Stepper<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&sc.model, &ws}, {}, StepControl{});
   stepper.reset(0.0, sc.y0);
   ASSERT_TRUE(stepper.step(1.0));  // warm-up
   long n;
@@ -162,7 +143,7 @@ TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
     NoMallocScope scope;
     for (int i = 0; i < 10; ++i) {
       stepped = stepper.step(1.0) && stepped;
-      mid += stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));  // the extension's stages
+      mid += stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()));
     }
     n = scope.count();
   }
@@ -171,6 +152,12 @@ TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
   EXPECT_GT(stepper.t(), 0.0);
   if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
   EXPECT_EQ(n, 0);
+}
+
+TEST(Allocation, DormandPrinceStepAllocatesNothing) { expect_steps_allocate_nothing<DormandPrince5>(); }
+
+TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
+  expect_steps_allocate_nothing<DormandPrince853>();
 }
 
 }  // namespace

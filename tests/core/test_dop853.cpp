@@ -16,34 +16,27 @@
 #include "softpinch/integrator.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/simulator.hpp"
+#include "oscillator.hpp"
 #include "test_support.hpp"
 
 namespace softpinch {
 namespace {
 
 using Vec1 = Eigen::Matrix<double, 1, 1>;
-using Vec2 = Eigen::Vector2d;
+using test::Vec2;
 
 // y' = 1 + y², y(0) = 0: y = tan t. Nonlinear, so every elementary differential of the
 // order conditions is non-zero (a linear problem would test only the stability function).
 struct Riccati {
   void operator()(double, const Vec1& y, Vec1& dy) const { dy[0] = 1 + y[0] * y[0]; }
 };
-template <class V>
-struct NoProjection {
-  void operator()(V&) const {}
-};
+using test::NoProjection;
 using DP8Riccati = DormandPrince853<1, Riccati, NoProjection<Vec1>>;
 
-constexpr double kOmega = 2 * std::numbers::pi;  // period 1 s
-struct Oscillator {  // y' = A y, A = [[0, 1], [−ω², 0]]
-  void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(y[1], -kOmega * kOmega * y[0]); }
-};
-Vec2 exact(double t) { return Vec2(std::cos(kOmega * t), -kOmega * std::sin(kOmega * t)); }
-double scaled_error(const Vec2& y, double t) {
-  const Vec2 e = y - exact(t);
-  return std::max(std::abs(e[0]), std::abs(e[1]) / kOmega);
-}
+using test::exact;
+using test::kOmega;
+using test::Oscillator;
+using test::scaled_error;
 using DP8 = DormandPrince853<2, Oscillator, NoProjection<Vec2>>;
 
 // A step of h fixed: h_initial = h_max = h, and a tolerance loose enough to accept it.
@@ -107,44 +100,11 @@ TEST(DormandPrince853, DenseOutputIsSeventhOrder) {
   }
 }
 
-// Largest error at the step ends and inside the steps (dense output at 9 points each).
-struct Errors {
-  double at_steps = 0, dense = 0;
-  long steps = 0;
-};
-Errors run_oscillator(DP8& s, double t_end) {
-  Errors e;
-  s.reset(0.0, exact(0));
-  while (s.t() < t_end) {
-    EXPECT_TRUE(s.step(t_end));
-    e.at_steps = std::max(e.at_steps, scaled_error(s.y(), s.t()));
-    for (int j = 1; j < 10; ++j) {
-      const double t = s.t_prev() + 0.1 * j * (s.t() - s.t_prev());
-      e.dense = std::max(e.dense, scaled_error(s.interpolate(t), t));
-    }
-    ++e.steps;
-  }
-  EXPECT_EQ(s.t(), t_end) << "the last step lands on t_end exactly";
-  return e;
-}
+using test::Errors;
+Errors run_oscillator(DP8& s, double t_end) { return test::run_oscillator(s, t_end); }
 
-TEST(DormandPrince853, AdaptiveStepsAndDenseOutputAreAccurate) {
-  StepControl ctl;
-  ctl.rtol = 1e-10;
-  ctl.atol = 1e-12;
-  ctl.h_max = 1.0;
-  DP8 s(Oscillator{}, {}, ctl);
-  const Errors e = run_oscillator(s, 3.0);
-  // Three periods at rtol 1e-10, the same bound as dopri5's test: 1e-9 at the step ends
-  // and inside the steps.
-  constexpr double kGlobalTol = 1e-9;
-  EXPECT_LT(e.at_steps, kGlobalTol);
-  EXPECT_LT(e.dense, kGlobalTol);
-  EXPECT_GT(e.steps, 10) << "the step control did work";
-  EXPECT_EQ(s.interpolate(s.t()), s.y());
-  constexpr double kEndPointTol = 1e-14;  // θ = 0: rounding of O(ω) = O(6) numbers
-  EXPECT_LT((s.interpolate(s.t_prev()) - s.y_prev()).cwiseAbs().maxCoeff(), kEndPointTol);
-}
+// Three periods at rtol 1e-10, the same bounds as dopri5's test.
+TEST(DormandPrince853, AdaptiveStepsAndDenseOutputAreAccurate) { test::expect_accurate_adaptive_run<DP8>(10); }
 
 TEST(DormandPrince853, ErrorFollowsTheTolerance) {
   double prev = 0;
@@ -342,22 +302,8 @@ TEST(Dop853Simulation, RerunsAreBitIdentical) {
   EXPECT_LT(c.rhs_evaluations, a.result.rhs_evaluations) << "the extension's stages only when sampled";
 }
 
-Margins margins_at(const Model& m, const StateVector<double>& y) {
-  Workspace<double> ws;
-  compute_positions(m, configuration_of(y), ws);
-  return physical_margins(m, ws.geo);
-}
-
-// d/dt of margin j at y along the admissible motion (central difference along X ⊞ h v).
-double margin_rate(const Model& m, const StateVector<double>& y, int j) {
-  Workspace<double> ws;
-  evaluate_state(m, y, ws);
-  const Configuration<double> X = configuration_of(y);
-  constexpr double h = 1e-7;
-  return (margins_at(m, make_state(test::config_plus(X, ws.v, h), Vec5<double>(Vec5<double>::Zero()))).value[j] -
-          margins_at(m, make_state(test::config_plus(X, ws.v, -h), Vec5<double>(Vec5<double>::Zero()))).value[j]) /
-         (2 * h);
-}
+using test::margin_rate;
+using test::margins_at;
 
 // Events with dop853: the same status as dopri5, the event state on the boundary to what
 // the event tolerance allows (as test_simulator's expect_event), and the event time that

@@ -10,69 +10,27 @@
 #include <gtest/gtest.h>
 
 #include "softpinch/integrator.hpp"
+#include "oscillator.hpp"
 
 namespace softpinch {
 namespace {
 
-using Vec2 = Eigen::Vector2d;
-constexpr double kOmega = 2 * std::numbers::pi;  // period 1 s
-
-struct Oscillator {  // y' = A y, A = [[0, 1], [−ω², 0]]
-  void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(y[1], -kOmega * kOmega * y[0]); }
-};
-struct NoProjection {
-  void operator()(Vec2&) const {}
-};
-Vec2 exact(double t) { return Vec2(std::cos(kOmega * t), -kOmega * std::sin(kOmega * t)); }
-// Error scaled per component (y1 ~ 1, y2 ~ ω).
-double scaled_error(const Vec2& y, double t) {
-  const Vec2 e = y - exact(t);
-  return std::max(std::abs(e[0]), std::abs(e[1]) / kOmega);
-}
+using test::exact;
+using test::Oscillator;
+using test::scaled_error;
+using test::Vec2;
+using NoProjection = test::NoProjection<Vec2>;
 
 using DP5 = DormandPrince5<2, Oscillator, NoProjection>;
 using RK4 = RungeKutta4<2, Oscillator, NoProjection>;
 
-// Largest error at the step ends and inside the steps (dense output at 9 points each).
-struct Errors {
-  double at_steps = 0, dense = 0;
-  long steps = 0;
-};
+using test::Errors;
 template <class Stepper>
-Errors run(Stepper& s, double t_end) {
-  Errors e;
-  s.reset(0.0, exact(0));
-  while (s.t() < t_end) {
-    EXPECT_TRUE(s.step(t_end));
-    e.at_steps = std::max(e.at_steps, scaled_error(s.y(), s.t()));
-    for (int j = 1; j < 10; ++j) {
-      const double t = s.t_prev() + 0.1 * j * (s.t() - s.t_prev());
-      e.dense = std::max(e.dense, scaled_error(s.interpolate(t), t));
-    }
-    ++e.steps;
-  }
-  EXPECT_EQ(s.t(), t_end) << "the last step lands on t_end exactly";
-  return e;
-}
+Errors run(Stepper& s, double t_end) { return test::run_oscillator(s, t_end); }
 
-TEST(DormandPrince5, AdaptiveStepsAndDenseOutputAreAccurate) {
-  StepControl ctl;
-  ctl.rtol = 1e-10;
-  ctl.atol = 1e-12;
-  ctl.h_max = 1.0;
-  DP5 s(Oscillator{}, {}, ctl);
-  const Errors e = run(s, 3.0);
-  // Three periods at rtol 1e-10: the global error is ≈ 6e-11 at the step ends, and the
-  // dense output, fourth order inside each step, stays at the same level; 1e-9 bounds both.
-  constexpr double kGlobalTol = 1e-9;
-  EXPECT_LT(e.at_steps, kGlobalTol);
-  EXPECT_LT(e.dense, kGlobalTol);
-  EXPECT_GT(e.steps, 20) << "the step control did work";
-  // And the dense output reproduces the step end points themselves.
-  EXPECT_EQ(s.interpolate(s.t()), s.y());
-  constexpr double kEndPointTol = 1e-14;  // θ = 0: rounding of O(ω) = O(6) numbers
-  EXPECT_LT((s.interpolate(s.t_prev()) - s.y_prev()).cwiseAbs().maxCoeff(), kEndPointTol);
-}
+// Three periods at rtol 1e-10: the global error is ≈ 6e-11 at the step ends, and the dense
+// output, fourth order inside each step, stays at the same level; 1e-9 bounds both.
+TEST(DormandPrince5, AdaptiveStepsAndDenseOutputAreAccurate) { test::expect_accurate_adaptive_run<DP5>(20); }
 
 TEST(DormandPrince5, ErrorFollowsTheTolerance) {
   double prev = 0;

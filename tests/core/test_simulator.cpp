@@ -17,22 +17,8 @@ namespace {
 using test::run;
 using test::Sampled;
 
-Margins margins_at(const Model& m, const StateVector<double>& y) {
-  Workspace<double> ws;
-  compute_positions(m, configuration_of(y), ws);
-  return physical_margins(m, ws.geo);
-}
-
-// d/dt of margin j at y along the admissible motion (central difference along X ⊞ h v).
-double margin_rate(const Model& m, const StateVector<double>& y, int j) {
-  Workspace<double> ws;
-  evaluate_state(m, y, ws);
-  const Configuration<double> X = configuration_of(y);
-  constexpr double h = 1e-7;
-  return (margins_at(m, make_state(test::config_plus(X, ws.v, h), Vec5<double>(Vec5<double>::Zero()))).value[j] -
-          margins_at(m, make_state(test::config_plus(X, ws.v, -h), Vec5<double>(Vec5<double>::Zero()))).value[j]) /
-         (2 * h);
-}
+using test::margin_rate;
+using test::margins_at;
 
 // The run stopped with `expected`, at a state on the boundary of the physical set: the
 // failed margin is ≤ 0 but within what the event tolerance allows (|rate| · event_time_tol,

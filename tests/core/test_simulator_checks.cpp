@@ -49,9 +49,6 @@ void expect_healthy(const SimulationResult& r, double t_end) {
 
 // ---- Blow-ups are integration failures, caught where they happen --------------------------
 
-// RK4 with a 0.5 s step from the paper's pose: E reaches ~1e45 J in the first step, whose
-// end is also past the physical boundary. That is an integration failure at t = 0.5, not
-// contact_lost, and the summary's maxima show it.
 // The paper's run by RK4 with step DT, sampled every DT_OUT.
 SimulationOptions rk4_options(double dt, double dt_out) {
   SimulationOptions opt;
@@ -61,6 +58,9 @@ SimulationOptions rk4_options(double dt, double dt_out) {
   return opt;
 }
 
+// RK4 with a 0.5 s step from the paper's pose: E reaches ~1e45 J in the first step, whose
+// end is also past the physical boundary. That is an integration failure at t = 0.5, not
+// contact_lost, and the summary's maxima show it.
 TEST(SimulatorChecks, Rk4BlowUpIsAnIntegrationFailure) {
   const test::Scenario sc;
   const Sampled s = run(sc.model, sc.y0, rk4_options(0.5, 0.002));

@@ -16,6 +16,7 @@
 #include "softpinch/pose.hpp"
 #include "softpinch/rotation.hpp"
 #include "softpinch/simulator.hpp"
+#include "softpinch/simulator.hpp"
 
 namespace softpinch::test {
 
@@ -237,6 +238,25 @@ inline Sampled run(const Model& m, const StateVector<double>& y0, const Simulati
     s.y.push_back(y);
   });
   return s;
+}
+
+// The margins of MODEL.md §4 at y.
+inline Margins margins_at(const Model& m, const StateVector<double>& y) {
+  Workspace<double> ws;
+  compute_positions(m, configuration_of(y), ws);
+  return physical_margins(m, ws.geo);
+}
+
+// d/dt of margin j at y along the admissible motion (central difference along X ⊞ h v).
+inline double margin_rate(const Model& m, const StateVector<double>& y, int j) {
+  Workspace<double> ws;
+  evaluate_state(m, y, ws);
+  const Configuration<double> X = configuration_of(y);
+  constexpr double h = 1e-7;
+  const Vec5<double> rest = Vec5<double>::Zero();
+  return (margins_at(m, make_state(config_plus(X, ws.v, h), rest)).value[j] -
+          margins_at(m, make_state(config_plus(X, ws.v, -h), rest)).value[j]) /
+         (2 * h);
 }
 
 }  // namespace softpinch::test

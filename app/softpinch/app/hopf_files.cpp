@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/gnuplot.hpp"
 #include "softpinch/io/scenario.hpp"
@@ -23,7 +24,7 @@ using analysis::DampingHopf;
 using analysis::HopfStatus;
 
 // A CSV number: shortest round-trip text, empty for none (NaN) or non-finite.
-std::string num(double v) { return std::isfinite(v) ? io::format_number(v) : std::string(); }
+std::string num(double v) { return io::format_or_empty(v); }  // an empty field where none applies
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 

@@ -14,6 +14,7 @@
 #include "softpinch/contact.hpp"
 #include "softpinch/kinematics.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/app/view_template.hpp"
 
@@ -120,9 +121,7 @@ void put_number(std::string& out, double v, int digits) {
     out += "null";
     return;
   }
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits);
-  out.append(buf, r.ptr);
+  io::append_digits(out, v, digits);
 }
 
 // The page's name for each margin of contact_margins, and whose contact it is.

@@ -202,9 +202,7 @@ GridAxis read_axis(const Reader& rd, const toml::table& t, const io::Scenario& b
                                             : (a * from + b * to) / m;
       // To 15 significant digits, so that a decade lands on 1e-4 rather than
       // 1.0000000000000002e-4 and a listed value it meets is the same number.
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.15g", v);
-      v = std::strtod(buf, nullptr);
+      v = std::strtod(io::format_digits(v, 15).c_str(), nullptr);
       if (k == 0) v = from;
       if (k == n - 1) v = to;
       values.push_back(v);

@@ -18,15 +18,12 @@ double MapCell::metric_mean() const {
 
 std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples) {
   std::ifstream in(samples);
-  std::string line;
-  if (!std::getline(in, line) || line != samples_csv_header(d))
+  const std::vector<std::string> header = read_samples_header(in, d);
+  if (header.empty())
     throw StudyError(samples.string() + ": missing, or not the samples of this design; run the study first");
-  const std::vector<std::string> header = split_csv_line(line);
-  auto column = [&](const std::string& name) {
-    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const int c_metric = column(d.maps.metric), c_status = column("status");
-  const int c_verdict = d.evaluate.stability ? column("verdict") : -1;
+  const int c_metric = column_index(header, d.maps.metric), c_status = column_index(header, "status");
+  const int c_verdict = d.evaluate.stability ? column_index(header, "verdict") : -1;
+  std::string line;
   if (c_metric >= static_cast<int>(header.size()))
     throw StudyError("[maps] metric = \"" + d.maps.metric + "\": not a column of this study's samples.csv" +
                      (d.evaluate.stability ? "" : " (stability columns need [evaluate] stability = true)"));

@@ -178,16 +178,23 @@ std::vector<std::string> split_csv_line(std::string_view line) {
   return out;
 }
 
+std::vector<std::string> read_samples_header(std::istream& in, const StudyDesign& d) {
+  std::string line;
+  if (!std::getline(in, line) || line != samples_csv_header(d)) return {};
+  return split_csv_line(line);
+}
+
+int column_index(const std::vector<std::string>& header, std::string_view name) {
+  return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+}
+
 nlohmann::json study_statistics(const StudyDesign& d, const fs::path& samples_csv) {
   std::ifstream in(samples_csv);
+  const std::vector<std::string> header = read_samples_header(in, d);
+  if (header.empty()) throw StudyError(samples_csv.string() + ": not the samples of this design (header differs)");
+  const int c_status = column_index(header, "status"), c_failure = column_index(header, "failure"),
+            c_verdict = column_index(header, "verdict");
   std::string line;
-  if (!std::getline(in, line) || line != samples_csv_header(d))
-    throw StudyError(samples_csv.string() + ": not the samples of this design (header differs)");
-  const std::vector<std::string> header = split_csv_line(line);
-  auto column = [&](const std::string& name) {
-    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const int c_status = column("status"), c_failure = column("failure"), c_verdict = column("verdict");
   const bool stability = d.evaluate.stability;
   const std::int64_t G = d.grid_points();
   std::vector<long> trials(static_cast<size_t>(G)), held(static_cast<size_t>(G)), stable(static_cast<size_t>(G));

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <istream>
 #include <map>
 #include <string>
 #include <string_view>
@@ -168,6 +169,12 @@ std::int64_t samples_csv_index(std::string_view line);
 // Counts and basin fractions from a complete samples.csv: overall and per grid point, with
 // standard errors and 95 % Wilson intervals. Throws StudyError.
 nlohmann::json study_statistics(const StudyDesign& d, const std::filesystem::path& samples_csv);
+
+// The columns of a samples.csv whose first line IN reads: empty when that line is missing or
+// is not the design's header (samples_csv_header).
+std::vector<std::string> read_samples_header(std::istream& in, const StudyDesign& d);
+// The index of NAME among HEADER's columns; HEADER's size when it has none of that name.
+int column_index(const std::vector<std::string>& header, std::string_view name);
 
 // The fields of one samples.csv line (quoted fields unquoted).
 std::vector<std::string> split_csv_line(std::string_view line);

@@ -1,0 +1,77 @@
+// The harmonic oscillator y' = A y, A = [[0, 1], [−ω², 0]], ω = 2π: the exact solution the
+// integrator tests measure a stepper's steps and dense output against.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+#include "softpinch/integrator.hpp"
+
+namespace softpinch::test {
+
+using Vec2 = Eigen::Vector2d;
+inline constexpr double kOmega = 2 * std::numbers::pi;  // period 1 s
+
+struct Oscillator {
+  void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(y[1], -kOmega * kOmega * y[0]); }
+};
+template <class V>
+struct NoProjection {
+  void operator()(V&) const {}
+};
+
+inline Vec2 exact(double t) { return Vec2(std::cos(kOmega * t), -kOmega * std::sin(kOmega * t)); }
+// Error scaled per component (y1 ~ 1, y2 ~ ω).
+inline double scaled_error(const Vec2& y, double t) {
+  const Vec2 e = y - exact(t);
+  return std::max(std::abs(e[0]), std::abs(e[1]) / kOmega);
+}
+
+// Largest error at the step ends and inside the steps (dense output at 9 points each).
+struct Errors {
+  double at_steps = 0, dense = 0;
+  long steps = 0;
+};
+// The stepper S from the exact y(0) to T_END, every step and 9 dense points of each checked.
+template <class Stepper>
+Errors run_oscillator(Stepper& s, double t_end) {
+  Errors e;
+  s.reset(0.0, exact(0));
+  while (s.t() < t_end) {
+    EXPECT_TRUE(s.step(t_end));
+    e.at_steps = std::max(e.at_steps, scaled_error(s.y(), s.t()));
+    for (int j = 1; j < 10; ++j) {
+      const double t = s.t_prev() + 0.1 * j * (s.t() - s.t_prev());
+      e.dense = std::max(e.dense, scaled_error(s.interpolate(t), t));
+    }
+    ++e.steps;
+  }
+  EXPECT_EQ(s.t(), t_end) << "the last step lands on t_end exactly";
+  return e;
+}
+
+// Three periods of the oscillator at rtol 1e-10 by an adaptive STEPPER (of that problem):
+// 1e-9 bounds the error at the step ends and inside the steps, more than MIN_STEPS steps
+// show the control at work, and the dense output reproduces the steps' end points.
+template <class Stepper>
+void expect_accurate_adaptive_run(long min_steps) {
+  StepControl ctl;
+  ctl.rtol = 1e-10;
+  ctl.atol = 1e-12;
+  ctl.h_max = 1.0;
+  Stepper s(Oscillator{}, {}, ctl);
+  const Errors e = run_oscillator(s, 3.0);
+  constexpr double kGlobalTol = 1e-9;
+  EXPECT_LT(e.at_steps, kGlobalTol);
+  EXPECT_LT(e.dense, kGlobalTol);
+  EXPECT_GT(e.steps, min_steps) << "the step control did work";
+  EXPECT_EQ(s.interpolate(s.t()), s.y());
+  constexpr double kEndPointTol = 1e-14;  // θ = 0: rounding of O(ω) = O(6) numbers
+  EXPECT_LT((s.interpolate(s.t_prev()) - s.y_prev()).cwiseAbs().maxCoeff(), kEndPointTol);
+}
+
+}  // namespace softpinch::test

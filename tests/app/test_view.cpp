@@ -1,4 +1,4 @@
-// The view's data (studies/softpinch/studies/view.hpp): every frame's points are those of
+// The view's data (app/softpinch/app/view.hpp): every frame's points are those of
 // the core kinematics at the run's states, the contact points lie on the faces, long runs
 // are thinned to the frame budget and keep their last state, a failed run names the
 // condition that failed, and the page is one file with no network address to load.

@@ -136,7 +136,9 @@ TEST(View, AFailedRunNamesTheMarginThatFailed) {
   EXPECT_NE(text.find("margin " + margin), std::string::npos) << text;
   EXPECT_TRUE(meta["failure"]["contact"] == 1 || meta["failure"]["contact"] == 2);
   EXPECT_DOUBLE_EQ(meta["t_end"].get<double>(), r.result.t_end);
-  if (r.result.status == Status::off_face) EXPECT_NE(margin.find("d/2"), std::string::npos) << margin;
+  if (r.result.status == Status::off_face) {
+    EXPECT_NE(margin.find("d/2"), std::string::npos) << margin;
+  }
 }
 
 TEST(View, ReadsTheOutputsOfSimulate) {

@@ -34,12 +34,16 @@ if(SOFTPINCH_SANITIZE)
   add_link_options(${SOFTPINCH_SANITIZE_FLAGS})
 endif()
 
+include(cmake/softpinchPython.cmake)   # SOFTPINCH_WITH_PYTHON, before the libraries (PIC)
 include(cmake/softpinchLibrary.cmake)  # softpinch_add_library: one layer's target
 add_subdirectory(src)
 add_subdirectory(analysis)
 add_subdirectory(io)
 add_subdirectory(studies)
 add_subdirectory(app)
+if(SOFTPINCH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SOFTPINCH_BUILD_TESTS)
   # A default time limit per test that `ctest --timeout N` replaces (a TIMEOUT test

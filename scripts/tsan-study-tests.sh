@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-tsan}
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOFTPINCH_BUILD_BENCHMARKS=OFF \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOFTPINCH_BUILD_BENCHMARKS=OFF -DSOFTPINCH_WITH_PYTHON=OFF \
   -DSOFTPINCH_TSAN_LOOP=ON -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer"
 cmake --build "$build" -j2 --target test_study test_study_maps test_ipopt_threads
 export TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1"

@@ -4,6 +4,7 @@ softpinch_add_library(core SOURCES
   softpinch/pose.cpp
   softpinch/observables.cpp
   softpinch/simulator.cpp
+  softpinch/stop_request.cpp
   softpinch/instantiate.cpp)
 target_link_libraries(softpinch_core PUBLIC Eigen3::Eigen)
 target_compile_features(softpinch_core PUBLIC cxx_std_20)

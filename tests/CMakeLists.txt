@@ -44,6 +44,9 @@ add_subdirectory(io)
 add_subdirectory(studies)
 add_subdirectory(app)
 add_subdirectory(cli)
+if(SOFTPINCH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The installed package works for a consumer project: install this build tree into a fresh
 # prefix, configure and build tests/consumer against it (find_package(softpinch), linking
@@ -53,5 +56,6 @@ add_test(NAME consumer_project
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
                  -DDATADIR=${CMAKE_INSTALL_DATADIR} -DCXX=${CMAKE_CXX_COMPILER} -DGENERATOR=${CMAKE_GENERATOR}
-                 "-DCXX_FLAGS=${_consumer_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+                 "-DCXX_FLAGS=${_consumer_flags}" "-DPYTHON=$<$<BOOL:${SOFTPINCH_PYTHON}>:${Python3_EXECUTABLE}>"
+                 "-DPYTHON_DIR=${SOFTPINCH_PYTHON_INSTALL_DIR}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_project PROPERTIES LABELS package)

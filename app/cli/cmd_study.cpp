@@ -54,7 +54,6 @@ int run_replay(const studies::StudyDesign& d, const StudyArgs& a, const std::fil
 }
 
 int run_study_command(const StudyArgs& a) {
-  io::install_interrupt_handlers();
   if (a.file.empty())
     throw studies::StudyError("a study is required: softpinch study FILE [options], or softpinch study merge DIR_1 ... "
                               "DIR_N --out DIR (softpinch study --help)");

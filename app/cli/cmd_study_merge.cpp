@@ -21,7 +21,6 @@ struct MergeArgs {
 };
 
 int run_merge_command(const MergeArgs& a) {
-  io::install_interrupt_handlers();
   studies::StudyMergeOptions opt;
   for (const auto& s : a.shards) opt.shards.emplace_back(s);
   opt.out = a.out;

@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
     // CLI11's message, on one line, and the exit code of every other bad input.
     return bad_input(io::shown(e.what(), 300) + " (softpinch " + (known ? first + " " : "") + "--help)");
   }
+  // SIGINT and SIGTERM ask every computation to stop (stop_request.hpp): the command ends
+  // within a second with 130, keeping earlier outputs.
+  io::install_interrupt_handlers();
   try {
     for (const auto& c : commands) {
       if (!c.app->parsed()) continue;

@@ -9,6 +9,7 @@
 
 #include "softpinch/enum_names.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/stop_request.hpp"
 
 namespace softpinch {
 
@@ -260,6 +261,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
   }
 
   while (res.status == Status::held && stepper.t() < opt.t_end) {
+    throw_if_stop_requested();  // a relaxed load per step: a stiff run stops within a step
     if (!stepper.step(opt.t_end)) {
       fail(Check::step_size_underflow, stepper.t(), stepper.y(), StateCheck{});
       break;

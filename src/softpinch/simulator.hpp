@@ -74,8 +74,9 @@ struct SimulationResult {
 // that passed the checks: the state where a check failed is only in final_state.
 using SampleSink = std::function<void(double t, const StateVector<double>& y)>;
 
-// Throws std::invalid_argument for invalid options; a non-finite initial state is the
-// status integration_failed (non_finite_state) at t = 0.
+// Throws std::invalid_argument for invalid options, and Interrupted when a stop is requested
+// (stop_request.hpp; polled every step). A non-finite initial state is the status
+// integration_failed (non_finite_state) at t = 0.
 SimulationResult simulate(const Model& m, const StateVector<double>& y0, const SimulationOptions& opt,
                           const SampleSink& sink = {});
 

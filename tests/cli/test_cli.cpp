@@ -4,6 +4,7 @@
 // that name what the user wrote.
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cctype>
 #include <cerrno>
 #include <csignal>
@@ -569,19 +570,39 @@ TEST(Interrupt, DuringThePicture) {
   EXPECT_TRUE(process_gone(grandchild)) << "gnuplot's child outlived softpinch";
 }
 
-// SIGNAL sent to `softpinch ARGS --out DIR` once it prints WAIT_FOR (a progress line): exit
-// 130, and the earlier OUTPUTS of DIR left as they were.
+// SIGNAL sent to `softpinch ARGS --out DIR` once it prints WAIT_FOR (a progress line) and
+// DELAY seconds more: exit 130 within a second of the signal, and the earlier OUTPUTS of DIR
+// left as they were.
 void expect_interrupted(const std::string& name, std::vector<std::string> args, const std::string& wait_for, int signal,
-                        const std::vector<std::string>& outputs) {
+                        const std::vector<std::string>& outputs, double delay = 0) {
   const fs::path dir = fresh_path(name);
   const auto old = plant_old_outputs(dir, outputs);
   args.insert(args.end(), {"--out", dir.string()});
   Child c(args, {"SOFTPINCH_PROGRESS_SECONDS=0"});
   ASSERT_GT(c.pid, 0);
   ASSERT_TRUE(c.read_until(wait_for)) << c.text;
+  usleep(static_cast<useconds_t>(delay * 1e6));
+  const auto t0 = std::chrono::steady_clock::now();
   kill(c.pid, signal);
   EXPECT_EQ(c.finish(), 130) << c.text;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 1.0) << name << ": " << seconds << " s from the signal to the exit";
   expect_unchanged(dir, old);
+}
+
+// Inside one output interval of a stiff run (c_phi = 10 N m s: tiny steps, and one sample
+// per 1e4 s), where only the integrator's own poll can see the signal.
+TEST(Interrupt, InsideAStiffSimulationBetweenSamples) {
+  expect_interrupted("interrupt_stiff", {"simulate", "paper", "--set", "c_phi=10", "--t-end", "1e4", "--dt-out",
+                                         "1e4", "--max-steps", "1e12"},
+                     "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs, 0.5);
+}
+
+// In the middle of a continuation (a long branch in small steps).
+TEST(Interrupt, DuringAContinuation) {
+  expect_interrupted("interrupt_continuation", {"continuation", "paper", "--param", "k=3e5:1e4", "--ds", "1e-4",
+                                                "--ds-max", "1e-4", "--max-steps", "1000000"},
+                     "softpinch: continuation paper along k", SIGINT, {"branch.csv", "branch.json"}, 0.5);
 }
 
 // SIGTERM in the middle of a long simulation (seen by its first progress line).

@@ -1,7 +1,7 @@
 # CTest test consumer_project: install the build tree into a fresh prefix, configure and
 # build tests/consumer against it, and run it on the installed paper scenario.
 #   cmake -DBUILD_DIR=... -DWORK_DIR=... -DSOURCE_DIR=... -DLIBDIR=... -DDATADIR=...
-#         -DCXX=... [-DCXX_FLAGS=...] [-DGENERATOR=...] -P run.cmake
+#         -DCXX=... [-DCXX_FLAGS=...] [-DGENERATOR=...] [-DPYTHON=... -DPYTHON_DIR=...] -P run.cmake
 foreach(var BUILD_DIR WORK_DIR SOURCE_DIR LIBDIR DATADIR CXX)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run.cmake: ${var} is not set")
@@ -34,3 +34,12 @@ run_step("configure the consumer" ${configure})
 run_step("build the consumer" "${CMAKE_COMMAND}" --build "${WORK_DIR}/build")
 run_step("run the consumer" "${WORK_DIR}/build/consumer" "${prefix}/${DATADIR}/softpinch/scenarios/paper.toml")
 message(STATUS "${step_output}")
+
+# The installed Python package imports from the prefix's site directory and computes.
+if(PYTHON)
+  run_step("import the installed Python package" "${CMAKE_COMMAND}" -E env "PYTHONPATH=${prefix}/${PYTHON_DIR}"
+           "${PYTHON}" -c "import softpinch, sys; assert softpinch.__file__.startswith(sys.argv[1]), softpinch.__file__; \
+d = softpinch.desired_compression(); assert d['dx_d1'] > 0; print('softpinch', softpinch.__version__, 'from', softpinch.__file__)"
+           "${prefix}")
+  message(STATUS "${step_output}")
+endif()

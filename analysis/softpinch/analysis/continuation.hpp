@@ -117,6 +117,7 @@
 #include <Eigen/SVD>
 
 #include "softpinch/dual.hpp"
+#include "softpinch/stop_request.hpp"
 
 namespace softpinch::analysis {
 
@@ -207,7 +208,7 @@ enum class BranchEnd {
   corrector_failed,      // no convergence even at ds_min
   step_too_small,        // the tangent turned too fast even at ds_min
   returned_to_start,     // after a fold, ends exactly at p = p_start
-  interrupted,           // on_point returned false
+  interrupted,           // on_point returned false, or a stop was requested (stop_request.hpp)
   invalid_input,         // sizes, scales, options, or a start point that is not an equilibrium
   error,                 // an exception outside a corrector solve (end_detail: its message)
 };

@@ -301,6 +301,7 @@ auto ContinuationEngine<P>::phase_basis(const Node& k, double s, std::string* wh
 template <ContinuationProblem P>
 auto ContinuationEngine<P>::solve(const Node& k, const Target& target, const Eigen::VectorXd& y0) -> Solve {
   ++solves_;
+  throw_if_stop_requested();  // ends the branch as interrupted (continue_branch), not this solve
   Solve out;
   try {
     if (!target.fixed_p) {
@@ -637,6 +638,9 @@ Branch<typename P::Point> continue_branch(
   try {
     detail::ContinuationEngine<P> engine(problem, opt);
     engine.run(X0, p_start, p_stop, on_point, out);
+  } catch (const Interrupted&) {
+    out.end = BranchEnd::interrupted;
+    out.end_detail = "a stop was requested";
   } catch (const std::exception& e) {
     out.end = BranchEnd::error;
     out.end_detail = e.what();

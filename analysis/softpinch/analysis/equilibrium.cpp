@@ -14,6 +14,7 @@
 #include <Eigen/QR>
 
 #include "softpinch/analysis/equilibrium_internal.hpp"
+#include "softpinch/stop_request.hpp"
 #include "softpinch/stopwatch.hpp"
 
 namespace softpinch::analysis {
@@ -41,7 +42,7 @@ constexpr Named<EquilibriumFailure> kEquilibriumFailureNames[] = {
     {EquilibriumFailure::metric_not_positive_definite, "metric_not_positive_definite"},
     {EquilibriumFailure::step_not_solved, "step_not_solved"}, {EquilibriumFailure::step_too_long, "step_too_long"},
     {EquilibriumFailure::rest_point_not_physical, "rest_point_not_physical"},
-    {EquilibriumFailure::internal_error, "internal_error"}};
+    {EquilibriumFailure::internal_error, "internal_error"}, {EquilibriumFailure::interrupted, "interrupted"}};
 
 std::string_view equilibrium_failure_name(EquilibriumFailure f) { return name_in(kEquilibriumFailureNames, f); }
 
@@ -59,6 +60,7 @@ int polish(const Model& m, Configuration<double>& X, double& residual, const Equ
   int it = 0;
   bool admissible = true;
   while (it < opt.polish_max_iterations && residual > opt.polish_tolerance) {
+    throw_if_stop_requested();
     const BalanceLinearisation lin = balance_linearisation(m, X);
     Vec9<double> delta;
     if (admissible) {
@@ -285,6 +287,7 @@ Movement run_movement(const Model& m, const Configuration<double>& X0, const Equ
     mv.message = message;
   };
   while (mv.steps < opt.max_steps) {
+    throw_if_stop_requested();
     const bool contraction = res < opt.contraction_onset;
     const StepTry tr = by_newton ? try_by_newton(m, pt, tau, contraction, opt, solver)
                                  : try_by_solver(m, X, tau, contraction, opt, solver);
@@ -425,6 +428,13 @@ Equilibrium internal_error(const Configuration<double>& X, const std::string& so
   return failed_at(X, e, EquilibriumFailure::internal_error, std::string("internal error: ") + what, t0);
 }
 
+Equilibrium interrupted_at(const Configuration<double>& X, const std::string& solver,
+                           std::chrono::steady_clock::time_point t0) {
+  Equilibrium e;
+  e.solver = solver;
+  return failed_at(X, e, EquilibriumFailure::interrupted, "interrupted (a stop was requested)", t0);
+}
+
 }  // namespace
 
 Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X,
@@ -438,6 +448,8 @@ Equilibrium polish_equilibrium(const Model& m, const Configuration<double>& X,
       return failed_at(X, e, EquilibriumFailure::starting_point_not_physical,
                        "the configuration to polish is not physical (" + first_failed_condition(m, X) + ")", t0);
     return finish(m, normalised(X), e, opt, t0, true, EquilibriumFailure::none);
+  } catch (const Interrupted&) {
+    return interrupted_at(X, "polish", t0);
   } catch (const std::exception& ex) {
     return internal_error(X, "polish", ex.what(), t0);
   } catch (...) {
@@ -450,6 +462,8 @@ Equilibrium find_equilibrium(const Model& m, const Configuration<double>& start,
   const auto t0 = std::chrono::steady_clock::now();
   try {
     return find(m, start, opt, t0);
+  } catch (const Interrupted&) {
+    return interrupted_at(start, std::string(solver_name(opt.solver)), t0);
   } catch (const std::exception& ex) {
     return internal_error(start, std::string(solver_name(opt.solver)), ex.what(), t0);
   } catch (...) {

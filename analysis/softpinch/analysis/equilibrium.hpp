@@ -98,6 +98,7 @@ enum class EquilibriumFailure {
   step_too_long,                 // a step stayed longer than step_reject · step_target through 30 shorter τ
   rest_point_not_physical,       // the polished point violates a condition of §4
   internal_error,                // an exception inside (out of memory, a solver's own error)
+  interrupted,                   // a stop was requested (stop_request.hpp); polled every step
 };
 std::string_view equilibrium_status_name(EquilibriumStatus s);    // "converged", "not_converged", "failed"
 std::string_view equilibrium_failure_name(EquilibriumFailure f);  // the enumerator's name
@@ -181,7 +182,7 @@ struct Equilibrium {
 };
 
 // Minimising movement from the starting point X_s, then the polish. Every outcome comes back
-// in the status; nothing is thrown.
+// in the status (a stop request, stop_request.hpp: failure interrupted); nothing is thrown.
 Equilibrium find_equilibrium(const Model& m, const Configuration<double>& start,
                              const EquilibriumOptions& opt = {}) noexcept;
 

@@ -11,6 +11,7 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
+#include "softpinch/stop_request.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
 
 namespace softpinch::analysis {
@@ -105,6 +106,12 @@ class StepNlp : public Ipopt::TNLP {
                          Ipopt::IpoptCalculatedQuantities*) override {
     status_ = status;
     solution_ = vec(x);
+  }
+
+  // A stop request ends the solve at Ipopt's next iteration (User_Requested_Stop).
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number, Number,
+                             Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    return !stop_requested();
   }
 
   MovementStep::Vec solution_ = MovementStep::Vec::Zero();

@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "softpinch/enum_names.hpp"
+#include "softpinch/stop_request.hpp"
 #include "softpinch/analysis/chart.hpp"
 
 namespace softpinch::analysis {
@@ -158,6 +159,7 @@ DampingHopf locate(const Model& m, const Configuration<double>& X, const HopfOpt
   SpinOfPencil sc;
   double trial = std::min(2 * c, opt.c_max);
   for (;;) {
+    throw_if_stop_requested();  // locate_damping_hopf reports it as a failure; the caller sees the request
     sc = pencil.spin(trial);
     ++h.iterations;
     if (!sc.found) {
@@ -183,6 +185,7 @@ DampingHopf locate(const Model& m, const Configuration<double>& X, const HopfOpt
   double last_step = INFINITY;
   bool converged = false;
   for (int it = 0; it < opt.max_iterations; ++it) {
+    throw_if_stop_requested();
     sc = pencil.spin(c);
     ++h.iterations;
     if (!sc.found) {
@@ -282,7 +285,10 @@ std::vector<HopfCurvePoint> damping_hopf_curve(const std::vector<CurveInput>& po
   std::vector<HopfCurvePoint> curve;
   try {
     curve.reserve(points.size());
-    for (const CurveInput& p : points) curve.push_back({p.parameter, locate_damping_hopf(p.model, p.X, opt)});
+    for (const CurveInput& p : points) {
+      if (stop_requested()) break;  // what was computed is returned; the caller sees the request
+      curve.push_back({p.parameter, locate_damping_hopf(p.model, p.X, opt)});
+    }
   } catch (...) {  // only an allocation can throw here; what was computed is returned
   }
   return curve;

@@ -68,15 +68,11 @@ const std::vector<std::string>& branch_observables() {
   return names;
 }
 
-ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesystem::path& dir,
-                                           const ContinuationRequest& request, const ContinuationResult& result) {
-  ContinuationFiles files;
+std::string branch_csv(const ContinuationRequest& request, const ContinuationResult& result, long* non_finite) {
   Numbers num(17);
-  const std::string& pname = request.parameter.name;
   const auto& br = result.branch;
-
-  io::AtomicFile& csv = set.add(dir / "branch.csv");
-  csv << "index," << pname << ",arclength," << kStateColumns
+  std::ostringstream csv;
+  csv << "index," << request.parameter.name << ",arclength," << kStateColumns
       << ",stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step\n";
   for (size_t i = 0; i < br.points.size(); ++i) {
     const Point& pt = br.points[i];
@@ -86,6 +82,40 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
         << num(pt.tangent.size() > 0 ? pt.tangent[pt.tangent.size() - 1] : std::nan("")) << ","
         << std::to_string(pt.newton_iterations) << "," << num(pt.step) << "\n";
   }
+  if (non_finite) *non_finite = num.non_finite();
+  return csv.str();
+}
+
+std::string special_points_csv(const ContinuationRequest& request, const ContinuationResult& result,
+                               long* non_finite) {
+  Numbers num(17);
+  const auto& br = result.branch;
+  std::ostringstream sp;
+  sp << "type," << request.parameter.name << ",arclength," << kStateColumns
+     << ",eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point\n";
+  for (size_t i = 0; i < br.special.size(); ++i) {
+    const auto& s = br.special[i];
+    const BranchPointReport& r = result.special_reports[i];
+    const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
+    sp << analysis::special_point_type_name(s.type) << "," << num(s.p) << "," << num(s.arclength) << ","
+       << state_columns(r, num) << "," << num(s.eigenvalue.real()) << "," << num(s.eigenvalue.imag()) << ","
+       << num(f) << "," << num(s.precision) << "," << (s.refined ? "1" : "0") << "," << std::to_string(s.iterations)
+       << "," << std::to_string(s.after_point) << "\n";
+  }
+  if (non_finite) *non_finite = num.non_finite();
+  return sp.str();
+}
+
+ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesystem::path& dir,
+                                           const ContinuationRequest& request, const ContinuationResult& result) {
+  ContinuationFiles files;
+  Numbers num(17);
+  const std::string& pname = request.parameter.name;
+  const auto& br = result.branch;
+
+  long branch_non_finite = 0, special_non_finite = 0;
+  io::AtomicFile& csv = set.add(dir / "branch.csv");
+  csv << branch_csv(request, result, &branch_non_finite);
   files.branch_csv = &csv;
 
   io::AtomicFile& eig = set.add(dir / "branch_eigenvalues.csv");
@@ -99,18 +129,13 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
   files.eigenvalues_csv = &eig;
 
   io::AtomicFile& sp = set.add(dir / "special_points.csv");
-  sp << "type," << pname << ",arclength," << kStateColumns
-     << ",eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point\n";
+  sp << special_points_csv(request, result, &special_non_finite);
   nlohmann::json special = nlohmann::json::array();
   for (size_t i = 0; i < br.special.size(); ++i) {
     const auto& s = br.special[i];
     const BranchPointReport& r = result.special_reports[i];
     const std::string type(analysis::special_point_type_name(s.type));
     const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
-    sp << type << "," << num(s.p) << "," << num(s.arclength) << "," << state_columns(r, num) << ","
-       << num(s.eigenvalue.real()) << "," << num(s.eigenvalue.imag()) << "," << num(f) << "," << num(s.precision) << ","
-       << (s.refined ? "1" : "0") << "," << std::to_string(s.iterations) << "," << std::to_string(s.after_point)
-       << "\n";
     special.push_back({{"type", type},
                        {pname, s.p},
                        {"arclength", s.arclength},
@@ -126,7 +151,7 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                        {"spin_mode", spin_json(r.stability.spin)}});
   }
   files.special_csv = &sp;
-  files.csv_non_finite = num.non_finite();
+  files.csv_non_finite = branch_non_finite + num.non_finite() + special_non_finite;
 
   const analysis::ContinuationOptions& o = request.options;
   int zeros_failed = 0, unstable = 0;

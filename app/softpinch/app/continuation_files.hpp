@@ -31,6 +31,13 @@ struct ContinuationFiles {
   long csv_non_finite = 0;                   // non-finite numbers written as nan/inf in the CSVs
 };
 
+// The text of branch.csv and of special_points.csv (every number with 17 significant
+// digits, so it reads back exactly); NON_FINITE, when given, counts those written as nan/inf.
+std::string branch_csv(const ContinuationRequest& request, const ContinuationResult& result,
+                       long* non_finite = nullptr);
+std::string special_points_csv(const ContinuationRequest& request, const ContinuationResult& result,
+                               long* non_finite = nullptr);
+
 // Stages DIR/branch.csv, branch_eigenvalues.csv, special_points.csv and branch.json.
 ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesystem::path& dir,
                                            const ContinuationRequest& request, const ContinuationResult& result);

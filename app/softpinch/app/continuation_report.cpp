@@ -83,33 +83,43 @@ bool ContinuationReport::ended_early() const {
 
 ContinuationReport continuation_into(const ContinuationRequest& req, const ContinuationOutputOptions& opt,
                                      const std::filesystem::path& dir) {
-  io::install_interrupt_handlers();
   io::ensure_writable_directory(dir);
-  ContinuationReport report;
-  report.dir = dir;
   const double span = std::abs(req.stop - req.start);
   io::Progress progress("continuation " + req.scenario.name + " along " + req.parameter.name, 100, "% of the range",
                         io::Progress::style_for(opt.quiet));
-  report.result = run_continuation(req, [&](const analysis::BranchPoint<Configuration<double>>& pt) {
+  ContinuationResult result = run_continuation(req, [&](const analysis::BranchPoint<Configuration<double>>& pt) {
     progress.update(std::min(100.0, 100.0 * std::abs(pt.p - req.start) / span));
-    return !io::interrupted();
+    return true;
   });
   progress.finish();
   io::throw_if_interrupted();
-  const ContinuationResult& result = report.result;
-  if (result.status != ContinuationStatus::done) return report;
+  if (result.status != ContinuationStatus::done) {
+    ContinuationReport report;
+    report.dir = dir;
+    report.result = std::move(result);
+    return report;
+  }
+  return write_continuation(req, opt, std::move(result), dir);
+}
 
+ContinuationReport write_continuation(const ContinuationRequest& req, const ContinuationOutputOptions& opt,
+                                      ContinuationResult result, const std::filesystem::path& dir) {
+  io::ensure_writable_directory(dir);
+  ContinuationReport report;
+  report.dir = dir;
+  report.result = std::move(result);
   io::OutputSet outputs;
-  report.files = write_continuation_files(outputs, dir, req, result);
-  if (opt.plot) report.plot = plot_bifurcation(outputs, report.files, dir, req, result, opt.observable);
+  report.files = write_continuation_files(outputs, dir, req, report.result);
+  if (opt.plot) report.plot = plot_bifurcation(outputs, report.files, dir, req, report.result, opt.observable);
   else io::retire_picture(outputs, dir / "bifurcation.gp", dir / "bifurcation.png");
   // The two-parameter curve c_φ*(p): the Hopf point in c_φ at every branch point (the
   // branch does not depend on c_φ, which V does not contain).
   if (opt.hopf_curve) {
-    const analysis::EquilibriumBranchProblem problem(result.base_model, req.parameter);
+    const analysis::EquilibriumBranchProblem problem(report.result.base_model, req.parameter);
     std::vector<analysis::CurveInput> inputs;
-    for (const auto& pt : result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
+    for (const auto& pt : report.result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
     report.curve = analysis::damping_hopf_curve(inputs);
+    io::throw_if_interrupted();  // the curve ended early
     report.zeros = analysis::hopf_curve_zeros(report.curve);
     report.curve_files = stage_hopf_curve(outputs, dir, req.parameter.name, report.curve, report.zeros, opt.over,
                                           opt.plot,

@@ -53,9 +53,15 @@ struct ContinuationReport {
   bool ended_early() const;            // the branch stopped before its end (corrector, step, error)
 };
 
-// Runs the branch with progress on stderr (unless quiet) and writes its outputs into DIR.
-// Installs the interrupt handlers. Throws OutputError, StudyError and io::Interrupted.
+// Runs the branch with progress on stderr (unless quiet) and writes its outputs into DIR
+// (nothing unless the result's status is done). Throws OutputError, StudyError and
+// io::Interrupted (a stop request, stop_request.hpp).
 ContinuationReport continuation_into(const ContinuationRequest& request, const ContinuationOutputOptions& outputs,
                                      const std::filesystem::path& dir);
+
+// The outputs of a branch already run (run_continuation, status done) into DIR, as
+// continuation_into writes them. Throws as continuation_into.
+ContinuationReport write_continuation(const ContinuationRequest& request, const ContinuationOutputOptions& outputs,
+                                      ContinuationResult result, const std::filesystem::path& dir);
 
 }  // namespace softpinch::app

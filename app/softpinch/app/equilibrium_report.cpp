@@ -79,8 +79,8 @@ SimulationComparison compare_with_simulation(const io::InitialState& init, const
                                       });
   c.t_end = r.t_end;
   c.sample_spacing = s_cmp.sim.dt_out;
-  const io::EndAtOnceOnInterrupt end_at_once;
   c.polished = analysis::polish_equilibrium(init.model, configuration_of(r.final_state), opt);
+  io::throw_if_interrupted();  // the polish ended early (failure interrupted)
   return c;
 }
 
@@ -169,12 +169,9 @@ nlohmann::json equilibrium_json(const io::Scenario& s, const EquilibriumReport& 
   return j;
 }
 
-}  // namespace
-
-EquilibriumReport equilibrium_into(const EquilibriumRequest& req, const std::filesystem::path& dir) {
-  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
-  io::install_interrupt_handlers();
-  // Every input is checked before anything is written.
+// The report of REQ; with DIR, the folder is checked after the inputs and before the work.
+EquilibriumReport compute(const EquilibriumRequest& req, const std::filesystem::path* dir) {
+  // Every input is checked before anything is computed or written.
   const io::Scenario& s = req.scenario;
   const analysis::EquilibriumOptions& opt = req.options;
   std::optional<io::Scenario> s_from, s_cmp;
@@ -184,25 +181,24 @@ EquilibriumReport equilibrium_into(const EquilibriumRequest& req, const std::fil
     s_cmp = with_end_time(s, "--compare-simulation", req.compare_simulation, true, req.limits);
   const io::InitialState init = io::initial_state(s);
   const Model& model = init.model;
-  io::ensure_writable_directory(dir);
+  if (dir) io::ensure_writable_directory(*dir);
 
-  // The computation stages nothing: an interrupt outside the simulations' sinks, which
-  // poll, ends the process at once.
+  // A stop request ends a simulation or a search early; each is checked before its result
+  // is used, and nothing is staged until the end.
   EquilibriumReport r;
-  r.dir = dir;
+  if (dir) r.dir = *dir;
   if (s_cmp) r.comparison = compare_with_simulation(init, *s_cmp, opt, req.quiet);
   if (s_from) {
     const SimulationResult run = run_held(init, *s_from, "--from-simulation", req.quiet);
-    const io::EndAtOnceOnInterrupt end_at_once;
     r.equilibrium = analysis::polish_equilibrium(model, configuration_of(run.final_state), opt);
     char buf[120];
     std::snprintf(buf, sizeof buf, "end of a %.6g s simulation, polished", run.t_end);
     r.starting_point = buf;
   } else {
-    const io::EndAtOnceOnInterrupt end_at_once;
     r.equilibrium = analysis::find_equilibrium(model, init.pose.X, opt);
     r.starting_point = "initial pose (minimising movement)";
   }
+  io::throw_if_interrupted();  // the search ended early (failure interrupted)
   const analysis::Equilibrium& eq = r.equilibrium;
   // A starting point outside the physical region is bad input: nothing is written.
   if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
@@ -219,11 +215,25 @@ EquilibriumReport equilibrium_into(const EquilibriumRequest& req, const std::fil
   r.dxd = model.dxd;
   r.claims = analysis::rest_point_claims(r.at_rest, r.dxd, s.params.M);
   r.json = equilibrium_json(s, r, opt);
+  return r;
+}
 
+}  // namespace
+
+EquilibriumReport compute_equilibrium(const EquilibriumRequest& req) { return compute(req, nullptr); }
+
+void write_equilibrium(EquilibriumReport& r, const std::filesystem::path& dir) {
+  io::ensure_writable_directory(dir);
   io::OutputSet outputs;
   r.non_finite = io::write_json(outputs.add(dir / "equilibrium.json"), r.json);
   io::throw_if_interrupted();
   outputs.commit();
+  r.dir = dir;
+}
+
+EquilibriumReport equilibrium_into(const EquilibriumRequest& req, const std::filesystem::path& dir) {
+  EquilibriumReport r = compute(req, &dir);
+  write_equilibrium(r, dir);
   return r;
 }
 

@@ -61,9 +61,14 @@ class RunNotHeld : public std::runtime_error {
 };
 
 // Checks every input first (the simulations' settings, the pose, the folder), then computes
-// and writes DIR/equilibrium.json. Installs the interrupt handlers. Throws ScenarioError
-// (bad input, or a starting point outside the physical region), RunNotHeld, PoseError,
-// OutputError and io::Interrupted.
+// and writes DIR/equilibrium.json. Throws ScenarioError (bad input, or a starting point
+// outside the physical region), RunNotHeld, PoseError, OutputError and io::Interrupted (a
+// stop request, stop_request.hpp).
 EquilibriumReport equilibrium_into(const EquilibriumRequest& request, const std::filesystem::path& dir);
+
+// The same report, computed and written nothing (dir empty, non_finite empty); and its
+// equilibrium.json written into DIR afterwards (setting dir and non_finite). Throw as above.
+EquilibriumReport compute_equilibrium(const EquilibriumRequest& request);
+void write_equilibrium(EquilibriumReport& report, const std::filesystem::path& dir);
 
 }  // namespace softpinch::app

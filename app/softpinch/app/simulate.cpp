@@ -1,5 +1,6 @@
 #include "softpinch/app/simulate.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -154,9 +155,40 @@ io::PlotResult plot_transients(io::OutputSet& set, io::AtomicFile& csv, const fs
                           {{"trajectory", csv}}, out_dir / "transients.png", gp.str());
 }
 
+namespace {
+
+nlohmann::json non_finite_json(const io::NonFiniteRows& n) {
+  nlohmann::json j = {{"rows", n.rows}, {"columns", n.columns}};
+  if (n.rows > 0) j["first_t"] = n.first_t;
+  return j;
+}
+
+// The outputs after the run, staged beside trajectory.csv and committed with it: summary.json
+// and the picture. REPORT has the run; its final state, Δx_d, picture and failure are set here.
+void finish_outputs(const io::Scenario& s, const Model& model, const Pose& pose, io::OutputSet& outputs,
+                    io::AtomicFile& trajectory_file, const io::TrajectoryWriter& trajectory,
+                    const SimulateOptions& options, SimulateReport& report) {
+  const SimulationResult& r = report.run;
+  Workspace<double> ws;
+  report.final_state = observe(model, r.final_state, ws);
+  report.dxd = model.dxd;
+  nlohmann::json summary = summary_json(s, r, report.final_state, pose, model.dxd);
+  summary["trajectory_non_finite"] = non_finite_json(trajectory.non_finite());
+  const std::vector<std::string> non_finite = io::write_json(outputs.add(report.dir / "summary.json"), summary);
+
+  if (options.plot)
+    report.plot = plot_transients(outputs, trajectory_file, report.dir, model.dxd.dx1, model.dxd.dx2, s.params.M,
+                                  "softpinch simulate " + s.name + ": " + std::string(status_name(r.status)));
+  else
+    io::retire_picture(outputs, report.dir / "transients.gp", report.dir / "transients.png");
+  io::throw_if_interrupted();
+  outputs.commit();
+  report.failure = failure_line(r, trajectory, non_finite);
+}
+
+}  // namespace
+
 SimulateReport simulate_into(const io::Scenario& s, const fs::path& dir, const SimulateOptions& options) {
-  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
-  io::install_interrupt_handlers();
   if (options.view && !viewer_available()) throw ViewError(viewer_missing_reason());
   const io::InitialState init = io::initial_state(s);
   const Model& model = init.model;
@@ -171,31 +203,54 @@ SimulateReport simulate_into(const io::Scenario& s, const fs::path& dir, const S
   SimulateReport report;
   report.dir = dir;
   report.run = simulate(model, init.y0, s.sim, [&](double t, const StateVector<double>& y) {
-    io::throw_if_interrupted();
     trajectory.write(t, observe(model, y, ws));
     progress.update(t);
   });
   progress.finish();
-  io::throw_if_interrupted();
-  const SimulationResult& r = report.run;
+  finish_outputs(s, model, init.pose, outputs, trajectory_file, trajectory, options, report);
+  return report;
+}
 
-  report.final_state = observe(model, r.final_state, ws);
-  report.dxd = model.dxd;
-  nlohmann::json summary = summary_json(s, r, report.final_state, init.pose, model.dxd);
-  nlohmann::json traj_flags = {{"rows", trajectory.non_finite_rows()}, {"columns", trajectory.non_finite_columns()}};
-  if (trajectory.non_finite_rows() > 0) traj_flags["first_t"] = trajectory.first_non_finite_t();
-  summary["trajectory_non_finite"] = traj_flags;
-  const std::vector<std::string> non_finite = io::write_json(outputs.add(dir / "summary.json"), summary);
+RecordedRun record_run(const io::Scenario& s, bool quiet) {
+  const io::InitialState init = io::initial_state(s);
+  const Model& model = init.model;
+  RecordedRun rec;
+  rec.pose = init.pose;
+  Workspace<double> ws;
+  io::NonFiniteRows non_finite;
+  io::Progress progress("simulate " + s.name + " t =", s.sim.t_end, "s", io::Progress::style_for(quiet));
+  if (s.sim.dt_out > 0) rec.trajectory.reserve(static_cast<size_t>(s.sim.t_end / s.sim.dt_out + 2) * io::kTrajectoryColumns);
+  rec.run = simulate(model, init.y0, s.sim, [&](double t, const StateVector<double>& y) {
+    const io::TrajectoryRow row = io::trajectory_row(t, observe(model, y, ws));
+    rec.trajectory.insert(rec.trajectory.end(), row.begin(), row.end());
+    non_finite.add(row);
+    progress.update(t);
+  });
+  progress.finish();
+  rec.final_state = observe(model, rec.run.final_state, ws);
+  rec.dxd = model.dxd;
+  rec.summary = summary_json(s, rec.run, rec.final_state, rec.pose, model.dxd);
+  rec.summary["trajectory_non_finite"] = non_finite_json(non_finite);
+  return rec;
+}
 
-  if (options.plot)
-    report.plot = plot_transients(outputs, trajectory_file, dir, model.dxd.dx1, model.dxd.dx2, s.params.M,
-                                  "softpinch simulate " + s.name + ": " + std::string(status_name(r.status)));
-  else
-    io::retire_picture(outputs, dir / "transients.gp", dir / "transients.png");
-  io::throw_if_interrupted();
-  outputs.commit();
-
-  report.failure = failure_line(r, trajectory, non_finite);
+SimulateReport save_recorded_run(const io::Scenario& s, const RecordedRun& rec, const fs::path& dir,
+                                 const SimulateOptions& options) {
+  if (options.view && !viewer_available()) throw ViewError(viewer_missing_reason());
+  const Model model(s.params, rec.pose.X.q);  // the run's model: the controller references q(0)
+  io::ensure_writable_directory(dir);
+  io::OutputSet outputs;
+  io::AtomicFile& trajectory_file = outputs.add(dir / "trajectory.csv");
+  io::TrajectoryWriter trajectory(trajectory_file);
+  io::TrajectoryRow row;
+  for (size_t k = 0; k + io::kTrajectoryColumns <= rec.trajectory.size(); k += io::kTrajectoryColumns) {
+    std::copy_n(rec.trajectory.begin() + static_cast<std::ptrdiff_t>(k), io::kTrajectoryColumns, row.begin());
+    trajectory.write(row);
+  }
+  SimulateReport report;
+  report.dir = dir;
+  report.run = rec.run;
+  finish_outputs(s, model, rec.pose, outputs, trajectory_file, trajectory, options, report);
   return report;
 }
 

@@ -58,9 +58,27 @@ io::PlotResult plot_transients(io::OutputSet& set, io::AtomicFile& trajectory_cs
                                double dxd1, double dxd2, double mass, const std::string& title);
 
 // Runs S into DIR: every output staged and committed together, or none (view.html is
-// write_view's, after this, so that the run's report comes first). Installs the
-// interrupt handlers; throws io::Interrupted (outputs not committed), ScenarioError,
+// write_view's, after this, so that the run's report comes first). Throws io::Interrupted
+// (a stop request, stop_request.hpp: outputs not committed), ScenarioError,
 // PoseError, ViewError (view asked for in a build without the viewer) and OutputError.
 SimulateReport simulate_into(const io::Scenario& s, const std::filesystem::path& dir, const SimulateOptions& options);
+
+// A run held in memory (the Python module's simulate): the samples as trajectory.csv's rows
+// at full precision (the file rounds them to 12 significant digits, t to 9), and summary.json's
+// fields. Throws PoseError and io::Interrupted.
+struct RecordedRun {
+  SimulationResult run;
+  Observables final_state;
+  DesiredCompression dxd;
+  Pose pose;                        // the initial pose
+  std::vector<double> trajectory;   // row after row, io::kTrajectoryColumns values each
+  nlohmann::json summary;           // summary.json as simulate_into writes it
+};
+RecordedRun record_run(const io::Scenario& s, bool quiet = true);
+
+// The files simulate_into writes (trajectory.csv, summary.json, the picture), from a recorded
+// run of S: the same bytes, but for summary.json's wall_seconds. Throws as simulate_into.
+SimulateReport save_recorded_run(const io::Scenario& s, const RecordedRun& run, const std::filesystem::path& dir,
+                                 const SimulateOptions& options);
 
 }  // namespace softpinch::app

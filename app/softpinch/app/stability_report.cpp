@@ -62,16 +62,20 @@ std::string sweep_script(const io::Scenario& s, const Sweep& sweep) {
   return g.str();
 }
 
+// Where the stored equilibrium came from: the --at file, or a point given in memory.
+std::string source_of(const StabilityRequest& req) { return req.at.empty() ? "the given equilibrium" : req.at; }
+
 // The equilibrium to linearise at: the scenario's X_d, or --at a stored one, polished.
 analysis::Equilibrium equilibrium_for(const StabilityRequest& req, const Model& model, const Pose& pose) {
-  // Nothing is staged yet: an interrupt may end the process at once.
-  const io::EndAtOnceOnInterrupt end_at_once;
-  const bool from_pose = req.at.empty();
-  const analysis::Equilibrium eq = from_pose ? analysis::find_equilibrium(model, pose.X, req.options)
-                                             : analysis::polish_equilibrium(model, read_configuration(req.at), req.options);
+  const bool from_pose = req.at.empty() && !req.at_point;
+  const analysis::Equilibrium eq =
+      from_pose ? analysis::find_equilibrium(model, pose.X, req.options)
+                : analysis::polish_equilibrium(model, req.at_point ? *req.at_point : read_configuration(req.at),
+                                               req.options);
+  io::throw_if_interrupted();  // the search ended early (failure interrupted)
   // A starting point outside the physical region is bad input.
   if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
-    throw io::ScenarioError((from_pose ? "equilibrium" : "--at " + io::shown(req.at)) + ": " + eq.message);
+    throw io::ScenarioError((from_pose ? "equilibrium" : "--at " + io::shown(source_of(req))) + ": " + eq.message);
   return eq;
 }
 
@@ -249,27 +253,25 @@ nlohmann::json stability_json(const analysis::StabilityReport& r) {
           {"rest_residual", r.rest_residual}};
 }
 
-StabilityResult stability_into(const StabilityRequest& req, const std::filesystem::path& dir) {
-  // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
-  io::install_interrupt_handlers();
+namespace {
+
+// The equilibrium, its linearisation, the Hopf point and stability.json's content; with DIR,
+// the folder is checked after the inputs and before the work.
+StabilityResult compute(const StabilityRequest& req, const Model& model, const Pose& pose,
+                        const std::filesystem::path* dir) {
   const io::Scenario& s = req.scenario;
-  const Pose pose = build_initial_pose(s.params, io::resolved_pose(s));
-  const Model model(s.params, pose.X.q);
-  if (!req.at.empty()) read_configuration(req.at);
-  io::ensure_writable_directory(dir);
+  if (!req.at.empty() && !req.at_point) read_configuration(req.at);
+  if (dir) io::ensure_writable_directory(*dir);
 
   StabilityResult result;
-  result.dir = dir;
+  if (dir) result.dir = *dir;
   result.equilibrium = equilibrium_for(req, model, pose);
   const analysis::Equilibrium& eq = result.equilibrium;
-  result.equilibrium_source = req.at.empty() ? "minimising movement (" + eq.solver + ")" : req.at;
+  result.equilibrium_source =
+      req.at.empty() && !req.at_point ? "minimising movement (" + eq.solver + ")" : source_of(req);
   if (!eq.converged) return result;
-  result.report = [&] {
-    const io::EndAtOnceOnInterrupt end_at_once;
-    return analysis::analyse_stability(model, eq.X);
-  }();
+  result.report = analysis::analyse_stability(model, eq.X);
 
-  io::OutputSet outputs;
   Workspace<double> ws;
   const Observables o = observe(model, make_state(eq.X, Vec5<double>(Vec5<double>::Zero())), ws);
   nlohmann::json& j = result.json;
@@ -282,13 +284,53 @@ StabilityResult stability_into(const StabilityRequest& req, const std::filesyste
   // The Hopf point at the same equilibrium (V has no c_phi: X stays an equilibrium for all).
   if (req.hopf) {
     result.hopf = analysis::locate_damping_hopf(model, eq.X);
+    io::throw_if_interrupted();  // the location ended early (a failure)
     j["hopf"] = hopf_json(*result.hopf);
   }
-  result.json_non_finite = io::write_json(outputs.add(dir / "stability.json"), j);
-  if (req.sweep) stage_sweep(req, model, eq.X, dir, outputs, result);
+  return result;
+}
+
+}  // namespace
+
+StabilityResult analyse_request(const StabilityRequest& req) {
+  const Pose pose = build_initial_pose(req.scenario.params, io::resolved_pose(req.scenario));
+  return compute(req, Model(req.scenario.params, pose.X.q), pose, nullptr);
+}
+
+StabilityResult stability_into(const StabilityRequest& req, const std::filesystem::path& dir) {
+  const io::Scenario& s = req.scenario;
+  const Pose pose = build_initial_pose(s.params, io::resolved_pose(s));
+  const Model model(s.params, pose.X.q);
+  StabilityResult result = compute(req, model, pose, &dir);
+  if (!result.report) return result;
+  io::OutputSet outputs;
+  result.json_non_finite = io::write_json(outputs.add(dir / "stability.json"), result.json);
+  if (req.sweep) stage_sweep(req, model, result.equilibrium.X, dir, outputs, result);
   io::throw_if_interrupted();
   outputs.commit();
   return result;
+}
+
+std::vector<analysis::StabilityReport> sweep_reports(const Model& model, const Configuration<double>& X,
+                                                     const std::string& name, const std::vector<double>& values) {
+  const auto& allowed = sweepable_settings();
+  if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+    throw io::ScenarioError("sweep '" + io::shown(name) + "': it cannot be swept at a fixed equilibrium; allowed are " +
+                            joined(allowed));
+  std::vector<Model> models;
+  for (double v : values) {
+    io::Scenario at;
+    at.params = model.p;
+    io::apply_setting(at, name + "=" + io::format_number(v));  // the setting's own bounds
+    models.push_back(with_value(model, name, v));
+  }
+  std::vector<analysis::StabilityReport> reports;
+  reports.reserve(values.size());
+  for (const Model& m : models) {
+    io::throw_if_interrupted();
+    reports.push_back(analysis::analyse_stability(m, X));
+  }
+  return reports;
 }
 
 }  // namespace softpinch::app

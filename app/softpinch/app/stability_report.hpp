@@ -52,6 +52,7 @@ struct StabilityRequest {
   io::Scenario scenario;               // checked
   analysis::EquilibriumOptions options;
   std::string at;                      // a stored equilibrium to polish (--at), or "": the scenario's X_d
+  std::optional<Configuration<double>> at_point;  // or one given in memory (polished the same way)
   std::optional<Sweep> sweep;          // parse_sweep's
   bool hopf = false;                   // locate c_phi*
   bool plot = true;                    // draw the sweep's picture
@@ -76,8 +77,18 @@ struct StabilityResult {
 nlohmann::json stability_json(const analysis::StabilityReport& r);
 
 // Finds the equilibrium, linearises there and writes the outputs, all committed together.
-// Inputs are checked first (the pose, the --at file, the folder). Installs the interrupt
-// handlers. Throws ScenarioError, PoseError, OutputError and io::Interrupted.
+// Inputs are checked first (the pose, the --at file, the folder). Throws ScenarioError,
+// PoseError, OutputError and io::Interrupted (a stop request, stop_request.hpp).
 StabilityResult stability_into(const StabilityRequest& request, const std::filesystem::path& dir);
+
+// The same result without the sweep, nothing written (dir empty, json as stability.json
+// would hold it). Throws as stability_into.
+StabilityResult analyse_request(const StabilityRequest& request);
+
+// The linearisation at X of MODEL with setting NAME (one of sweepable_settings) at each of
+// VALUES, in order; every value checked against NAME's bounds first. Throws ScenarioError,
+// InvalidValue and io::Interrupted.
+std::vector<analysis::StabilityReport> sweep_reports(const Model& model, const Configuration<double>& X,
+                                                     const std::string& name, const std::vector<double>& values);
 
 }  // namespace softpinch::app

@@ -2,7 +2,21 @@
 
 #include <string>
 
+#include "softpinch/stop_request.hpp"
+
 namespace softpinch::app {
+
+io::Scenario replay_scenario(const studies::StudyDesign& d, std::int64_t i) {
+  if (i < 0 || i >= d.sample_count())
+    throw studies::StudyError("sample " + std::to_string(i) + ": allowed is 0 to " +
+                              std::to_string(d.sample_count() - 1));
+  studies::SampleInputs inputs;
+  studies::sample_inputs(d, i, inputs);
+  io::Scenario s = studies::sample_scenario(d, inputs);
+  s.name = d.name + "_sample_" + std::to_string(i);
+  io::validate_scenario(s);
+  return s;
+}
 
 SampleReplay replay_sample(const studies::StudyDesign& d, std::int64_t i, const std::filesystem::path& study_dir,
                            const SimulateOptions& options) {
@@ -12,11 +26,10 @@ SampleReplay replay_sample(const studies::StudyDesign& d, std::int64_t i, const 
   SampleReplay replay;
   studies::SampleWorkspace w;
   replay.sample = studies::evaluate_sample(d, i, w);
+  if (replay.sample.interrupted) throw Interrupted();
   replay.row = studies::samples_csv_row(d, replay.sample);
   if (!replay.sample.simulated) return replay;
-  replay.scenario = studies::sample_scenario(d, replay.sample.inputs);
-  replay.scenario.name = d.name + "_sample_" + std::to_string(i);
-  io::validate_scenario(replay.scenario);
+  replay.scenario = replay_scenario(d, i);
   replay.run = simulate_into(replay.scenario, study_dir / ("sample_" + std::to_string(i)), options);
   return replay;
 }

@@ -20,6 +20,10 @@ struct SampleReplay {
   std::optional<SimulateReport> run;   // the replay; none when the sample has no run (sample.error says why)
 };
 
+// The scenario of sample I, named STUDY_sample_I and checked. Throws StudyError (I out of
+// range) and ScenarioError.
+io::Scenario replay_scenario(const studies::StudyDesign& d, std::int64_t i);
+
 // Throws StudyError (I out of range) and what simulate_into throws.
 SampleReplay replay_sample(const studies::StudyDesign& d, std::int64_t sample, const std::filesystem::path& study_dir,
                            const SimulateOptions& options);

@@ -1,44 +1,24 @@
-// SIGINT and SIGTERM: a flag that long computations poll, so a command ends promptly,
-// keeps what is finished, and exits 130 (exit_codes.hpp).
+// SIGINT and SIGTERM for the command line: handlers that ask every long computation to stop
+// (stop_request.hpp), so a command ends within a second, keeps what is finished, and exits
+// 130 (exit_codes.hpp). Libraries poll the request; only a program installs the handlers.
 #pragma once
 
-#include <stdexcept>
+#include "softpinch/stop_request.hpp"
 
 namespace softpinch::io {
 
-// Installs handlers for SIGINT and SIGTERM that only set the flag (async-signal-safe).
+// Installs handlers for SIGINT and SIGTERM that only request a stop (async-signal-safe).
 void install_interrupt_handlers();
 
-// True once SIGINT or SIGTERM arrived; the signal's number, or 0.
-bool interrupted();
-int interrupt_signal();
+// True once SIGINT or SIGTERM arrived (or another stop was requested); the signal's number.
+inline bool interrupted() { return stop_requested(); }
+inline int interrupt_signal() { return stop_reason(); }
 
-// Thrown where a computation notices the flag; carries no partial result.
-class Interrupted : public std::runtime_error {
- public:
-  Interrupted() : std::runtime_error("interrupted") {}
-};
+using softpinch::Interrupted;
 
-inline void throw_if_interrupted() {
-  if (interrupted()) throw Interrupted();
-}
+inline void throw_if_interrupted() { throw_if_stop_requested(); }
 
 // The line printed when SIGINT or SIGTERM ends a command (exit 130 for both).
 inline constexpr const char* kInterruptedMessage = "softpinch: interrupted; earlier outputs kept";
-
-// For a stage that does not poll the flag (a library computation such as an equilibrium
-// search) and has nothing staged and no child to stop: while one of these is alive, SIGINT
-// and SIGTERM end the process at once with exit 130 (from the handler, async-signal-safe).
-// Throws Interrupted if the flag is already set. Not for stages that hold .partial files.
-class EndAtOnceOnInterrupt {
- public:
-  EndAtOnceOnInterrupt();
-  EndAtOnceOnInterrupt(const EndAtOnceOnInterrupt&) = delete;
-  EndAtOnceOnInterrupt& operator=(const EndAtOnceOnInterrupt&) = delete;
-  ~EndAtOnceOnInterrupt();
-
- private:
-  bool previous_;
-};
 
 }  // namespace softpinch::io

@@ -57,9 +57,14 @@ std::vector<std::string> flag_non_finite(nlohmann::json& j) {
   return found;
 }
 
-std::vector<std::string> write_json(AtomicFile& file, nlohmann::json j) {
+std::vector<std::string> flag_as_written(nlohmann::json& j) {
   std::vector<std::string> found = flag_non_finite(j);
   if (j.is_object()) j["non_finite"] = found;
+  return found;
+}
+
+std::vector<std::string> write_json(AtomicFile& file, nlohmann::json j) {
+  std::vector<std::string> found = flag_as_written(j);
   file << j.dump(2) << "\n";
   return found;
 }

@@ -33,6 +33,10 @@ nlohmann::json state_json(const Observables& o);
 // becomes the string "nan", "inf" or "-inf"; returns their JSON pointers ("/final/energy").
 std::vector<std::string> flag_non_finite(nlohmann::json& j);
 
+// J as write_json writes it (for results handed out in memory, e.g. to Python): its
+// non-finite numbers flagged, and for an object the key "non_finite" listing them.
+std::vector<std::string> flag_as_written(nlohmann::json& j);
+
 // J into a staged file of the command's OutputSet, with its non-finite numbers flagged:
 // the key "non_finite" lists their pointers (empty when every number is finite). Returns
 // that list, so the command can say so and set its exit code.

@@ -165,6 +165,7 @@ class Team {
     while (const std::optional<std::int64_t> k = queue_.pop()) {
       if (io::interrupted()) break;
       const SampleResult r = evaluate_sample(d_, shard_.sample(*k), workspaces_[static_cast<size_t>(t)]);
+      if (r.interrupted) break;
       try {
         std::string row = samples_csv_row(d_, r);
         const std::lock_guard<std::mutex> g(m_);

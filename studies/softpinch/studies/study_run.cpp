@@ -389,6 +389,10 @@ StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
         return;
       }
       const SampleResult r = evaluate_sample(d, i, workspaces[static_cast<size_t>(thread)]);
+      if (r.interrupted) {
+        stop = true;
+        return;
+      }
       const std::string row = samples_csv_row(d, r);
       const std::lock_guard<std::mutex> g(lock);
       if (failure) return;

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <exception>
 #include <optional>
+#include <stdexcept>
 
 #include "softpinch/enum_names.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/stop_request.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/studies/sample_columns.hpp"
@@ -86,8 +88,9 @@ SpinMetrics spin_metrics(const std::vector<double>& t, const std::vector<double>
   return m;
 }
 
-SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspace& w,
-                             const SampleObserver& observer) noexcept {
+namespace {
+
+SampleResult evaluate(const StudyDesign& d, std::int64_t i, SampleWorkspace& w, const SampleObserver& observer) {
   SampleResult r;
   try {
     sample_inputs(d, i, r.inputs);
@@ -194,6 +197,17 @@ SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspa
   return r;
 }
 
+}  // namespace
+
+SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspace& w,
+                             const SampleObserver& observer) noexcept {
+  SampleResult r = evaluate(d, i, w, observer);
+  // Whatever stage noticed the request (the run, the settling run, the equilibrium search),
+  // and however it reported it, the result is not the sample's.
+  r.interrupted = stop_requested();
+  return r;
+}
+
 std::string samples_csv_header(const StudyDesign& d) {
   std::string h = "sample";
   for (const auto& n : d.input_names()) h += "," + n;
@@ -203,6 +217,7 @@ std::string samples_csv_header(const StudyDesign& d) {
 }
 
 std::string samples_csv_row(const StudyDesign& d, const SampleResult& r) {
+  if (r.interrupted) throw std::logic_error("sample " + std::to_string(r.inputs.index) + " was interrupted: it has no row");
   std::string out = std::to_string(r.inputs.index);
   for (double v : r.inputs.values) put_number(out, v);
   for (const SampleColumn& c : sample_columns()) {

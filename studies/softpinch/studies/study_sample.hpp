@@ -49,6 +49,9 @@ struct SampleResult {
   analysis::Verdict verdict = analysis::Verdict::marginal;
   double spectral_abscissa = 0, spin_frequency_hz = 0, spin_zeta = 0, balance_residual = 0;
   std::string error;                // one line, for a failed sample
+  // A stop was requested (stop_request.hpp) before the sample ended: its result is not the
+  // sample's and is never recorded (samples_csv_row refuses it); a resumed run evaluates it.
+  bool interrupted = false;
 
   std::string_view status_text() const;  // the simulator's status, or "failed"
   bool held() const { return simulated && status == Status::held; }
@@ -65,12 +68,13 @@ struct SampleWorkspace {
 // trajectory. Called from the evaluating thread.
 using SampleObserver = std::function<void(const Model&, double t, const StateVector<double>& y)>;
 
-// Evaluates sample i of the design. Never throws.
+// Evaluates sample i of the design. Never throws; a stop request ends it early, interrupted.
 SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspace& w,
                              const SampleObserver& observer = {}) noexcept;
 
 // samples.csv: the header, and one row of a result (numbers in shortest round-trip form,
-// empty for none or non-finite; the error quoted).
+// empty for none or non-finite; the error quoted). An interrupted result throws
+// std::logic_error: it has no row.
 std::string samples_csv_header(const StudyDesign& d);
 std::string samples_csv_row(const StudyDesign& d, const SampleResult& r);
 

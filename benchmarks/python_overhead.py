@@ -1,0 +1,28 @@
+"""The Python module's overhead on the 6 s paper run: softpinch.simulate("paper") with its
+trajectory arrays, against the same library calls made from C++ (softpinch._core.
+_time_simulate_in_cpp), interleaved in one process so both see the same machine.
+
+    PYTHONPATH=build/python /usr/bin/python3 benchmarks/python_overhead.py [ROUNDS]
+"""
+
+import statistics
+import sys
+import time
+
+import softpinch
+from softpinch import _core
+
+rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+softpinch.simulate("paper")  # warm: the scenario file, the allocator
+py, cpp = [], []
+for _ in range(rounds):
+    t0 = time.perf_counter()
+    run = softpinch.simulate("paper")
+    columns = run.trajectory
+    py.append(time.perf_counter() - t0)
+    cpp.extend(_core._time_simulate_in_cpp("paper", 1))
+assert len(columns["t"]) == 3001 and run.status == "held"
+mp, mc = statistics.median(py), statistics.median(cpp)
+print(f"rounds {rounds}: python median {1e3 * mp:.3f} ms (min {1e3 * min(py):.3f}), "
+      f"C++ median {1e3 * mc:.3f} ms (min {1e3 * min(cpp):.3f}); overhead {100 * (mp / mc - 1):+.2f} % "
+      f"(min to min {100 * (min(py) / min(cpp) - 1):+.2f} %)")

@@ -1,0 +1,107 @@
+// softpinch.study (Study): a parameter study run into a folder, resumably, as `softpinch
+// study` runs it; its rows as arrays, its statistics, and the replay of one sample.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "interruptible.hpp"
+#include "softpinch/app/study_maps.hpp"
+#include "softpinch/app/study_replay.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/studies/study_run.hpp"
+
+namespace softpinch::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Study {
+  studies::StudyDesign design;
+  fs::path dir;
+  studies::StudyRunSummary run;
+  app::StudyMaps maps;
+};
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw io::OutputError("cannot read " + file.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Study study(const std::string& file, const py::object& set, std::optional<int> threads, std::optional<fs::path> out,
+            bool fresh, bool plot, bool progress) {
+  if (threads && *threads < 1)
+    throw io::ScenarioError("threads = " + std::to_string(*threads) + ": allowed is 1 to 4096 (None: every core)");
+  const std::vector<std::string> sets = set_assignments(set);
+  Study st;
+  st.design = studies::load_study(file, sets);
+  st.dir = out ? *out : fs::path("out") / st.design.name;
+  studies::StudyRunOptions opt;
+  opt.dir = st.dir;
+  opt.threads = threads.value_or(0);
+  opt.fresh = fresh;
+  opt.sets = sets;
+  if (progress) {
+    opt.progress_seconds = 10;
+    opt.progress = [](const studies::StudyProgress& p) {
+      std::fprintf(stderr, "softpinch: study %lld / %lld samples, %.1f/s\n", static_cast<long long>(p.done),
+                   static_cast<long long>(p.total), p.rate);
+    };
+  }
+  interruptible([&] {
+    st.run = studies::run_study(st.design, opt);
+    if (st.run.outcome == studies::StudyOutcome::interrupted) throw Interrupted();  // the folder is resumable
+    if (st.run.outcome == studies::StudyOutcome::failed) throw std::runtime_error(st.run.message);
+    if (plot) st.maps = app::write_study_maps(st.design, st.dir, true);
+  });
+  return st;
+}
+
+py::dict samples(const Study& st) {
+  return csv_columns(read_text(st.dir / "samples.csv"), {"sample"});
+}
+
+}  // namespace
+
+void bind_study(py::module_& m) {
+  py::class_<Study>(m, "Study", R"(A parameter study run into a folder (softpinch.study).
+
+dir: the folder; samples: samples.csv's columns (numbers as float64, text as object arrays);
+to_pandas(): the same as a pandas DataFrame; summary: study.json; replay(i): sample i's Run.)")
+      .def_property_readonly("dir", [](const Study& s) { return s.dir.string(); }, "The study's folder.")
+      .def_property_readonly("name", [](const Study& s) { return s.design.name; }, "The study's name.")
+      .def_property_readonly("samples", &samples, "samples.csv's columns, as arrays.")
+      .def(
+          "to_pandas", [](const Study& s) { return py::module_::import("pandas").attr("DataFrame")(samples(s)); },
+          "samples.csv as a pandas DataFrame (pandas must be installed).")
+      .def_property_readonly(
+          "summary", [](const Study& s) { return to_python(nlohmann::json::parse(read_text(s.dir / "study.json"))); },
+          "study.json, as a dict.")
+      .def_property_readonly(
+          "images", [](const Study& s) { return s.maps.images; }, "The pictures drawn (maps, basins).")
+      .def(
+          "replay",
+          [](const Study& s, std::int64_t i) { return run_scenario(app::replay_scenario(s.design, i)); },
+          py::arg("i"),
+          "Sample I run again as a simulation of its scenario (as `softpinch study --sample I`): a Run.");
+  m.def("study", &study, py::arg("study"), py::arg("set") = py::none(), py::arg("threads") = py::none(),
+        py::arg("out") = py::none(), py::arg("fresh") = false, py::arg("plot") = true, py::arg("progress") = false,
+        R"(Runs a study (`softpinch study`): a shipped name or a .toml path, into OUT (default out/STUDY).
+
+As the command line: a folder of the same design is resumed, one of another design refused
+(fresh=True starts over); Ctrl-C raises KeyboardInterrupt and keeps the finished samples.
+threads: None for every core; results are the same for any number. plot: draw the maps.)");
+}
+
+}  // namespace softpinch::python

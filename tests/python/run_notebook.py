@@ -1,0 +1,20 @@
+"""Runs a notebook top to bottom headless (nbclient, the python3 kernel of this
+interpreter); any cell's error fails with the cell and its traceback."""
+
+import os
+import sys
+
+import nbclient
+import nbformat
+
+os.environ.setdefault("PYDEVD_DISABLE_FILE_VALIDATION", "1")  # the kernel's debugger note
+nb = nbformat.read(sys.argv[1], as_version=4)
+for cell in nb.cells:
+    if cell.cell_type == "code" and (cell.get("outputs") or cell.get("execution_count")):
+        sys.exit(f"{sys.argv[1]}: outputs are not stripped (run examples/make_notebook.py)")
+client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3")
+try:
+    client.execute()
+except nbclient.exceptions.CellExecutionError as e:
+    sys.exit(f"{sys.argv[1]}: a cell failed:\n{e}")
+print(f"{sys.argv[1]}: {sum(c.cell_type == 'code' for c in nb.cells)} code cells ran")

@@ -1,0 +1,69 @@
+"""The module's surface: names, docstrings, parameters and the desired compressions, each
+against the command's own output."""
+
+import numpy as np
+import pytest
+
+import softpinch
+from conftest import TEST_SCENARIOS, cli, read_json
+
+API = ["parameters", "parameter_info", "desired_compression", "simulate", "equilibrium", "stability",
+       "continuation", "study", "view", "Run", "Equilibrium", "Stability", "Branch", "Study", "InputError"]
+
+
+def test_every_name_has_a_docstring():
+    assert softpinch.__version__.count(".") == 2
+    for name in API:
+        obj = getattr(softpinch, name)
+        assert obj.__doc__ and len(obj.__doc__) > 40, name
+    for cls in (softpinch.Run, softpinch.Equilibrium, softpinch.Stability, softpinch.Branch, softpinch.Study):
+        for attr, value in vars(cls).items():
+            if not attr.startswith("_"):
+                assert value.__doc__, f"{cls.__name__}.{attr} has no docstring"
+    text = __import__("pydoc").render_doc(softpinch)
+    for name in API:
+        assert name in text
+
+
+def test_parameters_equal_the_commands(tmp_path):
+    cli("simulate", "centred", "--set", "k1=3e5", "--t-end", "0.01", "--no-plot", "--out", tmp_path)
+    expected = read_json(tmp_path / "summary.json")["parameters"]
+    got = softpinch.parameters("centred", set={"k1": 3e5, "t_end": 0.01})
+    assert got == expected
+    assert softpinch.parameters("centred", set=["k1=3e5", "t_end=0.01"]) == expected
+    assert softpinch.parameters("centred", set={"k1": 2.5e5})["k1"] == 2.5e5
+
+
+def test_parameter_info_covers_every_parameter():
+    info = softpinch.parameter_info()
+    assert set(softpinch.parameters()) <= set(info)
+    assert info["k1"]["table"] and info["k1"]["unit"] and info["k1"]["allowed"]
+    assert info["method"]["allowed"] == ["dopri5", "dop853", "rk4"]
+
+
+def test_desired_compression_equals_the_commands(tmp_path):
+    cli("simulate", "paper", "--set", "f_d=1.5", "--t-end", "0.01", "--no-plot", "--out", tmp_path)
+    s = read_json(tmp_path / "summary.json")
+    d = softpinch.desired_compression("paper", set={"f_d": 1.5})
+    assert [d["dx_d1"], d["dx_d2"]] == s["desired_compression"]
+    assert d["F"] == s["desired_force"]
+
+
+def test_a_scenario_file_by_path():
+    p = softpinch.parameters(f"{TEST_SCENARIOS}/contact_lost.toml")
+    assert isinstance(p, dict) and np.isfinite(p["k1"])
+
+
+def test_bad_input_raises_input_error_with_the_commands_line():
+    r = cli("parameters", "papr", check=False)
+    assert r.returncode == 2
+    line = r.stderr.strip().removeprefix("softpinch: error: ")
+    with pytest.raises(softpinch.InputError) as e:
+        softpinch.parameters("papr")
+    assert str(e.value) == line
+    assert isinstance(e.value, ValueError)
+    for bad in ({"k1": -1.0}, {"no_such_setting": 1.0}, {"k1": [1, 2]}, "k1=1"):
+        with pytest.raises(softpinch.InputError):
+            softpinch.parameters("paper", set=bad)
+    with pytest.raises(softpinch.InputError, match="k1"):
+        softpinch.simulate(set={"k1": -1.0})

@@ -1,0 +1,73 @@
+"""softpinch.simulate against `softpinch simulate`: the same files byte for byte, the arrays
+the unrounded values of the file's numbers, statuses returned rather than raised."""
+
+import math
+
+import numpy as np
+import pytest
+
+import softpinch
+from conftest import TEST_SCENARIOS, cli, read_json, without
+
+
+def read_csv(path):
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        rows = [[float(v) for v in line.strip().split(",")] for line in f]
+    return header, np.array(rows)
+
+
+@pytest.mark.parametrize("method", [None, "dop853"])
+def test_the_run_equals_the_commands(tmp_path, method):
+    args = ["simulate", "paper", "--t-end", "0.6", "--dt-out", "0.01", "--no-plot", "--out", tmp_path / "cli"]
+    if method:
+        args += ["--set", f"method={method}"]
+    cli(*args)
+    run = softpinch.simulate("paper", t_end=0.6, dt_out=0.01, method=method)
+    assert run.status == "held" and run.t_stop == 0.6
+    run.save(tmp_path / "py", plot=False)
+    # The same bytes: trajectory.csv, and summary.json but for the wall-clock time.
+    assert (tmp_path / "py/trajectory.csv").read_bytes() == (tmp_path / "cli/trajectory.csv").read_bytes()
+    s_cli, s_py = read_json(tmp_path / "cli/summary.json"), read_json(tmp_path / "py/summary.json")
+    assert without(s_py, "wall_seconds") == without(s_cli, "wall_seconds")
+    assert run.summary == s_py
+    # The arrays: the file's columns, in order, unrounded (t to 9 digits, the rest to 12).
+    header, rows = read_csv(tmp_path / "cli/trajectory.csv")
+    assert list(run.trajectory) == header
+    for k, (name, values) in enumerate(run.trajectory.items()):
+        assert values.dtype == np.float64 and values.shape == (rows.shape[0],)
+        digits = 9 if name == "t" else 12
+        rounded = np.array([float(f"{v:.{digits}g}") for v in values])
+        np.testing.assert_array_equal(rounded, rows[:, k], err_msg=name)
+    assert run.trajectory["dx1"][-1] == run.summary["final"]["dx"][0]
+
+
+def test_a_failed_grasp_is_a_status_not_an_error():
+    run = softpinch.simulate(f"{TEST_SCENARIOS}/contact_lost.toml")
+    assert run.status == "contact_lost"
+    assert run.t_stop < run.summary["parameters"]["t_end"]
+    assert run.summary["status"] == "contact_lost"
+    assert math.isclose(run.trajectory["t"][-1], run.t_stop)
+
+
+def test_the_picture_and_the_view(tmp_path):
+    run = softpinch.simulate("paper", t_end=0.2)
+    run.save(tmp_path, plot=True, view=True)
+    assert (tmp_path / "transients.png").stat().st_size > 1000
+    assert (tmp_path / "view.html").stat().st_size > 10000
+    out = softpinch.view(tmp_path, out=tmp_path / "again.html")
+    assert out.endswith("again.html") and (tmp_path / "again.html").stat().st_size > 10000
+
+
+def test_options_are_checked_as_the_command_checks_them(tmp_path):
+    with pytest.raises(softpinch.InputError, match="t-end"):
+        softpinch.simulate(t_end=-1.0)
+    with pytest.raises(softpinch.InputError, match="method"):
+        softpinch.simulate(method="euler")
+    with pytest.raises(softpinch.InputError, match="max-steps"):
+        softpinch.simulate(t_end=1e6, dt_out=1e3, max_steps=10)
+    with pytest.raises(OSError):
+        (tmp_path / "a_file").write_text("x")
+        softpinch.simulate(t_end=0.01).save(tmp_path / "a_file", plot=False)
+    with pytest.raises(softpinch.InputError):
+        softpinch.view(tmp_path / "no_such_run")

@@ -1,0 +1,54 @@
+"""softpinch.study against `softpinch study`: the same rows, for any number of threads; the
+folder rules (resume, another design refused, fresh); the replay of one sample."""
+
+import numpy as np
+import pytest
+
+import softpinch
+from conftest import cli, read_json
+
+
+def test_the_rows_equal_the_commands_for_any_thread_count(tmp_path, small_study):
+    cli("study", small_study, "--threads", "2", "--no-plot", "--quiet", "--out", tmp_path / "cli")
+    one = softpinch.study(str(small_study), threads=1, out=tmp_path / "one", plot=False)
+    two = softpinch.study(str(small_study), threads=2, out=tmp_path / "two", plot=False)
+    expected = (tmp_path / "cli/samples.csv").read_bytes()
+    assert (tmp_path / "one/samples.csv").read_bytes() == expected
+    assert (tmp_path / "two/samples.csv").read_bytes() == expected
+    s = two.samples
+    assert list(s["sample"]) == [0, 1, 2, 3] and s["sample"].dtype == np.int64
+    assert s["c_phi"].dtype == np.float64 and s["status"].dtype == object
+    assert set(s["status"]) <= {"held", "contact_lost", "tip_crushed", "off_face", "past_rim", "failed"}
+    summary = two.summary
+    assert summary["statistics"] == read_json(tmp_path / "cli/study.json")["statistics"]
+    df = two.to_pandas()
+    assert list(df.columns) == list(s) and len(df) == 4
+
+
+def test_the_folder_rules(tmp_path, small_study):
+    out = tmp_path / "study"
+    first = softpinch.study(str(small_study), out=out, plot=False)
+    again = softpinch.study(str(small_study), out=out, plot=False)  # finished: nothing evaluated again
+    assert again.samples["t_stop"].tolist() == first.samples["t_stop"].tolist()
+    other = tmp_path / "other.toml"
+    other.write_text(small_study.read_text().replace("values = [0.0, 1e-3]", "values = [0.0, 2e-3]"))
+    with pytest.raises(softpinch.InputError, match="another"):
+        softpinch.study(str(other), out=out, plot=False)
+    fresh = softpinch.study(str(other), out=out, plot=False, fresh=True)
+    assert fresh.samples["c_phi"].tolist() == [0.0, 0.0, 2e-3, 2e-3]
+    with pytest.raises(softpinch.InputError):
+        softpinch.study("no_such_study")
+    with pytest.raises(softpinch.InputError, match="threads"):
+        softpinch.study(str(small_study), threads=0, out=out)
+
+
+def test_the_replay_ends_where_the_row_ends(tmp_path, small_study):
+    st = softpinch.study(str(small_study), out=tmp_path, plot=True)
+    assert st.images and all(p.endswith(".png") for p in map(str, st.images))
+    run = st.replay(3)
+    row = {k: v[3] for k, v in st.samples.items()}
+    assert run.status == row["status"]
+    assert run.t_stop == row["t_stop"]
+    assert run.summary["final"]["dx"][0] == row["dx1"]
+    with pytest.raises(softpinch.InputError, match="sample 4"):
+        st.replay(4)

@@ -598,6 +598,26 @@ TEST(Interrupt, InsideAStiffSimulationBetweenSamples) {
                      "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs, 0.5);
 }
 
+// Inside a study's settling run (a stiff c_phi = 10 N m s for 100 s, minutes of tiny steps):
+// exit 130 within a second, and the sample it was in is not recorded.
+TEST(Interrupt, InsideAStudysSettlingRun) {
+  const fs::path dir = fresh_path("interrupt_settling");
+  fs::create_directories(dir);
+  const fs::path study = dir / "settling.toml";
+  std::ofstream(study) << "scenario = \"paper\"\n[set]\nt_end = 0.5\nc_phi = 0.0\n[[axis]]\nname = \"spin_rate0\"\n"
+                          "values = [5.0]\n[evaluate]\nstability = true\nequilibrium = \"simulation\"\n"
+                          "settle_c_phi = 10.0\nsettle_time = 100.0\n";
+  Child c({"study", study.string(), "--threads", "1", "--no-plot", "--out", (dir / "out").string()}, {});
+  ASSERT_GT(c.pid, 0);
+  usleep(1500000);
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(c.pid, SIGINT);
+  EXPECT_EQ(c.finish(), 130) << c.text;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 1.0) << seconds << " s from the signal to the exit";
+  EXPECT_EQ(data_rows(dir / "out" / "samples.csv"), 0) << "the interrupted sample was recorded";
+}
+
 // In the middle of a continuation (a long branch in small steps).
 TEST(Interrupt, DuringAContinuation) {
   expect_interrupted("interrupt_continuation", {"continuation", "paper", "--param", "k=3e5:1e4", "--ds", "1e-4",

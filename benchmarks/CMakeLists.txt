@@ -32,6 +32,9 @@ target_link_libraries(bench_equilibrium PRIVATE softpinch::analysis)
 softpinch_add_benchmark(bench_study bench_study.cpp)
 target_link_libraries(bench_study PRIVATE softpinch::studies)
 
+softpinch_add_benchmark(bench_sensitivity bench_sensitivity.cpp)
+target_link_libraries(bench_sensitivity PRIVATE softpinch::studies)
+
 # The work-precision diagram (work_precision.cpp, reports/performance.md), built only where
 # Boost.Odeint and SUNDIALS CVODE are found (Debian: libboost-dev, libsundials-dev). A
 # benchmark program, not a test: run it by hand.

@@ -12,6 +12,8 @@ softpinch_add_library(studies SOURCES
   softpinch/studies/study_merge.cpp
   softpinch/studies/sampling.cpp
   softpinch/studies/statistics.cpp
+  softpinch/studies/sensitivity_design.cpp
+  softpinch/studies/sensitivity_indices.cpp
   EXCLUDE "study_mpi.hpp")
 target_link_libraries(softpinch_studies PUBLIC softpinch::io softpinch::analysis PRIVATE tomlplusplus::tomlplusplus)
 # The studies' parallel loop (parallel_for.hpp); without OpenMP it runs on std::thread.

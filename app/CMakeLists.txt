@@ -6,7 +6,8 @@ softpinch_add_library(app SOURCES
   softpinch/app/continuation.cpp softpinch/app/continuation_files.cpp softpinch/app/hopf_files.cpp
   softpinch/app/study_maps.cpp softpinch/app/view.cpp softpinch/app/simulate.cpp
   softpinch/app/equilibrium_report.cpp softpinch/app/stability_report.cpp
-  softpinch/app/continuation_report.cpp softpinch/app/study_replay.cpp)
+  softpinch/app/continuation_report.cpp softpinch/app/study_replay.cpp
+  softpinch/app/sensitivity_pictures.cpp)
 target_link_libraries(softpinch_app PUBLIC softpinch::studies softpinch::analysis softpinch::io)
 # The 3-D run viewer's page template (viewer/viewer.cmake: option SOFTPINCH_BUILD_VIEWER).
 include(${PROJECT_SOURCE_DIR}/viewer/viewer.cmake)

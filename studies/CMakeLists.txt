@@ -14,6 +14,8 @@ softpinch_add_library(studies SOURCES
   softpinch/studies/statistics.cpp
   softpinch/studies/sensitivity_design.cpp
   softpinch/studies/sensitivity_indices.cpp
+  softpinch/studies/sensitivity_study.cpp
+  softpinch/studies/sensitivity_results.cpp
   EXCLUDE "study_mpi.hpp")
 target_link_libraries(softpinch_studies PUBLIC softpinch::io softpinch::analysis PRIVATE tomlplusplus::tomlplusplus)
 # The studies' parallel loop (parallel_for.hpp); without OpenMP it runs on std::thread.

@@ -150,6 +150,7 @@ int run_study_command(const StudyArgs& a) {
   if (st["basin_stability"].contains("held_and_stable"))
     print_fraction("held & stable", st["basin_stability"]["held_and_stable"]);
   print_written(dir);
+  print_sensitivity(d, dir, st);
   if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
   return io::kExitDone;
 }

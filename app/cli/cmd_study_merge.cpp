@@ -35,6 +35,7 @@ int run_merge_command(const MergeArgs& a) {
               static_cast<long long>(sum.shard_count), sum.wall_seconds);
   print_fraction("held", sum.statistics["basin_stability"]["held"]);
   print_written(dir);
+  print_sensitivity(d, dir, sum.statistics);
   if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
   return io::kExitDone;
 }

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "softpinch/app/sensitivity_pictures.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/gnuplot.hpp"
@@ -211,6 +212,7 @@ StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, b
                         "# " + title + ": samples over " + xy[0] + " and " + xy[1] + ", by outcome.\n", false,
                         dir / "scatter.png", scatter_script(d, samples, xy, title)});
   }
+  if (d.sensitivity.active()) stage_sensitivity_outputs(d, dir, out, draw, maps);
   // Every picture is staged with the tables and committed with them, or not at all.
   for (const Picture& pic : pictures) {
     if (!draw) continue;

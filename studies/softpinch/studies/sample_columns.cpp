@@ -32,6 +32,12 @@ std::string verdict(const SampleResult& r) {
 }
 double balance_residual(const SampleResult& r) { return r.equilibrium_source.empty() ? kNone : r.balance_residual; }
 std::string error(const SampleResult& r) { return r.error; }
+std::string sobol_block(const SampleResult& r) { return r.inputs.sobol_block; }
+std::string sobol_base(const SampleResult& r) { return std::to_string(r.inputs.sobol_base); }
+std::string morris_trajectory(const SampleResult& r) { return std::to_string(r.inputs.morris_trajectory); }
+std::string morris_step(const SampleResult& r) { return std::to_string(r.inputs.morris_step); }
+std::string morris_input(const SampleResult& r) { return r.inputs.morris_input; }
+constexpr SensitivityMethod kSobol = SensitivityMethod::sobol, kMorris = SensitivityMethod::morris;
 
 using K = ColumnKind;
 const SampleColumn kColumns[] = {
@@ -54,6 +60,8 @@ const SampleColumn kColumns[] = {
     {"dY", "m", "Y1 − Y2 at the end of the run", K::number, false, of_run<&SampleResult::dY>, nullptr},
     {"dZ", "m", "Z1 − Z2 at the end of the run", K::number, false, of_run<&SampleResult::dZ>, nullptr},
     {"M_hat", "kg", "the mass estimate at the end of the run", K::number, false, of_run<&SampleResult::M_hat>, nullptr},
+    {"M_hat_error", "kg", "the mass estimate's error M̂ − M at the end of the run", K::number, false,
+     of_run<&SampleResult::M_hat_error>, nullptr},
     {"energy_identity_error", "J", "the energy identity's error: the magnitude of E(end) − E(0) + ∫D", K::number, false,
      of_run<&SampleResult::energy_identity_error>, nullptr},
     {"max_constraint_residual", "m/s", "the largest rolling-constraint residual: max over the run of the magnitude of A v", K::number, false, of_run<&SampleResult::max_constraint_residual>,
@@ -68,12 +76,26 @@ const SampleColumn kColumns[] = {
     {"spin_zeta", "", "the spin mode's damping ratio", K::number, true, of_stability<&SampleResult::spin_zeta>,
      nullptr},
     {"balance_residual", "", "of the equilibrium used", K::number, true, balance_residual, nullptr},
+    {"sobol_block", "", "with Sobol' sensitivity: `A`, `B`, or the input's name for AB_i (A with that column from B)",
+     K::text, false, nullptr, sobol_block, kSobol},
+    {"sobol_base", "", "with Sobol' sensitivity: the base row j", K::text, false, nullptr, sobol_base, kSobol},
+    {"morris_trajectory", "", "with Morris sensitivity: the trajectory t", K::text, false, nullptr, morris_trajectory,
+     kMorris},
+    {"morris_step", "", "with Morris sensitivity: the step s along it, 0 at its base point", K::text, false, nullptr,
+     morris_step, kMorris},
+    {"morris_input", "", "with Morris sensitivity: the input step s moved; empty at step 0", K::text, false, nullptr,
+     morris_input, kMorris},
     {"error", "", "one line, quoted, for a failed sample", K::quoted, false, nullptr, error},
 };
 
 }  // namespace
 
 std::span<const SampleColumn> sample_columns() { return kColumns; }
+
+bool has_sample_column(const StudyDesign& d, const SampleColumn& c) {
+  return (d.evaluate.stability || !c.with_stability) &&
+         (c.sensitivity == SensitivityMethod::none || c.sensitivity == d.sensitivity.method);
+}
 
 const SampleColumn* find_sample_column(std::string_view name) {
   for (const SampleColumn& c : kColumns)

@@ -27,7 +27,12 @@ struct SampleColumn {
   // How the column is computed; the other one is null.
   double (*number)(const SampleResult&);
   std::string (*text)(const SampleResult&);
+  // Written only for a [sensitivity] design of this method (none: for every design).
+  SensitivityMethod sensitivity = SensitivityMethod::none;
 };
+
+// Whether design D's samples.csv has column C.
+bool has_sample_column(const StudyDesign& d, const SampleColumn& c);
 
 // Every column, in the file's order (sample and the inputs come before them).
 std::span<const SampleColumn> sample_columns();

@@ -15,6 +15,7 @@
 #include "softpinch/io/toml_text.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/studies/sample_columns.hpp"
+#include "softpinch/studies/sensitivity_study.hpp"
 
 #ifndef SOFTPINCH_SOURCE_STUDY_DIR
 #define SOFTPINCH_SOURCE_STUDY_DIR ""
@@ -220,14 +221,15 @@ GridAxis read_axis(const Reader& rd, const toml::table& t, const io::Scenario& b
   return ax;
 }
 
-RandomInput read_random_input(const Reader& rd, const toml::table& t, const io::Scenario& base, int index) {
-  std::string table = "[[random.input]] #" + std::to_string(index + 1);
+RandomInput read_random_input(const Reader& rd, const toml::table& t, const io::Scenario& base, int index,
+                              const std::string& kind = "[[random.input]]") {
+  std::string table = kind + " #" + std::to_string(index + 1);
   rd.only_keys(t, table, {"name", "distribution", "low", "high", "mean", "sd", "tied"});
   const toml::node* nn = t.get("name");
   if (!nn || !nn->is_string()) throw rd.error(table + ": needs name = \"SETTING\"");
   RandomInput in;
   in.name = *nn->value<std::string>();
-  table = "[[random.input]] " + in.name;
+  table = kind + " " + in.name;
   rd.variable(table, in.name);
   in.tied = rd.strings(t, table, "tied");
   for (const auto& n : in.tied) rd.variable(table + " tied", n);
@@ -328,6 +330,7 @@ std::vector<std::string> StudyDesign::input_names() const {
   std::vector<std::string> out;
   for (const auto& ax : axes) out.push_back(ax.name);
   for (const auto& in : random) out.push_back(in.name);
+  for (const auto& in : sensitivity.inputs) out.push_back(in.name);
   return out;
 }
 
@@ -484,6 +487,149 @@ void read_evaluate_and_maps(const Reader& rd, const toml::table& root, StudyDesi
   }
 }
 
+// ---- [sensitivity] (docs/studies.md, "Sensitivity analysis") --------------------------
+
+// One [[sensitivity.input]]: a [[random.input]], or the dummy (dummy = true), which names no
+// setting and is uniform on (low, high), (0, 1) unless given.
+RandomInput read_sensitivity_input(const Reader& rd, const toml::table& t, const io::Scenario& base, int index,
+                                   bool morris, bool& dummy) {
+  const std::string kind = "[[sensitivity.input]]";
+  dummy = false;
+  if (const toml::node* n = t.get("dummy")) {
+    if (!n->is_boolean()) throw rd.error(kind + " #" + std::to_string(index + 1) + " dummy = " + io::toml_text(*n) +
+                                         ": allowed is true or false");
+    dummy = *n->value<bool>();
+  }
+  toml::table rest = t;
+  rest.erase("dummy");
+  if (!dummy) {
+    RandomInput in = read_random_input(rd, rest, base, index, kind);
+    const std::string table = kind + " " + in.name;
+    if (morris && in.distribution == Distribution::normal)
+      throw rd.error(table + " distribution = \"normal\": a Morris grid needs ends; allowed are \"uniform\" and "
+                     "\"log-uniform\"");
+    // A Morris grid takes the ends themselves.
+    std::vector<std::string> names = {in.name};
+    names.insert(names.end(), in.tied.begin(), in.tied.end());
+    if (morris) rd.check_value(base, table, names, in.a);
+    return in;
+  }
+  rd.only_keys(rest, kind + " #" + std::to_string(index + 1), {"name", "low", "high"});
+  const toml::node* nn = rest.get("name");
+  if (!nn || !nn->is_string()) throw rd.error(kind + " #" + std::to_string(index + 1) + ": needs name = \"NAME\"");
+  RandomInput in;
+  in.name = *nn->value<std::string>();
+  const std::string table = kind + " " + in.name;
+  if (io::find_setting(in.name))
+    throw rd.error(table + " dummy = true: '" + in.name + "' is a setting, and a dummy varies none; allowed is a name "
+                   "that is no setting (e.g. \"dummy\")");
+  if (in.name == "sample" || find_sample_column(in.name) || in.name.empty() ||
+      in.name.find_first_of(",\"\n ") != std::string::npos)
+    throw rd.error(table + " dummy = true: '" + in.name + "' is a column of samples.csv or not a plain name; allowed "
+                   "is another name (e.g. \"dummy\")");
+  auto any = [](double) { return true; };
+  in.a = rd.real(rest, table, "low", 0, "a finite number", any);
+  in.b = rd.real(rest, table, "high", 1, "a finite number", any);
+  if (!(in.a < in.b))
+    throw rd.error(table + " low = " + io::format_number(in.a) + ", high = " + io::format_number(in.b) +
+                   ": allowed is low < high");
+  return in;  // uniform on (low, high), (0, 1) unless given
+}
+
+void read_sensitivity(const Reader& rd, const toml::table& root, StudyDesign& d) {
+  const toml::node* n = root.get("sensitivity");
+  if (!n) return;
+  const toml::table* t = n->as_table();
+  if (!t) throw rd.error("sensitivity must be a table [sensitivity]");
+  const std::string table = "[sensitivity]";
+  if (!d.axes.empty() || !d.random.empty())
+    throw rd.error(table + " with " + (d.axes.empty() ? "[random]" : "[[axis]]") +
+                   ": a sensitivity study varies its own inputs only; allowed is [sensitivity] alone (fix the other "
+                   "settings with [set], or run the grid as a study of its own)");
+  rd.only_keys(*t, table, {"method", "samples", "levels", "seed", "outputs", "bootstrap", "confidence", "input"});
+  SensitivitySpec& s = d.sensitivity;
+  if (!t->contains("method")) throw rd.error(table + " needs method = \"sobol\" or \"morris\"");
+  s.method = rd.choice(*t, table, "method", "sobol", {"sobol", "morris"}) == "morris" ? SensitivityMethod::morris
+                                                                                       : SensitivityMethod::sobol;
+  const bool morris = s.method == SensitivityMethod::morris;
+  if (!t->contains("samples"))
+    throw rd.error(table + " needs samples = N (" + (morris ? "Morris trajectories" : "Sobol' base rows") + ")");
+  s.samples = rd.integer(*t, table, "samples", 2, 2, 100000000);
+  if (!t->contains("seed")) throw rd.error(table + " needs seed = S (an integer >= 0; the outputs record it)");
+  s.seed = static_cast<std::uint64_t>(rd.integer(*t, table, "seed", 0, 0, INT64_MAX));
+  if (morris) {
+    s.levels = static_cast<int>(rd.integer(*t, table, "levels", 4, 2, 1000));
+    if (s.levels % 2 != 0)
+      throw rd.error(table + " levels = " + std::to_string(s.levels) +
+                     ": allowed is an even number from 2 to 1000 (so that the step p / (2(p - 1)) lands on the grid)");
+  } else if (t->contains("levels")) {
+    throw rd.error(table + " levels: only method = \"morris\" has levels");
+  }
+  s.bootstrap = rd.integer(*t, table, "bootstrap", s.bootstrap, 0, 100000);
+  s.confidence = rd.real(*t, table, "confidence", s.confidence, "a number in (0, 1)",
+                         [](double v) { return v > 0 && v < 1; });
+  s.outputs = rd.strings(*t, table, "outputs");
+  if (s.outputs.empty())
+    throw rd.error(table + " needs outputs = [\"held\", ...] (numeric columns of samples.csv, or \"held\")");
+
+  const toml::node* in = t->get("input");
+  const toml::array* a = in ? in->as_array() : nullptr;
+  if (!a || a->empty() || !a->is_array_of_tables())
+    throw rd.error(table + " needs at least one [[sensitivity.input]] table");
+  std::set<std::string> names;
+  int i = 0;
+  for (const toml::node& e : *a) {
+    bool dummy = false;
+    RandomInput input = read_sensitivity_input(rd, *e.as_table(), d.base, i, morris, dummy);
+    std::vector<std::string> claimed = {input.name};
+    claimed.insert(claimed.end(), input.tied.begin(), input.tied.end());
+    for (const auto& c : claimed)
+      if (!names.insert(c).second)
+        throw rd.error("[[sensitivity.input]] " + input.name + ": '" + c +
+                       "' is varied twice; allowed is each setting (and name) once");
+    if (dummy) {
+      if (s.dummy >= 0)
+        throw rd.error("[[sensitivity.input]] " + input.name + " dummy = true: '" + s.inputs[static_cast<size_t>(s.dummy)].name +
+                       "' is the dummy already; allowed is one dummy");
+      s.dummy = i;
+    }
+    s.inputs.push_back(std::move(input));
+    ++i;
+  }
+  const int inputs = static_cast<int>(s.inputs.size());
+  if (!morris && inputs > kMaxSobolSensitivityInputs)
+    throw rd.error(table + " method = \"sobol\" with " + std::to_string(inputs) + " inputs: allowed is at most " +
+                   std::to_string(kMaxSobolSensitivityInputs) + " (A and B take 2d of the " +
+                   std::to_string(kMaxSobolDimensions) + " Sobol' coordinates)");
+  if (!morris && !is_power_of_two(static_cast<std::uint64_t>(s.samples)))
+    d.warnings.push_back(table + " samples = " + std::to_string(s.samples) +
+                         " is not a power of 2: Sobol' base rows are balanced only at powers of 2");
+  if (s.runs() > 1000000000)
+    throw rd.error(table + " samples = " + std::to_string(s.samples) + " gives " + std::to_string(s.runs()) +
+                   " runs; allowed is at most 1e9");
+  d.replicates = s.runs();  // one grid point of every run
+}
+
+// The outputs name numeric columns of this design's samples.csv, or held.
+void check_sensitivity_outputs(const Reader& rd, const StudyDesign& d) {
+  std::set<std::string> seen;
+  for (const auto& o : d.sensitivity.outputs) {
+    const std::string table = "[sensitivity] outputs: \"" + o + "\"";
+    if (!seen.insert(o).second) throw rd.error(table + " is given twice; allowed is each output once");
+    if (o == "held") continue;
+    const SampleColumn* c = find_sample_column(o);
+    std::string allowed = "held";
+    for (const auto& n : numeric_sample_columns()) {
+      const SampleColumn* nc = find_sample_column(n);
+      if (d.evaluate.stability || !nc->with_stability) allowed += ", " + n;
+    }
+    if (!c) throw rd.error(table + " is not a column of samples.csv; allowed are " + allowed);
+    if (c->kind != ColumnKind::number) throw rd.error(table + " is not a numeric column; allowed are " + allowed);
+    if (c->with_stability && !d.evaluate.stability)
+      throw rd.error(table + " needs [evaluate] stability = true; allowed are " + allowed);
+  }
+}
+
 void check_sample_count(const Reader& rd, const StudyDesign& d) {
   constexpr std::int64_t kMaxSamples = 1000000000;
   if (d.grid_points() > kMaxSamples || d.sample_count() > kMaxSamples || d.sample_count() / d.replicates != d.grid_points())
@@ -496,7 +642,7 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
   const std::filesystem::path path = study_file_path(name_or_path);
   const toml::table root = parse_study_file(path);
   const Reader rd(path.filename().string() + ": ");
-  rd.only_keys(root, "the file", {"scenario", "set", "axis", "random", "evaluate", "maps"});
+  rd.only_keys(root, "the file", {"scenario", "set", "axis", "random", "sensitivity", "evaluate", "maps"});
 
   StudyDesign d;
   d.name = path.stem().string();
@@ -505,8 +651,10 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
   read_base_scenario(rd, root, path, sets, d);
   read_axes(rd, root, d);
   read_random(rd, root, d);
+  read_sensitivity(rd, root, d);
   check_varied_once(rd, d);
   read_evaluate_and_maps(rd, root, d);
+  check_sensitivity_outputs(rd, d);
   check_sample_count(rd, d);
   return d;
 }
@@ -547,6 +695,7 @@ nlohmann::json design_json(const StudyDesign& d) {
                    {"settle_time", d.evaluate.settle_time},
                    {"settled_joint_rate", d.evaluate.settled_joint_rate},
                    {"spin_sample_spacing", d.evaluate.spin_sample_spacing}};
+  if (d.sensitivity.active()) j["sensitivity"] = sensitivity_design_json(d.sensitivity);
   j["grid_points"] = d.grid_points();
   j["sample_count"] = d.sample_count();
   return j;
@@ -587,6 +736,7 @@ void sample_inputs(const StudyDesign& d, std::int64_t i, SampleInputs& out) {
                                        static_cast<std::uint64_t>(d.replicates), static_cast<int>(k));
     out.values.push_back(d.random[k].value(u));
   }
+  if (d.sensitivity.active()) sensitivity_sample_inputs(d, i, out);
 }
 
 io::Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in) {
@@ -599,6 +749,9 @@ io::Scenario sample_scenario(const StudyDesign& d, const SampleInputs& in) {
   size_t k = 0;
   for (const auto& ax : d.axes) set_all(ax.name, ax.tied, in.values[k++]);
   for (const auto& r : d.random) set_all(r.name, r.tied, in.values[k++]);
+  for (size_t m = 0; m < d.sensitivity.inputs.size(); ++m, ++k)
+    if (static_cast<int>(m) != d.sensitivity.dummy)
+      set_all(d.sensitivity.inputs[m].name, d.sensitivity.inputs[m].tied, in.values[k]);
   return s;
 }
 
@@ -613,9 +766,12 @@ std::string describe_design(const StudyDesign& d) {
   os << "  base          scenario " << d.base.name;
   for (const auto& o : d.base.overrides) os << ", " << o;
   os << "\n";
-  os << "  samples       " << d.sample_count() << " = " << d.grid_points() << " grid point"
-     << (d.grid_points() == 1 ? "" : "s") << " x " << d.replicates << " random sample"
-     << (d.replicates == 1 ? "" : "s") << "\n";
+  if (d.sensitivity.active())
+    os << describe_sensitivity(d);
+  else
+    os << "  samples       " << d.sample_count() << " = " << d.grid_points() << " grid point"
+       << (d.grid_points() == 1 ? "" : "s") << " x " << d.replicates << " random sample"
+       << (d.replicates == 1 ? "" : "s") << "\n";
   for (const auto& ax : d.axes) {
     os << "  axis          " << ax.name;
     for (const auto& t : ax.tied) os << " (= " << t << ")";

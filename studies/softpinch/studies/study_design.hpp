@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "softpinch/studies/sampling.hpp"
+#include "softpinch/studies/sensitivity_design.hpp"
 #include "softpinch/io/scenario.hpp"
 
 namespace softpinch::studies {
@@ -76,6 +77,22 @@ struct MapSpec {
   std::vector<std::string> scatter;       // two inputs for the scatter of a random design
 };
 
+// [sensitivity]: a global sensitivity analysis, a design of its own (no axes, no [random]);
+// where its runs sit is sensitivity_design.hpp's, the estimators sensitivity_indices.hpp's.
+struct SensitivitySpec {
+  SensitivityMethod method = SensitivityMethod::none;
+  std::int64_t samples = 0;           // Sobol': N base rows; Morris: r trajectories
+  int levels = 4;                     // Morris: the grid's p levels
+  std::uint64_t seed = 0;
+  std::vector<std::string> outputs;   // numeric samples.csv columns, or "held"
+  std::int64_t bootstrap = 1000;      // resamples for the intervals
+  double confidence = 0.95;
+  std::vector<RandomInput> inputs;    // the dummy among them varies no setting
+  int dummy = -1;                     // its index, or -1
+  bool active() const { return method != SensitivityMethod::none; }
+  std::int64_t runs() const;          // N (d + 2) or r (d + 1)
+};
+
 struct StudyDesign {
   std::string name;                 // file stem, e.g. "spin_map"
   std::filesystem::path source;
@@ -88,11 +105,13 @@ struct StudyDesign {
   std::vector<RandomInput> random;
   EvaluationSpec evaluate;
   MapSpec maps;
+  SensitivitySpec sensitivity;
   std::vector<std::string> warnings;  // e.g. Sobol with R not a power of 2
 
   std::int64_t grid_points() const;
   std::int64_t sample_count() const { return grid_points() * replicates; }
-  // Column names of the varied inputs: the axes, then the random inputs.
+  // Column names of the varied inputs: the axes, then the random inputs (or the
+  // sensitivity inputs).
   std::vector<std::string> input_names() const;
 };
 
@@ -114,6 +133,12 @@ std::string toolkit_version();
 struct SampleInputs {
   std::int64_t index = 0, grid_point = 0, replicate = 0;
   std::vector<double> values;
+  // With [sensitivity]: where the sample sits in its design (sensitivity_design.hpp).
+  std::string sobol_block;             // "A", "B", or the input's name for AB_i
+  std::int64_t sobol_base = -1;        // the base row j
+  std::int64_t morris_trajectory = -1;
+  int morris_step = -1;
+  std::string morris_input;            // the input the step moved; empty at step 0
 };
 void sample_inputs(const StudyDesign& d, std::int64_t i, SampleInputs& out);
 

@@ -13,6 +13,7 @@
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/parallel_for.hpp"
+#include "softpinch/studies/sensitivity_results.hpp"
 #include "softpinch/studies/study_sample.hpp"
 #include "softpinch/stopwatch.hpp"
 
@@ -427,6 +428,10 @@ nlohmann::json stage_study_results(const StudyDesign& d, const fs::path& samples
   for (auto& [k, v] : run.items()) j[k] = v;
   j["statistics"] = statistics;
   out.add(dir / "study.json") << j.dump(2) << "\n";
+  if (d.sensitivity.active()) {  // sensitivity.json and .csv; the caller gets them too
+    statistics["sensitivity"] = sensitivity_results(d, samples);
+    stage_sensitivity_files(d, statistics["sensitivity"], dir, out);
+  }
   if (!d.axes.empty()) {
     io::AtomicFile& basin = out.add(dir / "basin.csv");
     std::string h = "grid_point";

@@ -159,7 +159,9 @@ StudyRunSummary finish_study(const StudyDesign& d, const StudyRunOptions& opt, S
 
 // study.json (RUN's fields, then the design, its hash and the statistics) and basin.csv of
 // a whole study's complete, sorted SAMPLES, staged into OUT as DIR/study.json and
-// DIR/basin.csv. Returns the statistics. Throws StudyError and OutputError.
+// DIR/basin.csv; a [sensitivity] design's sensitivity.json and .csv too. Returns the
+// statistics (with a sensitivity design's results under "sensitivity", which study.json
+// leaves to sensitivity.json). Throws StudyError and OutputError.
 nlohmann::json stage_study_results(const StudyDesign& d, const std::filesystem::path& samples,
                                    const std::filesystem::path& dir, nlohmann::json run, io::OutputSet& out);
 

@@ -136,6 +136,7 @@ SampleResult evaluate_sample(const StudyDesign& d, std::int64_t i, SampleWorkspa
     r.dY = fin.Y1 - fin.Y2;
     r.dZ = fin.Z1 - fin.Z2;
     r.M_hat = fin.M_hat;
+    r.M_hat_error = fin.M_hat - s.params.M;
     if (!d.evaluate.stability || (run.status != Status::held && d.evaluate.equilibrium == EquilibriumSource::simulation))
       return r;
 
@@ -198,7 +199,7 @@ std::string samples_csv_header(const StudyDesign& d) {
   std::string h = "sample";
   for (const auto& n : d.input_names()) h += "," + n;
   for (const SampleColumn& c : sample_columns())
-    if (d.evaluate.stability || !c.with_stability) h += "," + std::string(c.name);
+    if (has_sample_column(d, c)) h += "," + std::string(c.name);
   return h;
 }
 
@@ -206,7 +207,7 @@ std::string samples_csv_row(const StudyDesign& d, const SampleResult& r) {
   std::string out = std::to_string(r.inputs.index);
   for (double v : r.inputs.values) put_number(out, v);
   for (const SampleColumn& c : sample_columns()) {
-    if (c.with_stability && !d.evaluate.stability) continue;
+    if (!has_sample_column(d, c)) continue;
     switch (c.kind) {
       case ColumnKind::number: put_number(out, c.number(r)); break;
       case ColumnKind::text: put_text(out, c.text(r)); break;

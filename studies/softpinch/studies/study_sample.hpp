@@ -41,6 +41,7 @@ struct SampleResult {
   double t_stop = 0;
   SpinMetrics spin;
   double dx1 = 0, dx2 = 0, dY = 0, dZ = 0, M_hat = 0;  // at the end of the run
+  double M_hat_error = 0;           // M̂ − M at the end of the run
   double energy_identity_error = 0, max_constraint_residual = 0;
   StateVector<double> final_state = StateVector<double>::Zero();
   // With stability.

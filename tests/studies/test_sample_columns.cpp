@@ -63,13 +63,20 @@ TEST(SampleColumns, EachColumnHasExactlyOneWayToBeComputed) {
   EXPECT_EQ(find_sample_column("no_such_column"), nullptr);
 }
 
-TEST(SampleColumns, TheHeaderIsTheTableWithAndWithoutStability) {
-  for (bool stability : {false, true}) {
+TEST(SampleColumns, TheHeaderIsTheTableWithAndWithoutStabilityAndSensitivity) {
+  for (int k = 0; k < 6; ++k) {
+    const bool stability = k % 2 == 1;
+    const SensitivityMethod method = k < 2 ? SensitivityMethod::none : k < 4 ? SensitivityMethod::sobol
+                                                                             : SensitivityMethod::morris;
     StudyDesign d;
     d.evaluate.stability = stability;
+    d.sensitivity.method = method;
     std::string expected = "sample";
     for (const SampleColumn& c : sample_columns())
-      if (stability || !c.with_stability) expected += "," + std::string(c.name);
+      if ((stability || !c.with_stability) && (c.sensitivity == SensitivityMethod::none || c.sensitivity == method))
+        expected += "," + std::string(c.name);
+    EXPECT_EQ(expected.find("sobol_block") != std::string::npos, method == SensitivityMethod::sobol);
+    EXPECT_EQ(expected.find("morris_step") != std::string::npos, method == SensitivityMethod::morris);
     EXPECT_EQ(samples_csv_header(d), expected);
     // A row has a field for every column of the header.
     SampleResult r;

@@ -183,4 +183,17 @@ TEST(StudyMpi, WithoutMpirunTheCommandRunsAsOneProcess) {
   EXPECT_FALSE(read_json(dir / "study.json").contains("mpi"));
 }
 
+// A sensitivity study over two ranks: the rows, and the indices and intervals computed from
+// them on rank 0, are those of one process.
+TEST(StudyMpi, ASensitivityStudyOverTwoRanksEqualsOneProcess) {
+  const fs::path f = write_sensitivity_study("sens_ranks", 0.4);
+  const fs::path one = fresh_path("sens_one"), two = fresh_path("sens_two");
+  ASSERT_EQ(run_command(std::string(SOFTPINCH_EXE) + study_args(f, one, 2)).exit_code, 0);
+  const CommandResult b = run_command(mpirun(2) + SOFTPINCH_EXE + study_args(f, two, 1));
+  ASSERT_EQ(b.exit_code, 0) << b.out;
+  EXPECT_EQ(read_file(one / "samples.csv"), read_file(two / "samples.csv"));
+  EXPECT_EQ(read_file(one / "sensitivity.json"), read_file(two / "sensitivity.json"));
+  EXPECT_EQ(read_file(one / "sensitivity.csv"), read_file(two / "sensitivity.csv"));
+}
+
 }  // namespace

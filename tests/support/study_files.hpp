@@ -65,4 +65,20 @@ inline std::filesystem::path write_spin_kick_study(const std::string& name, cons
   return write_study(name, text.str());
 }
 
+// A small Sobol' sensitivity study: f_d, the tied tip stiffness, c_phi, the initial rotation
+// rot0_z (beyond about 0.03 rad no pose can be built) and a dummy, N = 8 base rows (56 runs)
+// of T_END s kicked into a spin.
+inline std::filesystem::path write_sensitivity_study(const std::string& name, double t_end) {
+  std::ostringstream text;
+  text << "# which settings decide a short kicked run\nscenario = \"paper\"\n[set]\nt_end = " << t_end
+       << "\nspin_rate0 = 5.0\n[sensitivity]\nmethod = \"sobol\"\nsamples = 8\nseed = 3\n"
+          "outputs = [\"held\", \"spin_rms_final\", \"M_hat_error\"]\nbootstrap = 200\n"
+          "[[sensitivity.input]]\nname = \"f_d\"\nlow = 0.8\nhigh = 1.2\n"
+          "[[sensitivity.input]]\nname = \"k1\"\ntied = [\"k2\"]\ndistribution = \"log-uniform\"\nlow = 2e5\nhigh = 4e5\n"
+          "[[sensitivity.input]]\nname = \"c_phi\"\ndistribution = \"log-uniform\"\nlow = 1e-4\nhigh = 1e-1\n"
+          "[[sensitivity.input]]\nname = \"rot0_z\"\nlow = -0.02\nhigh = 0.06\n"
+          "[[sensitivity.input]]\nname = \"noise\"\ndummy = true\n";
+  return write_study(name, text.str());
+}
+
 }  // namespace softpinch::test

@@ -1,0 +1,87 @@
+// `softpinch study` of a [sensitivity] design as a user meets it: the dry run's cost, the
+// refusals (exit 2, one line, nothing written), the run's indices and picture, --plot-only
+// recomputing them from the rows, and --sample replaying one run of the design.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+#include "study_files.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace softpinch::test;
+
+TEST(SensitivityCli, DryRunPrintsTheCostAndTheInputsAndWritesNothing) {
+  const fs::path f = write_sensitivity_study("sens_dry", 0.4);
+  const fs::path dir = fresh_path("sens_dry");
+  const CommandResult r = run("study " + f.string() + " --dry-run --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("56 runs = N (d + 2) = 8 base rows x (5 inputs + 2)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("input         k1 (= k2): log-uniform on (2e+05, 4e+05)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("noise: uniform on (0, 1) (dummy"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(SensitivityCli, BadFilesExitTwoWithOneLineAndWriteNothing) {
+  const fs::path good = write_sensitivity_study("sens_good", 0.4);
+  std::ifstream in(good);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  const std::pair<std::string, std::string> cases[] = {
+      {with("method = \"sobol\"", "method = \"efast\""), "method = \"efast\""},
+      {with("samples = 8", "samples = 1"), "samples = 1"},
+      {with("\"M_hat_error\"]", "\"failure\"]"), "\"failure\" is not a numeric column"},
+      {with("bootstrap = 200", "bootstrap = -5"), "bootstrap = -5"},
+      {with("bootstrap = 200", "confidence = 1.0"), "confidence = 1"},
+      {text + "[[sensitivity.input]]\nname = \"noise2\"\ndummy = true\n", "allowed is one dummy"},
+      {text + "[[sensitivity.input]]\nname = \"f_d\"\nlow = 0.9\nhigh = 1.0\n", "'f_d' is varied twice"},
+      {text + "[[axis]]\nname = \"M\"\nvalues = [0.04]\n", "[sensitivity] with [[axis]]"},
+  };
+  for (const auto& [body, message] : cases) {
+    const fs::path f = write_study("sens_bad_cli", body);
+    const fs::path dir = fresh_path("sens_bad_cli");
+    const CommandResult r = run("study " + f.string() + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_EQ(r.out.rfind("softpinch: error: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find(message), std::string::npos) << r.out << "\nwanted: " << message;
+    EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << r.out;  // one line
+    EXPECT_FALSE(fs::exists(dir)) << message;
+  }
+}
+
+TEST(SensitivityCli, RunPrintsTheIndicesAndPlotOnlyRecomputesThemFromTheRows) {
+  const fs::path f = write_sensitivity_study("sens_run", 0.4);
+  const fs::path dir = fresh_path("sens_run");
+  const CommandResult r = run("study " + f.string() + " --threads 2 --quiet --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("S_T           held of Sobol' (8 used): rot0_z"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dummy         noise"), std::string::npos) << r.out;
+  const std::string json = read_file(dir / "sensitivity.json"), csv = read_file(dir / "sensitivity.csv");
+  EXPECT_EQ(read_json(dir / "sensitivity.json")["outputs"]["held"]["inputs"]["noise"]["ST"], 0.0);
+  if (have_gnuplot()) {
+    EXPECT_TRUE(fs::exists(dir / "sensitivity.png"));
+    EXPECT_NE(read_file(dir / "sensitivity.gp").find("S_{Ti}, total"), std::string::npos);
+  }
+  fs::remove(dir / "sensitivity.json");
+  fs::remove(dir / "sensitivity.csv");
+  const CommandResult p = run("study " + f.string() + " --plot-only --out " + dir.string());
+  ASSERT_EQ(p.exit_code, 0) << p.out;
+  EXPECT_EQ(read_file(dir / "sensitivity.json"), json);
+  EXPECT_EQ(read_file(dir / "sensitivity.csv"), csv);
+
+  // Sample 9 is AB_f_d of base row 1: its row says so, and it replays as a simulate run.
+  const CommandResult s = run("study " + f.string() + " --sample 9 --no-plot --out " + dir.string());
+  ASSERT_EQ(s.exit_code, 0) << s.out;
+  EXPECT_NE(s.out.find(",f_d,1,\n"), std::string::npos) << s.out;  // sobol_block, sobol_base, no error
+  EXPECT_TRUE(fs::exists(dir / "sample_9" / "summary.json"));
+}
+
+}  // namespace

@@ -63,7 +63,7 @@ void print_sensitivity(const studies::StudyDesign& d, const std::filesystem::pat
     std::printf("  %-13s %s of %s (%lld used): %s\n", sobol ? "S_T" : "mu*", output.c_str(),
                 sobol ? "Sobol'" : "Morris", static_cast<long long>(r["n_used"].get<long long>()), line.c_str());
   }
-  if (!s["dummy"].is_null()) std::printf("  dummy         %s (its index is the estimator's noise floor)\n",
+  if (!s["dummy"].is_null()) std::printf("  dummy         %s: varies no setting, so its runs repeat others and its indices are 0\n",
                                          s["dummy"].get<std::string>().c_str());
   std::printf("  wrote         %s, %s\n", (dir / "sensitivity.json").string().c_str(),
               (dir / "sensitivity.csv").string().c_str());

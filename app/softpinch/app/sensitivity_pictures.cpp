@@ -96,6 +96,19 @@ void morris_panel(std::ostringstream& gp, const studies::StudyDesign& d, const s
                   const nlohmann::json& r, int panel) {
   const auto& inputs = d.sensitivity.inputs;
   const std::string block = "$morris" + std::to_string(panel);
+  // The ranges from the points that have both numbers (with none, an empty panel says so).
+  double x_hi = 0, y_hi = 0;
+  bool any = false;
+  for (const auto& in : inputs) {
+    const nlohmann::json& x = r["inputs"][in.name];
+    const double m = value_of(x["mu_star"]), hi = value_of(x["mu_star_ci"][1]), sd = value_of(x["sigma"]);
+    if (!std::isfinite(m) || !std::isfinite(sd)) continue;
+    any = true;
+    x_hi = std::max({x_hi, m, std::isfinite(hi) ? hi : m});
+    y_hi = std::max(y_hi, sd);
+  }
+  if (!(x_hi > 0)) x_hi = 1;
+  if (!(y_hi > 0)) y_hi = 1;
   gp << block << " << EOD\n";
   for (size_t k = 0; k < inputs.size(); ++k) {
     const nlohmann::json& x = r["inputs"][inputs[k].name];
@@ -107,12 +120,16 @@ void morris_panel(std::ostringstream& gp, const studies::StudyDesign& d, const s
   gp << "set title " << io::gnuplot_quoted(output_label(output) + ": " + std::to_string(r["n_used"].get<std::int64_t>()) +
                                            " of " + std::to_string(d.sensitivity.samples) + " trajectories used")
      << " noenhanced\n"
-     << "set xlabel 'μ* (mean |elementary effect|, per unit of the input's range)'\nset ylabel 'σ'\n"
-     << "set grid\nset key top left\nset xrange [0:*]\nset yrange [0:*]\nset xtics norotate\n"
+     << "set xlabel " << io::gnuplot_quoted("μ* (mean |elementary effect|, per unit of the input's range)")
+     << " noenhanced\nset ylabel 'σ'\n"
+     << "set grid\nset key bottom right\nset xtics norotate\n"
+     << "set xrange [0:" << cell(1.25 * x_hi) << "]\nset yrange [0:" << cell(1.15 * y_hi) << "]\n"
+     << (any ? "" : "set label 1 'fewer than two trajectories with every value: no sigma' at graph 0.5, 0.5 center\n")
      << "plot " << block << " using 3:6:4:5 with xerrorbars pt 7 ps 1.2 lc rgb '#1b9e77' title "
      << io::gnuplot_quoted("input, with its μ* interval") << ", \\\n"
      << "  " << block << " using ($7 > 0 ? $3 : NaN):6 with points pt 7 ps 1.6 lc rgb 'red' title 'the dummy', \\\n"
-     << "  " << block << " using 3:6:2 with labels offset char 1,0.6 left noenhanced notitle\n";
+     << "  " << block << " using 3:6:2 with labels offset char 1,0.6 left noenhanced notitle\n"
+     << "unset label 1\n";
 }
 
 }  // namespace

@@ -7,7 +7,9 @@
 //   one axis the metric against the axis and, with random inputs, the basin fraction with
 //   its interval;
 // - basin.png: with random inputs and two axes, the fraction held (and stable) per cell;
-// - scatter.png: with random inputs, the samples over two inputs, coloured by outcome.
+// - scatter.png: with random inputs, the samples over two inputs, coloured by outcome;
+// - a [sensitivity] study's sensitivity.json, sensitivity.csv (recomputed from the rows) and
+//   sensitivity.png (sensitivity_pictures.hpp).
 // Drawn with gnuplot; without it the scripts stay for the user to run, and an earlier
 // picture of the same name is removed so a folder never shows a stale map.
 #pragma once

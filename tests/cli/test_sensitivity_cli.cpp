@@ -1,9 +1,15 @@
 // `softpinch study` of a [sensitivity] design as a user meets it: the dry run's cost, the
 // refusals (exit 2, one line, nothing written), the run's indices and picture, --plot-only
-// recomputing them from the rows, and --sample replaying one run of the design.
+// recomputing them from the rows, --sample replaying one run of the design, and a run
+// killed (SIGKILL) and run again.
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <gtest/gtest.h>
 
@@ -82,6 +88,31 @@ TEST(SensitivityCli, RunPrintsTheIndicesAndPlotOnlyRecomputesThemFromTheRows) {
   ASSERT_EQ(s.exit_code, 0) << s.out;
   EXPECT_NE(s.out.find(",f_d,1,\n"), std::string::npos) << s.out;  // sobol_block, sobol_base, no error
   EXPECT_TRUE(fs::exists(dir / "sample_9" / "summary.json"));
+}
+
+TEST(SensitivityCli, AKilledSensitivityStudyResumesToTheSameIndices) {
+  const fs::path f = write_sensitivity_study("sens_kill", 3.0, 64);  // 448 runs of up to 3 s: seconds on one thread
+  const fs::path whole = fresh_path("sens_whole"), killed = fresh_path("sens_killed");
+  ASSERT_EQ(run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + whole.string()).exit_code, 0);
+  const pid_t pid = start_command(std::string(SOFTPINCH_EXE) + " study '" + f.string() +
+                                      "' --threads 1 --quiet --no-plot --out '" + killed.string() + "'",
+                                  killed.parent_path() / "sens_killed.log");
+  ASSERT_GT(pid, 0);
+  for (int k = 0; k < 1000 && data_rows(killed / "samples.csv") < 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the study ended before it could be killed; make it longer";
+  EXPECT_FALSE(fs::exists(killed / "sensitivity.json"));
+  const long rows_at_kill = data_rows(killed / "samples.csv");
+  EXPECT_GT(rows_at_kill, 0);
+  EXPECT_LT(rows_at_kill, 448);
+  const CommandResult again = run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + killed.string());
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_NE(again.out.find(std::to_string(rows_at_kill) + " found finished"), std::string::npos) << again.out;
+  EXPECT_EQ(read_file(killed / "samples.csv"), read_file(whole / "samples.csv"));
+  EXPECT_EQ(read_file(killed / "sensitivity.json"), read_file(whole / "sensitivity.json"));
 }
 
 }  // namespace

@@ -134,6 +134,14 @@ TEST(SensitivityStudy, TheDesignIsNTimesDPlusTwoRunsWithABAndABi) {
   EXPECT_NE(words.find("noise: uniform on (0, 1) (dummy"), std::string::npos) << words;
   EXPECT_EQ(design_json(d)["sensitivity"]["method"], "sobol");
   EXPECT_EQ(d.warnings.size(), 0u);  // 8 is a power of 2
+  // The hash names the rows: what is estimated from them does not change it, the seed does.
+  std::string more = sobol_study();
+  more.replace(more.find("bootstrap = 100"), 15, "bootstrap = 500\nconfidence = 0.9");
+  more.replace(more.find("\"M_hat_error\"]"), 14, "\"t_stop\"]");
+  EXPECT_EQ(design_hash(load_study(write_study("sens_more", more).string())), design_hash(d));
+  std::string seed = sobol_study();
+  seed.replace(seed.find("seed = 3"), 8, "seed = 4");
+  EXPECT_NE(design_hash(load_study(write_study("sens_seed", seed).string())), design_hash(d));
 }
 
 TEST(SensitivityStudy, MorrisTrajectoriesAreRTimesDPlusOneRunsOnTheGrid) {

@@ -66,12 +66,12 @@ inline std::filesystem::path write_spin_kick_study(const std::string& name, cons
 }
 
 // A small Sobol' sensitivity study: f_d, the tied tip stiffness, c_phi, the initial rotation
-// rot0_z (beyond about 0.03 rad no pose can be built) and a dummy, N = 8 base rows (56 runs)
+// rot0_z (beyond about 0.03 rad no pose can be built) and a dummy, N = BASE_ROWS (7 N runs)
 // of T_END s kicked into a spin.
-inline std::filesystem::path write_sensitivity_study(const std::string& name, double t_end) {
+inline std::filesystem::path write_sensitivity_study(const std::string& name, double t_end, int base_rows = 8) {
   std::ostringstream text;
   text << "# which settings decide a short kicked run\nscenario = \"paper\"\n[set]\nt_end = " << t_end
-       << "\nspin_rate0 = 5.0\n[sensitivity]\nmethod = \"sobol\"\nsamples = 8\nseed = 3\n"
+       << "\nspin_rate0 = 5.0\n[sensitivity]\nmethod = \"sobol\"\nsamples = " << base_rows << "\nseed = 3\n"
           "outputs = [\"held\", \"spin_rms_final\", \"M_hat_error\"]\nbootstrap = 200\n"
           "[[sensitivity.input]]\nname = \"f_d\"\nlow = 0.8\nhigh = 1.2\n"
           "[[sensitivity.input]]\nname = \"k1\"\ntied = [\"k2\"]\ndistribution = \"log-uniform\"\nlow = 2e5\nhigh = 4e5\n"

@@ -1,5 +1,6 @@
 #include "softpinch/studies/sensitivity_design.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>

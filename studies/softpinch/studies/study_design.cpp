@@ -704,6 +704,10 @@ nlohmann::json design_json(const StudyDesign& d) {
 std::string design_hash(const StudyDesign& d) {
   nlohmann::json j = design_json(d);
   j.erase("study");  // a renamed copy of the same design is the same study
+  // What is estimated from the rows is not what makes them: more resamples, another
+  // confidence or other outputs reuse the rows (--plot-only recomputes).
+  if (j.contains("sensitivity"))
+    for (const char* key : {"outputs", "bootstrap", "confidence"}) j["sensitivity"].erase(key);
   const std::string text = j.dump() + "\nsoftpinch " + toolkit_version();
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : text) {

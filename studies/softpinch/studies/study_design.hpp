@@ -124,7 +124,9 @@ std::filesystem::path study_directory();
 StudyDesign load_study(const std::string& name_or_path, const std::vector<std::string>& sets = {});
 
 // The resolved design as JSON (every number, the base scenario's every setting); its hash
-// identifies a study's results: FNV-1a 64 of its compact text and the toolkit's version.
+// identifies a study's results: FNV-1a 64 of its compact text and the toolkit's version
+// (without a sensitivity design's outputs, bootstrap and confidence, which the rows do not
+// depend on).
 nlohmann::json design_json(const StudyDesign& d);
 std::string design_hash(const StudyDesign& d);
 std::string toolkit_version();

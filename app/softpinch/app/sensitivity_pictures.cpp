@@ -88,7 +88,7 @@ void sobol_panel(std::ostringstream& gp, const studies::StudyDesign& d, const st
      << io::gnuplot_quoted(io::format_number(100 * d.sensitivity.confidence) + " % bootstrap interval");
   if (std::isfinite(dummy_level))
     gp << ", \\\n  " << cell(dummy_level) << " with lines dt 2 lw 2 lc rgb '#7570b3' title "
-       << io::gnuplot_quoted("the dummy's S_{Ti} (upper end): noise floor");
+       << io::gnuplot_quoted("the dummy's S_{Ti} (its interval's upper end)");
   gp << "\n";
 }
 

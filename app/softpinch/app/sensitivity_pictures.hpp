@@ -1,8 +1,8 @@
 // The pictures of a [sensitivity] study (docs/studies.md, "Sensitivity analysis"), drawn
 // from its results (studies/sensitivity_results.hpp):
 // - Sobol': per output a panel of bars, S_i and S_Ti with their interval whiskers, the
-//   inputs sorted by S_Ti, the dummy's S_Ti (its upper interval end) marked as the level
-//   below which an index is the estimator's noise;
+//   inputs sorted by S_Ti, the dummy's S_Ti (its interval's upper end) marked as a level
+//   (0 for a deterministic model: its runs repeat others, docs/studies.md);
 // - Morris: per output μ* against σ, each input labelled, μ* with its interval, the dummy
 //   in red.
 // Both are DIR/sensitivity.png with its script DIR/sensitivity.gp (the data inline).

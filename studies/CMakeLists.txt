@@ -12,6 +12,10 @@ softpinch_add_library(studies SOURCES
   softpinch/studies/study_merge.cpp
   softpinch/studies/sampling.cpp
   softpinch/studies/statistics.cpp
+  softpinch/studies/sensitivity_design.cpp
+  softpinch/studies/sensitivity_indices.cpp
+  softpinch/studies/sensitivity_study.cpp
+  softpinch/studies/sensitivity_results.cpp
   EXCLUDE "study_mpi.hpp")
 target_link_libraries(softpinch_studies PUBLIC softpinch::io softpinch::analysis PRIVATE tomlplusplus::tomlplusplus)
 # The studies' parallel loop (parallel_for.hpp); without OpenMP it runs on std::thread.
@@ -62,4 +66,4 @@ else()
 endif()
 
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/scenarios)
-install(FILES spin_map.toml stiffness_damping_map.toml pose_basin.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)
+install(FILES spin_map.toml stiffness_damping_map.toml pose_basin.toml grasp_sensitivity.toml grasp_screening.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)

@@ -10,6 +10,7 @@ softpinch_add_library(studies SOURCES
   softpinch/studies/study_map_data.cpp
   softpinch/studies/study_run.cpp
   softpinch/studies/study_merge.cpp
+  softpinch/studies/study_checks.cpp
   softpinch/studies/sampling.cpp
   softpinch/studies/statistics.cpp
   EXCLUDE "study_mpi.hpp")

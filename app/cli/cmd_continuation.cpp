@@ -66,19 +66,20 @@ int run_continuation_command(const ContinuationArgs& a) {
   const app::ContinuationResult& result = r.result;
   using app::ContinuationStatus;
   if (result.status == ContinuationStatus::setting_not_in_balance) {
-    std::fprintf(stderr, "softpinch: --param %s: %s; nothing written\n", io::shown(a.text.param).c_str(),
+    std::fprintf(stderr, "softpinch: error: --param %s: %s; nothing written\n", io::shown(a.text.param).c_str(),
                  result.message.c_str());
     return io::kExitBadInput;
   }
   if (result.status == ContinuationStatus::start_not_physical) {
-    std::fprintf(stderr, "softpinch: %s; nothing written\n", result.message.c_str());
+    std::fprintf(stderr, "softpinch: error: %s; nothing written\n", result.message.c_str());
     return io::kExitBadInput;
   }
   if (result.status != ContinuationStatus::done) {
     std::fprintf(stderr, "softpinch: not converged: %s; nothing written\n", result.message.c_str());
     return io::kExitNotConverged;
   }
-  print_report(req, r);
+  const bool done = r.files.json_non_finite.empty() && r.files.csv_non_finite == 0 && !r.ended_early();
+  if (!a.quiet || !done) print_report(req, r);  // --quiet: nothing on success
   if (!r.files.json_non_finite.empty() || r.files.csv_non_finite > 0) {
     std::fprintf(stderr, "softpinch: not converged: non-finite numbers in the outputs, written as nan/inf\n");
     return io::kExitNotConverged;
@@ -128,7 +129,7 @@ Command add_continuation_command(CLI::App& app) {
       ->type_name("STUDY_DIR");
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw the bifurcation picture");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
   return {sub, [args] { return run_continuation_command(*args); }};
 }
 

@@ -85,13 +85,14 @@ int run_equilibrium(const EquilibriumArgs& a) {
                  e.what());
     return e.integration_failed ? io::kExitIntegrationFailed : io::kExitNotConverged;
   }
-  print_report(req.scenario, r);
+  const bool done = r.non_finite.empty() && r.equilibrium.converged;
+  if (!a.quiet || !done) print_report(req.scenario, r);  // --quiet: nothing on success
   if (!r.non_finite.empty()) {
     std::fprintf(stderr, "softpinch: not converged: non-finite numbers in equilibrium.json (%s%s), written as "
                  "nan/inf and listed under non_finite\n", r.non_finite.front().c_str(), r.non_finite.size() > 1 ? ", ..." : "");
     return io::kExitNotConverged;
   }
-  return r.equilibrium.converged ? io::kExitDone : io::kExitNotConverged;
+  return done ? io::kExitDone : io::kExitNotConverged;
 }
 
 }  // namespace
@@ -110,7 +111,7 @@ Command add_equilibrium_command(CLI::App& app) {
                   "compare with the polished end of a T-second simulation, and check the paper's dP + W along it")
       ->type_name("T");
   add_out_option(sub, args->out);
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
   add_limit_options(sub, args->limits, false);
   return {sub, [args] { return run_equilibrium(*args); }};
 }

@@ -50,11 +50,13 @@ void print_summary(const io::Scenario& s, const app::SimulateReport& report) {
 
 }  // namespace
 
-int finish_simulate_run(const io::Scenario& s, const app::SimulateReport& report, bool view) {
-  print_summary(s, report);
+int finish_simulate_run(const io::Scenario& s, const app::SimulateReport& report, bool view, bool quiet) {
+  // --quiet: nothing on stdout when the run succeeds.
+  const bool print = !quiet || !report.failure.empty();
+  if (print) print_summary(s, report);
   if (view) {
     const app::ViewResult v = app::write_view(report.dir);
-    std::printf("  view          %s\n", v.file.string().c_str());
+    if (print) std::printf("  view          %s\n", v.file.string().c_str());
   }
   if (!report.failure.empty()) {
     std::fprintf(stderr, "softpinch: %s\n", report.failure.c_str());
@@ -71,7 +73,7 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("--dt-out", args->dt_out, "trajectory sample spacing S [s] (default 0.002)")->type_name("S");
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw transients.png");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
   sub->add_flag("--view", args->view, "also write DIR/view.html, the run in 3-D (as softpinch view DIR)");
   add_limit_options(sub, args->limits, true);
   return {sub, [args] {
@@ -80,7 +82,7 @@ Command add_simulate_command(CLI::App& app) {
                                                           args->dt_out, resolve_limits(args->limits));
             const app::SimulateReport report = app::simulate_into(s, output_directory(args->out, s),
                                                                   {!args->no_plot, args->view, args->quiet});
-            return finish_simulate_run(s, report, args->view);
+            return finish_simulate_run(s, report, args->view, args->quiet);
           }};
 }
 

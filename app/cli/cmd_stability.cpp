@@ -94,7 +94,9 @@ int run_stability(const StabilityArgs& a) {
                  r.equilibrium.message.c_str());
     return io::kExitNotConverged;
   }
-  print_result(req.scenario, req, r);
+  const bool done = r.json_non_finite.empty() && r.sweep_non_finite == 0 &&
+                    !(r.hopf && r.hopf->status == analysis::HopfStatus::failed);
+  if (!a.quiet || !done) print_result(req.scenario, req, r);  // --quiet: nothing on success
   if (!r.json_non_finite.empty() || r.sweep_non_finite > 0) {
     std::string where;
     if (!r.json_non_finite.empty())
@@ -134,7 +136,7 @@ Command add_stability_command(CLI::App& app) {
       ->type_name("NAME");
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw the sweep picture");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr");
+  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
   return {sub, [args] { return run_stability(*args); }};
 }
 

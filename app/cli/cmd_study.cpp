@@ -12,6 +12,11 @@
 #include "softpinch/io/exit_codes.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
+#include "softpinch/io/number_format.hpp"
+#include "softpinch/io/run_limits.hpp"
+#include "softpinch/app/view.hpp"
+#include "softpinch/studies/study_checks.hpp"
 #include "softpinch/app/study_maps.hpp"
 #include "softpinch/app/study_replay.hpp"
 #include "softpinch/studies/study_mpi.hpp"
@@ -26,12 +31,51 @@ struct StudyArgs {
   std::string file;
   std::vector<std::string> sets;
   std::string out;
-  int threads = 0;
-  long long sample = -1;
+  std::string threads, sample, master_threads;  // whole numbers, checked by parse_whole_option
+  std::string max_samples, max_steps;           // the limits of study_checks.hpp, raised
   bool fresh = false, dry_run = false, quiet = false, plot_only = false, no_plot = false, view = false;
-  std::string shard;       // --shard I/N
-  int master_threads = -1;  // --master-threads (MPI rank 0)
+  std::string shard;  // --shard I/N
+  bool shard_given = false;
 };
+
+// The options, checked together: a combination in which one would be accepted and ignored
+// is refused, naming both.
+struct StudyChoice {
+  int threads = 0, master_threads = -1;
+  long long sample = -1;
+  studies::StudyShard shard;
+  studies::StudyLimits limits;
+};
+
+StudyChoice check_study_options(const StudyArgs& a) {
+  StudyChoice c;
+  if (!a.threads.empty()) c.threads = static_cast<int>(io::parse_whole_option("--threads", a.threads, 1, 4096));
+  if (!a.master_threads.empty())
+    c.master_threads = static_cast<int>(io::parse_whole_option("--master-threads", a.master_threads, 0, 4096));
+  if (!a.sample.empty()) c.sample = io::parse_whole_option("--sample", a.sample, 0, 999999999);
+  if (a.shard_given) c.shard = studies::parse_shard(a.shard);
+  if (!a.max_samples.empty()) c.limits.max_samples = io::parse_limit("--max-samples", a.max_samples);
+  if (!a.max_steps.empty()) c.limits.max_steps = io::parse_limit("--max-steps", a.max_steps);
+  const bool sample = c.sample >= 0;
+  auto refuse = [](const std::string& what, const std::string& why) {
+    throw studies::StudyError(what + ": " + why + " (softpinch study --help)");
+  };
+  if (a.view && !sample) refuse("--view", "it views a replayed sample; it needs --sample I");
+  if (sample) {
+    for (const auto& [given, flag] : {std::pair{a.fresh, "--fresh"}, {a.plot_only, "--plot-only"},
+                                      {a.shard_given, "--shard"}, {!a.threads.empty(), "--threads"},
+                                      {!a.master_threads.empty(), "--master-threads"}})
+      if (given) refuse(std::string("--sample ") + a.sample + " with " + flag, "a replay is one simulate run; remove " + std::string(flag));
+  }
+  if (a.plot_only) {
+    for (const auto& [given, flag] : {std::pair{a.fresh, "--fresh"}, {a.no_plot, "--no-plot"},
+                                      {!a.threads.empty(), "--threads"}, {!a.master_threads.empty(), "--master-threads"}})
+      if (given) refuse(std::string("--plot-only with ") + flag, "redrawing runs no sample; remove " + std::string(flag));
+    if (!c.shard.whole())
+      refuse("--plot-only --shard " + a.shard, "a shard has no maps; merge the shards (softpinch study merge) and draw those");
+  }
+  return c;
+}
 
 std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
   std::string s;
@@ -39,18 +83,58 @@ std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
   return s;
 }
 
-int run_replay(const studies::StudyDesign& d, const StudyArgs& a, const std::filesystem::path& dir) {
-  const app::SampleReplay replay = app::replay_sample(d, a.sample, dir, {!a.no_plot, a.view, a.quiet});
+int run_replay(const studies::StudyDesign& d, const StudyArgs& a, long long sample, const std::filesystem::path& dir) {
+  const app::SampleReplay replay = app::replay_sample(d, sample, dir, {!a.no_plot, a.view, a.quiet});
   const studies::SampleResult& r = replay.sample;
-  std::printf("softpinch study %s  sample %lld\n", d.name.c_str(), a.sample);
-  const auto names = d.input_names();
-  for (size_t k = 0; k < names.size(); ++k) std::printf("  %-13s %.17g\n", names[k].c_str(), r.inputs.values[k]);
-  std::printf("  row           %s", replay.row.c_str());
   if (!replay.run) {
-    std::fprintf(stderr, "softpinch: sample %lld has no run to replay: %s\n", a.sample, r.error.c_str());
+    std::fprintf(stderr, "softpinch: error: sample %lld has no run to replay: %s\n", sample, r.error.c_str());
     return r.failure == studies::SampleFailure::integration_failed ? io::kExitIntegrationFailed : io::kExitBadInput;
   }
-  return finish_simulate_run(replay.scenario, *replay.run, a.view);
+  if (!a.quiet || !replay.run->failure.empty()) {
+    std::printf("softpinch study %s  sample %lld\n", d.name.c_str(), sample);
+    const auto names = d.input_names();
+    for (size_t k = 0; k < names.size(); ++k) std::printf("  %-13s %.17g\n", names[k].c_str(), r.inputs.values[k]);
+    std::printf("  row           %s", replay.row.c_str());
+  }
+  return finish_simulate_run(replay.scenario, *replay.run, a.view, a.quiet);
+}
+
+// What the real run would do, its refusals included (they throw as the run's would).
+int run_dry(const studies::StudyDesign& d, const StudyArgs& a, const StudyChoice& c, const std::filesystem::path& dir) {
+  std::string plan;
+  if (c.sample >= 0) {
+    if (c.sample >= d.sample_count())
+      throw studies::StudyError("--sample " + a.sample + ": allowed is 0 to " + std::to_string(d.sample_count() - 1));
+    studies::check_study_folder(d, dir, false);
+    const std::filesystem::path replay = dir / ("sample_" + std::to_string(c.sample));
+    if (const auto why = io::output_folder_refusal(replay)) throw io::OutputError(*why);
+    plan = "would replay sample " + a.sample + " into " + replay.string();
+  } else if (a.plot_only) {
+    studies::check_study_folder(d, dir, true);
+    if (const auto why = io::output_folder_refusal(dir)) throw io::OutputError(*why);
+    plan = "would redraw the maps from " + (dir / "samples.csv").string();
+  } else {
+    studies::check_study_cost(d, c.limits);
+    studies::StudyRunOptions opt;
+    opt.dir = dir;
+    opt.fresh = a.fresh;
+    opt.shard = c.shard;
+    const studies::StudyFolderState st = studies::check_study_directory(d, opt);
+    const std::string n = std::to_string(st.total) + " sample" + (st.total == 1 ? "" : "s");
+    const std::string part = c.shard.whole() ? "" : " (shard " + c.shard.text() + ")";
+    if (a.fresh && std::filesystem::exists(dir / "design.json"))
+      plan = "would discard the earlier results in " + dir.string() + " and evaluate " + n + part;
+    else if (!st.started)
+      plan = "would evaluate " + n + part + " into " + (dir / "samples.csv").string();
+    else if (st.finished == st.total)
+      plan = "would find all " + n + part + " finished in " + (dir / "samples.csv").string() +
+             " and write the results again";
+    else
+      plan = "would continue " + (dir / "samples.csv").string() + ": " + std::to_string(st.finished) + " of " + n +
+             part + " finished, " + std::to_string(st.total - st.finished) + " to evaluate";
+  }
+  std::printf("%s  %s\n", studies::describe_design(d).c_str(), plan.c_str());
+  return io::kExitDone;
 }
 
 int run_study_command(const StudyArgs& a) {
@@ -58,23 +142,19 @@ int run_study_command(const StudyArgs& a) {
   if (a.file.empty())
     throw studies::StudyError("a study is required: softpinch study FILE [options], or softpinch study merge DIR_1 ... "
                               "DIR_N --out DIR (softpinch study --help)");
+  const StudyChoice c = check_study_options(a);
   const studies::MpiLaunch launch = studies::mpi_launch_from_environment();
   // Under mpirun, only rank 0 prints a dry run, replays or redraws.
-  if (launch.rank > 0 && (a.dry_run || a.sample >= 0 || a.plot_only)) return io::kExitDone;
+  if (launch.rank > 0 && (a.dry_run || c.sample >= 0 || a.plot_only)) return io::kExitDone;
   const studies::StudyDesign d = studies::load_study(a.file, a.sets);
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / d.name : std::filesystem::path(a.out);
   for (const auto& w : d.warnings) std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str());
-  if (a.dry_run) {
-    std::printf("%s  would write %s\n", studies::describe_design(d).c_str(), (dir / "samples.csv").string().c_str());
-    return io::kExitDone;
-  }
-  if (a.sample >= 0) return run_replay(d, a, dir);
-  const studies::StudyShard shard = a.shard.empty() ? studies::StudyShard{} : studies::parse_shard(a.shard);
-  if (a.plot_only && !shard.whole())
-    throw studies::StudyError("--plot-only --shard " + a.shard + ": a shard has no maps; merge the shards (softpinch "
-                              "study merge) and draw those");
+  if (a.dry_run) return run_dry(d, a, c, dir);
+  if (c.sample >= 0) return run_replay(d, a, c.sample, dir);
+  const studies::StudyShard& shard = c.shard;
   if (a.plot_only) {
     const app::StudyMaps maps = app::write_study_maps(d, dir, true);
+    if (a.quiet) return io::kExitDone;
     std::printf("softpinch study %s  maps redrawn from %s\n", d.name.c_str(), (dir / "samples.csv").string().c_str());
     print_maps(maps);
     return io::kExitDone;
@@ -82,11 +162,12 @@ int run_study_command(const StudyArgs& a) {
 
   studies::StudyRunOptions opt;
   opt.dir = dir;
-  opt.threads = a.threads;
+  opt.threads = c.threads;
   opt.fresh = a.fresh;
   opt.shard = shard;
   opt.sets = a.sets;
-  opt.master_threads = a.master_threads;
+  opt.master_threads = c.master_threads;
+  opt.limits = c.limits;
   const bool tty = isatty(fileno(stderr));
   if (!a.quiet) {
     opt.progress_seconds = tty ? 0.5 : 10.0;
@@ -131,6 +212,10 @@ int run_study_command(const StudyArgs& a) {
     }
     return io::kExitInterrupted;
   }
+  if (a.quiet) {  // nothing printed on success; the maps are still drawn
+    if (shard.whole() && !a.no_plot) app::write_study_maps(d, dir, true);
+    return io::kExitDone;
+  }
   const auto& st = sum.statistics;
   std::printf("softpinch study %s  (%s), design %s%s\n", d.name.c_str(), d.source.string().c_str(),
               studies::design_hash(d).c_str(), shard.whole() ? "" : (", shard " + shard.text()).c_str());
@@ -165,21 +250,31 @@ Command add_study_command(CLI::App& app) {
       ->type_name("NAME=VALUE")
       ->allow_extra_args(false);
   sub->add_option("--out", args->out, "output folder (default out/STUDY)")->type_name("DIR");
-  sub->add_option("--threads", args->threads, "threads (default: every core)")->check(CLI::Range(1, 4096));
-  sub->add_flag("--fresh", args->fresh, "discard DIR's earlier results and start over");
-  sub->add_flag("--dry-run", args->dry_run, "print the resolved design and write nothing");
+  sub->add_option("--threads", args->threads, "threads, a whole number from 1 to 4096 (default: every core)")
+      ->type_name("N");
+  sub->add_flag("--fresh", args->fresh, "discard DIR's earlier results (every file of the earlier run) and start over");
+  sub->add_flag("--dry-run", args->dry_run,
+                "print the resolved design and what the run would do (start, continue, or the refusal), writing nothing");
   sub->add_option("--sample", args->sample, "replay sample I as a simulate run into DIR/sample_I (trajectory, summary, picture) and print its row")
-      ->type_name("I")
-      ->check(CLI::NonNegativeNumber);
+      ->type_name("I");
   sub->add_flag("--view", args->view, "with --sample: also write the replay's view.html (the run in 3-D)");
   sub->add_flag("--plot-only", args->plot_only, "redraw the maps from DIR's finished results");
   sub->add_flag("--no-plot", args->no_plot, "do not draw the maps");
-  sub->add_flag("--quiet", args->quiet, "no progress lines");
+  sub->add_flag("--quiet", args->quiet, "no progress lines, and nothing printed on success");
   sub->add_option("--shard", args->shard, "run shard I of N only: the samples i with i mod N = I-1 (job arrays)")
-      ->type_name("I/N");
+      ->type_name("I/N")
+      ->each([args](const std::string&) { args->shard_given = true; });
+  const studies::StudyLimits limits;
+  sub->add_option("--max-samples", args->max_samples,
+                  "refuse designs of more samples than N (default " + io::format_number(limits.max_samples) + ")")
+      ->type_name("N");
+  sub->add_option("--max-steps", args->max_steps,
+                  "refuse designs whose sample runs need more integration steps than N each (default " +
+                      io::format_number(limits.max_steps) + ")")
+      ->type_name("N");
   sub->add_option("--master-threads", args->master_threads,
-                  "under mpirun: rank 0's evaluating threads (default --threads; 0: rank 0 only hands out work)")
-      ->check(CLI::Range(0, 4096));
+                  "under mpirun: rank 0's evaluating threads, 0 to 4096 (default --threads; 0: rank 0 only hands out work)")
+      ->type_name("N");
   const Command merge = add_study_merge_command(sub);
   return {sub, [args, merge] { return merge.app->parsed() ? merge.run() : run_study_command(*args); }};
 }

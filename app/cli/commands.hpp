@@ -45,7 +45,7 @@ CLI::Option* add_solver_option(CLI::App* sub, std::string& solver, const std::st
 
 // --out DIR, or out/SCENARIO when it is not given.
 std::filesystem::path output_directory(const std::string& out_option, const io::Scenario& s);
-// Adds --out DIR; an empty DIR (--out "") is a parse error.
+// Adds --out DIR (an empty DIR, --out "", is refused with every empty option in main.cpp).
 CLI::Option* add_out_option(CLI::App* sub, std::string& out);
 
 // --max-rows N and --max-steps N: the limits of run_limits.hpp, raised by the user.
@@ -56,9 +56,9 @@ void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows);
 io::RunLimits resolve_limits(const LimitArgs& args);
 
 // The report of a finished simulate run on stdout, then its view.html when VIEW (written
-// after the report, as `softpinch view DIR` would); returns the exit code. Shared by
-// `simulate` and `study --sample I`.
-int finish_simulate_run(const io::Scenario& s, const app::SimulateReport& report, bool view);
+// after the report, as `softpinch view DIR` would); returns the exit code. QUIET: the report
+// only when the run failed. Shared by `simulate` and `study --sample I`.
+int finish_simulate_run(const io::Scenario& s, const app::SimulateReport& report, bool view, bool quiet);
 
 Command add_simulate_command(CLI::App& app);
 Command add_desired_compression_command(CLI::App& app);

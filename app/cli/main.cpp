@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "commands.hpp"
@@ -13,6 +14,7 @@
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/studies/study_mpi.hpp"
 
 namespace {
 
@@ -23,8 +25,38 @@ constexpr const char* kExitCodeHelp =
     "where); 130 interrupted by SIGINT or SIGTERM (earlier outputs kept).";
 
 int bad_input(const std::string& what) {
-  std::fprintf(stderr, "softpinch: error: %s\n", what.c_str());
+  // Under mpirun every rank reads the same input and meets the same error: rank 0 says it.
+  static const bool other_rank = softpinch::studies::mpi_launch_from_environment().rank > 0;
+  if (!other_rank) std::fprintf(stderr, "softpinch: error: %s\n", what.c_str());
   return softpinch::io::kExitBadInput;
+}
+
+// The first option of APP's parsed command (or its parsed subcommand) given an empty value
+// (`--out ""`, `--shard ""`): taken as not given, it would be accepted and ignored.
+std::string empty_option(const CLI::App* app, std::string command) {
+  command += (command.empty() ? "" : " ") + app->get_name();
+  for (const CLI::Option* o : app->get_options()) {
+    if (o->count() == 0 || o->get_type_size() == 0) continue;  // not given, or a flag
+    for (const std::string& r : o->results())
+      if (r.empty()) {
+        const std::string type = o->get_type_name();
+        return o->get_name() + " '': allowed is " + (type.empty() || type == "TEXT" ? "a value" : type) +
+               ", not an empty text (" + command + " --help)";
+      }
+  }
+  for (const CLI::App* sub : app->get_subcommands()) {
+    const std::string m = empty_option(sub, command);
+    if (!m.empty()) return m;
+  }
+  return "";
+}
+
+// The message of a std::filesystem error: its reason and its paths, each shortened.
+std::string filesystem_message(const std::filesystem::filesystem_error& e) {
+  std::string m = e.code().message();
+  for (const auto* p : {&e.path1(), &e.path2()})
+    if (!p->empty()) m += (m.empty() ? "" : ": ") + softpinch::io::shown(p->string(), 120);
+  return "cannot use a file or folder: " + m;
 }
 
 }  // namespace
@@ -64,6 +96,9 @@ int main(int argc, char** argv) {
     // CLI11's message, on one line, and the exit code of every other bad input.
     return bad_input(io::shown(e.what(), 300) + " (softpinch " + (known ? first + " " : "") + "--help)");
   }
+  for (const auto& c : commands)
+    if (c.app->parsed())
+      if (const std::string m = empty_option(c.app, "softpinch"); !m.empty()) return bad_input(m);
   try {
     for (const auto& c : commands) {
       if (!c.app->parsed()) continue;
@@ -85,6 +120,8 @@ int main(int argc, char** argv) {
     return bad_input(e.what());
   } catch (const PoseError& e) {
     return bad_input(e.what());
+  } catch (const std::filesystem::filesystem_error& e) {
+    return bad_input(filesystem_message(e));
   } catch (const std::exception& e) {
     return bad_input(e.what());
   }

@@ -8,6 +8,7 @@ namespace softpinch::cli {
 void add_scenario_args(CLI::App* sub, ScenarioArgs& args) {
   sub->add_option("scenario", args.scenario,
                   "scenario name in studies/scenarios (paper, centred) or a path to a .toml file")
+      ->type_name("SCENARIO")
       ->capture_default_str();
   // One NAME=VALUE per --set, so that `--set k1=1 centred` leaves the scenario name alone.
   sub->add_option("--set", args.sets, "override one setting, NAME=VALUE (repeatable; `softpinch parameters` lists names)")
@@ -28,11 +29,8 @@ CLI::Option* add_solver_option(CLI::App* sub, std::string& solver, const std::st
 }
 
 CLI::Option* add_out_option(CLI::App* sub, std::string& out) {
-  return sub->add_option("--out", out, "output folder (default out/SCENARIO)")
-      ->type_name("DIR")
-      ->check(CLI::Validator(
-          [](std::string& v) { return v.empty() ? std::string("allowed is a folder name, not ''") : std::string(); },
-          "DIR"));
+  // An empty DIR is refused with every other empty option (main.cpp).
+  return sub->add_option("--out", out, "output folder (default out/SCENARIO)")->type_name("DIR");
 }
 
 void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows) {

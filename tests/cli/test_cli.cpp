@@ -607,7 +607,7 @@ TEST(Progress, PeriodicLinesWhenNotOnATerminalAndNoneWithQuiet) {
   EXPECT_EQ(r.out.find('\r'), std::string::npos);
   const CommandResult q = run(args + " --quiet", "SOFTPINCH_PROGRESS_SECONDS=0");
   ASSERT_EQ(q.exit_code, 0);
-  EXPECT_EQ(q.out.find("softpinch: simulate paper t ="), std::string::npos) << q.out;
+  EXPECT_EQ(q.out, "");  // --quiet: nothing at all on success
 }
 
 TEST(Messages, SetTakesOneAssignmentAndLeavesTheScenarioName) {
@@ -621,7 +621,7 @@ TEST(Messages, SetTakesOneAssignmentAndLeavesTheScenarioName) {
 TEST(Messages, OutMustNameAFolder) {
   const CommandResult r = run("simulate paper --no-plot --out ''");
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.out.find("--out: allowed is a folder name, not ''"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("softpinch: error: --out '': allowed is DIR, not an empty text"), std::string::npos) << r.out;
 }
 
 TEST(Messages, AtAFolderNamesAt) {

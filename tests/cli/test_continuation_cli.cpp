@@ -25,7 +25,7 @@ long count_lines(const fs::path& p) {
 TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
   const fs::path dir = fresh_path("hopf");
   const auto r = run_command(kExe + " continuation paper --set c_phi=0 --param k=3e5:2e4 "
-                                              "--solver nlopt --ds-max 0.05 --hopf-curve c_phi --quiet --out " +
+                                              "--solver nlopt --ds-max 0.05 --hopf-curve c_phi --out " +
                                               dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("hopf          k = "), std::string::npos) << r.out;

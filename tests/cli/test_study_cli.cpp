@@ -110,7 +110,7 @@ TEST(StudyCli, InterruptedStudyExits130AndSaysHowToContinue) {
   EXPECT_NE(read_file(log).find("run the same command again to continue"), std::string::npos) << read_file(log);
   const long kept = data_rows(dir / "samples.csv");
   EXPECT_GT(kept, 0);
-  const CommandResult again = run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + dir.string());
+  const CommandResult again = run("study " + f.string() + " --threads 2 --no-plot --out " + dir.string());
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find(std::to_string(kept) + " found finished"), std::string::npos) << again.out;
   EXPECT_EQ(data_rows(dir / "samples.csv"), 160);

@@ -51,7 +51,7 @@ fs::path study_file(const std::string& name, double t_end) {
 }
 
 std::string study_args(const fs::path& f, const fs::path& dir, int threads) {
-  return " study " + f.string() + " --threads " + std::to_string(threads) + " --quiet --no-plot --out " + dir.string();
+  return " study " + f.string() + " --threads " + std::to_string(threads) + " --no-plot --out " + dir.string();
 }
 
 // The process of RANK that mpirun PARENT started, or -1.

@@ -32,8 +32,9 @@ fs::path small_study(const std::string& name = "shards", double t_end = 2.0) {
   return write_spin_kick_study(name, {"a study to split", t_end, "1e-4", 4, "latin-hypercube", 5});
 }
 
-std::string quiet_run(const fs::path& study, const fs::path& dir, const std::string& extra = "") {
-  return "study " + study.string() + " --quiet --no-plot --threads 2 --out " + dir.string() + " " + extra;
+// Without --quiet: the tests read the summary it prints (a 2 s run prints no progress line).
+std::string shard_run(const fs::path& study, const fs::path& dir, const std::string& extra = "") {
+  return "study " + study.string() + " --no-plot --threads 2 --out " + dir.string() + " " + extra;
 }
 
 // The single run and three shards of small_study(), made once per test.
@@ -47,11 +48,11 @@ const Shards& shards() {
     Shards r;
     r.study = small_study();
     r.whole = fresh_path("whole");
-    const CommandResult w = run(quiet_run(r.study, r.whole));
+    const CommandResult w = run(shard_run(r.study, r.whole));
     EXPECT_EQ(w.exit_code, 0) << w.out;
     for (int i = 1; i <= 3; ++i) {
       r.dirs.push_back(fresh_path("shard" + std::to_string(i)));
-      const CommandResult c = run(quiet_run(r.study, r.dirs.back(), "--shard " + std::to_string(i) + "/3"));
+      const CommandResult c = run(shard_run(r.study, r.dirs.back(), "--shard " + std::to_string(i) + "/3"));
       EXPECT_EQ(c.exit_code, 0) << c.out;
       EXPECT_NE(c.out.find("shard " + std::to_string(i) + "/3"), std::string::npos) << c.out;
     }
@@ -120,7 +121,7 @@ TEST(StudyShards, ThreeShardsMergedEqualTheSingleRun) {
   EXPECT_EQ(a["merged_from"].size(), 3u);
   EXPECT_FALSE(read_json(merged / "design.json").contains("shard"));
   // The merged folder is a finished study: running the study there finds everything done.
-  const CommandResult again = run(quiet_run(s.study, merged));
+  const CommandResult again = run(shard_run(s.study, merged));
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find("0 evaluated now, 40 found finished"), std::string::npos) << again.out;
   // Its maps are drawn from the merged samples (their tables at least).
@@ -164,7 +165,7 @@ TEST(StudyShards, AnUnfinishedShardListsTheSamplesItLacks) {
       << r.out;
   EXPECT_FALSE(fs::exists(merged));
   // Running the shard again finishes it, and then the merge goes through.
-  const CommandResult again = run(quiet_run(s.study, cut, "--shard 2/3"));
+  const CommandResult again = run(shard_run(s.study, cut, "--shard 2/3"));
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find("3 evaluated now, 10 found finished"), std::string::npos) << again.out;
   const CommandResult ok =
@@ -179,7 +180,7 @@ TEST(StudyShards, AForeignOrDoubledShardIsRefusedByName) {
   // Shard 2/3 of another design (a longer run).
   const fs::path other_study = small_study("shards_other", 2.5);
   const fs::path foreign = fresh_path("foreign2");
-  const CommandResult f = run(quiet_run(other_study, foreign, "--shard 2/3"));
+  const CommandResult f = run(shard_run(other_study, foreign, "--shard 2/3"));
   ASSERT_EQ(f.exit_code, 0) << f.out;
   const fs::path merged = fresh_path("foreign_merged");
   CommandResult r =
@@ -213,14 +214,14 @@ TEST(StudyShards, AForeignOrDoubledShardIsRefusedByName) {
 TEST(StudyShards, AShardFolderKeepsItsShard) {
   const Shards& s = shards();
   // Shard 1/3 into shard 2/3's folder, or the whole study into a shard's: refused.
-  CommandResult r = run(quiet_run(s.study, s.dirs[1], "--shard 1/3"));
+  CommandResult r = run(shard_run(s.study, s.dirs[1], "--shard 1/3"));
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("holds shard 2/3 of this design, not shard 1/3"), std::string::npos) << r.out;
-  r = run(quiet_run(s.study, s.dirs[1]));
+  r = run(shard_run(s.study, s.dirs[1]));
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("not the whole study"), std::string::npos) << r.out;
   for (const char* bad : {"0/3", "4/3", "x"}) {
-    r = run(quiet_run(s.study, fresh_path("bad_shard"), std::string("--shard ") + bad));
+    r = run(shard_run(s.study, fresh_path("bad_shard"), std::string("--shard ") + bad));
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.out;
     EXPECT_NE(r.out.find("--shard"), std::string::npos) << r.out;
   }

@@ -135,16 +135,6 @@ TEST(OutputSet, RetiredAndDiscardedFiles) {
   EXPECT_FALSE(partial_left(dir));
 }
 
-TEST(OutputFile, WritableDirectory) {
-  const fs::path dir = fresh_dir("writable");
-  EXPECT_NO_THROW(ensure_writable_directory(dir / "x" / "y"));
-  EXPECT_TRUE(fs::is_directory(dir / "x" / "y"));
-  EXPECT_TRUE(fs::is_empty(dir / "x" / "y"));  // the probe is gone
-  put(dir / "file", "");
-  EXPECT_THROW(ensure_writable_directory(dir / "file"), OutputError);
-  EXPECT_THROW(ensure_writable_directory(dir / "file" / "below"), OutputError);
-}
-
 TEST(AppendFile, HeaderJournalAndACutLastLine) {
   const fs::path dir = fresh_dir("append");
   const fs::path p = dir / "samples.csv";

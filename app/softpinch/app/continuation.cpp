@@ -1,5 +1,6 @@
 #include "softpinch/app/continuation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -42,6 +43,13 @@ void parse_parameter_range(const std::string& spec, const io::Scenario& s, Conti
     request.parameter = analysis::parse_branch_parameter(spec.substr(0, eq));
   } catch (const InvalidValue& e) {
     throw io::ScenarioError(e.what());
+  }
+  // START replaces the scenario's value of the setting: an override of it would be ignored.
+  for (const std::string& o : s.overrides) {
+    const std::string name = o.substr(0, o.find('='));
+    if (std::find(request.parameter.fields.begin(), request.parameter.fields.end(), name) != request.parameter.fields.end())
+      throw io::ScenarioError("--set " + io::shown(o) + " beside " + shown_spec + ": the branch starts at " + name +
+                              " = START, which replaces it; remove the --set (or start the branch there)");
   }
   const std::string range = spec.substr(eq + 1);
   const auto colon = range.find(':');

@@ -6,6 +6,7 @@
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 
 namespace softpinch::app {
@@ -84,7 +85,7 @@ bool ContinuationReport::ended_early() const {
 ContinuationReport continuation_into(const ContinuationRequest& req, const ContinuationOutputOptions& opt,
                                      const std::filesystem::path& dir) {
   io::install_interrupt_handlers();
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
   ContinuationReport report;
   report.dir = dir;
   const double span = std::abs(req.stop - req.start);

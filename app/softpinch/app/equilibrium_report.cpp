@@ -11,6 +11,7 @@
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 
 namespace softpinch::app {
@@ -184,7 +185,7 @@ EquilibriumReport equilibrium_into(const EquilibriumRequest& req, const std::fil
     s_cmp = with_end_time(s, "--compare-simulation", req.compare_simulation, true, req.limits);
   const io::InitialState init = io::initial_state(s);
   const Model& model = init.model;
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
 
   // The computation stages nothing: an interrupt outside the simulations' sinks, which
   // poll, ends the process at once.

@@ -9,6 +9,7 @@
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/gnuplot.hpp"
 #include "softpinch/io/scenario.hpp"
 #include "softpinch/studies/study_design.hpp"
@@ -221,7 +222,7 @@ HopfCurveFiles stage_hopf_curve(io::OutputSet& out, const fs::path& dir, const s
   if (study) grid = read_stiffness_damping_map(*study, parameter);
   else if (parameter.empty())
     throw studies::StudyError("curve parameter: empty; allowed is the branch parameter's name (k, k1, k2, ...)");
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
 
   HopfCurveFiles files;
   io::AtomicFile& csv = out.add(dir / "hopf_curve.csv");

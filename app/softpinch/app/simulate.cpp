@@ -7,6 +7,7 @@
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/json_output.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 #include "softpinch/io/trajectory_csv.hpp"
 
@@ -160,7 +161,7 @@ SimulateReport simulate_into(const io::Scenario& s, const fs::path& dir, const S
   if (options.view && !viewer_available()) throw ViewError(viewer_missing_reason());
   const io::InitialState init = io::initial_state(s);
   const Model& model = init.model;
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
 
   // Every output is staged and renamed at the end, together, or not at all.
   io::OutputSet outputs;
@@ -192,6 +193,8 @@ SimulateReport simulate_into(const io::Scenario& s, const fs::path& dir, const S
                                   "softpinch simulate " + s.name + ": " + std::string(status_name(r.status)));
   else
     io::retire_picture(outputs, dir / "transients.gp", dir / "transients.png");
+  // An earlier view.html shows the earlier run: gone with it (--view writes the new one).
+  outputs.retire(dir / "view.html");
   io::throw_if_interrupted();
   outputs.commit();
 

@@ -10,11 +10,13 @@
 #include "softpinch/pose.hpp"
 #include "softpinch/analysis/equilibrium_branch.hpp"
 #include "softpinch/app/hopf_files.hpp"
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 
 namespace softpinch::app {
@@ -171,6 +173,8 @@ Sweep parse_sweep(const std::string& spec, const io::Scenario& s) {
   sw.stop = *stop;
   sw.count = static_cast<int>(*count);
   if (sw.log && !(sw.start > 0 && sw.stop > 0)) throw bad("log spacing needs START, STOP > 0");
+  // One value is START alone: a STOP beside it would be accepted and ignored.
+  if (sw.count == 1 && sw.start != sw.stop) throw bad("N = 1 is the one value START; write START:START:1 (or N >= 2)");
   // Every value against the setting's bounds and the scenario's rules.
   const io::Setting* setting = io::find_setting(sw.name);
   for (int k = 0; k < sw.count; ++k) {
@@ -253,10 +257,10 @@ StabilityResult stability_into(const StabilityRequest& req, const std::filesyste
   // SIGINT and SIGTERM end the command with 130, keeping the earlier outputs.
   io::install_interrupt_handlers();
   const io::Scenario& s = req.scenario;
-  const Pose pose = build_initial_pose(s.params, io::resolved_pose(s));
+  const Pose pose = io::initial_pose(s);
   const Model model(s.params, pose.X.q);
   if (!req.at.empty()) read_configuration(req.at);
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
 
   StabilityResult result;
   result.dir = dir;

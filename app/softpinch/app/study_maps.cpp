@@ -8,6 +8,7 @@
 
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/gnuplot.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 #include "softpinch/studies/study_map_data.hpp"
@@ -182,6 +183,7 @@ std::string scatter_script(const studies::StudyDesign& d, const fs::path& sample
 }  // namespace
 
 StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, bool draw) {
+  const io::OutputFolder folder(dir);  // one writer: not while a run of the study is under way
   StudyMaps maps;
   const fs::path samples = dir / "samples.csv";
   const std::vector<studies::MapCell> cells = studies::read_map_cells(d, samples);
@@ -211,6 +213,14 @@ StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, b
                         "# " + title + ": samples over " + xy[0] + " and " + xy[1] + ", by outcome.\n", false,
                         dir / "scatter.png", scatter_script(d, samples, xy, title)});
   }
+  // A map file of an earlier run that this design (or draw = false) does not make again
+  // goes, so the folder never shows a stale picture beside these tables.
+  std::vector<fs::path> made;
+  if (map_file) made.push_back(dir / "map.csv");
+  for (const Picture& pic : pictures)
+    if (draw) made.insert(made.end(), {pic.script, pic.image});
+  for (const char* name : {"map.csv", "map.gp", "map.png", "basin.gp", "basin.png", "scatter.gp", "scatter.png"})
+    if (std::find(made.begin(), made.end(), dir / name) == made.end()) out.retire(dir / name);
   // Every picture is staged with the tables and committed with them, or not at all.
   for (const Picture& pic : pictures) {
     if (!draw) continue;

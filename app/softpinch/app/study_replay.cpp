@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "softpinch/studies/study_checks.hpp"
+
 namespace softpinch::app {
 
 SampleReplay replay_sample(const studies::StudyDesign& d, std::int64_t i, const std::filesystem::path& study_dir,
@@ -9,6 +11,8 @@ SampleReplay replay_sample(const studies::StudyDesign& d, std::int64_t i, const 
   if (i >= d.sample_count())
     throw studies::StudyError("--sample " + std::to_string(i) + ": allowed is 0 to " +
                               std::to_string(d.sample_count() - 1));
+  // A replay beside the results of another design would be mistaken for one of them.
+  studies::check_study_folder(d, study_dir, false);
   SampleReplay replay;
   studies::SampleWorkspace w;
   replay.sample = studies::evaluate_sample(d, i, w);

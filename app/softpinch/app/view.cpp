@@ -16,6 +16,7 @@
 #include "softpinch/observables.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/app/view_template.hpp"
 
 namespace softpinch::app {
@@ -273,7 +274,17 @@ ViewRun read_view_run(const std::filesystem::path& dir) {
     const auto& params = need("parameters");
     for (const ParameterInfo& info : parameter_table()) {
       const auto it = params.find(std::string(info.name));
-      if (it != params.end() && it->is_number()) run.params.*info.member = it->get<double>();
+      if (it == params.end()) continue;
+      if (!it->is_number())
+        throw ViewError(summary_path.string() + ": parameters." + std::string(info.name) + " = " + it->dump() +
+                        ": allowed is a number");
+      run.params.*info.member = it->get<double>();
+    }
+    // The view draws from these numbers: they must be a model's (a negative length is not).
+    try {
+      validate(run.params);
+    } catch (const InvalidValue& e) {
+      throw ViewError(summary_path.string() + ": parameters: " + e.what());
     }
     // summary.json writes a non-finite number as the string "nan", "inf" or "-inf".
     auto number = [](const nlohmann::json& v) {
@@ -416,7 +427,7 @@ ViewResult write_view(const ViewRun& run, const std::filesystem::path& file, con
   r.bytes = page.size();
   r.failure = last_failure(run).text;
   const std::filesystem::path parent = file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
-  io::ensure_writable_directory(parent);
+  const io::OutputFolder folder(parent);
   io::AtomicFile out(file);
   out.write(page);
   out.commit();

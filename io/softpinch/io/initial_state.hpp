@@ -18,6 +18,11 @@ struct InitialState {
   StateVector<double> y0;    // make_state(pose.X, nu0)
 };
 
+// The pose of §15 for S. A pose whose compressions are "desired" (Δx_di of Eq. 35, computed
+// from f_d, k_i, r_i, l_i) names those inputs and the Δx_di they gave when it fails, as a
+// value computed from others must. Throws PoseError.
+Pose initial_pose(const Scenario& s);
+
 // Throws PoseError (pose not buildable or not physical, spin rate not settable) and
 // InvalidValue (parameters).
 InitialState initial_state(const Scenario& s);

@@ -67,23 +67,6 @@ void rename_checked(const fs::path& from, const fs::path& to) {
 
 }  // namespace
 
-void ensure_writable_directory(const fs::path& dir) {
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw OutputError("cannot write into " + dir.string() + ": it exists and is not a folder");
-  fs::create_directories(dir, ec);
-  if (ec) throw OutputError("cannot create the folder " + dir.string() + ": " + ec.message());
-  // A file must be creatable there (permissions, a read-only file system).
-  const fs::path probe = dir / (".softpinch-write-test-" + std::to_string(::getpid()));
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) {
-    const int e = errno;
-    throw OutputError("cannot write into " + dir.string() + ": " + std::strerror(e));
-  }
-  ::close(fd);
-  ::unlink(probe.c_str());
-}
-
 // ---- AtomicFile ----------------------------------------------------------------------
 
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {

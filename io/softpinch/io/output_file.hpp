@@ -28,10 +28,7 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Creates DIR (and its parents) if needed and checks that a file can be created in it;
-// throws OutputError naming DIR otherwise. Run before any work, so that an unwritable
-// output folder is refused up front.
-void ensure_writable_directory(const std::filesystem::path& dir);
+// The folder a command writes into is claimed with io::OutputFolder (output_folder.hpp).
 
 class AtomicFile {
  public:

@@ -51,4 +51,12 @@ double parse_limit(const std::string& flag, const std::string& text) {
   return static_cast<double>(*n);
 }
 
+long long parse_whole_option(const std::string& flag, const std::string& text, long long lo, long long hi) {
+  const std::optional<long long> n = parse_count(text);
+  if (!n || *n < lo || *n > hi)
+    throw ScenarioError(flag + " " + shown(text) + ": allowed is a whole number from " + std::to_string(lo) + " to " +
+                        std::to_string(hi));
+  return *n;
+}
+
 }  // namespace softpinch::io

@@ -35,4 +35,9 @@ void check_run_limits(const SimulationOptions& sim, const RunInputs& inputs, boo
 // number grammar of input_text.hpp. Throws ScenarioError.
 double parse_limit(const std::string& flag, const std::string& text);
 
+// The value of a whole-number option FLAG (--threads, --sample): the number grammar of
+// input_text.hpp (`2`, `1e0`), from LO to HI. Throws ScenarioError naming the flag, the
+// text and the range, as whole numbers.
+long long parse_whole_option(const std::string& flag, const std::string& text, long long lo, long long hi);
+
 }  // namespace softpinch::io

@@ -225,25 +225,6 @@ void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   }
 }
 
-// The inputs of Eq. 35 (f_d, k_i, r_i, l_i), as "NAME = VALUE, ...": those set with --set
-// when there are any (what the user just changed), else all of them.
-std::string desired_compression_inputs(const Scenario& s) {
-  static constexpr std::string_view inputs[] = {"f_d", "k1", "k2", "r1", "r2", "l1", "l2"};
-  std::vector<std::string_view> named;
-  for (const std::string& o : s.overrides) {
-    const std::string_view name = std::string_view(o).substr(0, o.find('='));
-    for (std::string_view in : inputs)
-      if (name == in && std::find(named.begin(), named.end(), in) == named.end()) named.push_back(in);
-  }
-  if (named.empty()) named.assign(std::begin(inputs), std::end(inputs));
-  std::string out;
-  for (std::string_view n : named) {
-    if (!out.empty()) out += ", ";
-    out += std::string(n) + " = " + format_number(std::get<double>(find_setting(n)->get(s)));
-  }
-  return out;
-}
-
 }  // namespace
 
 std::span<const Setting> settings() { return setting_list(); }
@@ -265,12 +246,50 @@ std::filesystem::path scenario_directory() {
   return shipped_directory("SOFTPINCH_SCENARIO_DIR", SOFTPINCH_SOURCE_SCENARIO_DIR, SOFTPINCH_INSTALL_SCENARIO_DIR);
 }
 
+namespace {
+constexpr std::string_view kDesiredCompressionInputs[] = {"f_d", "k1", "k2", "r1", "r2", "l1", "l2"};
+}  // namespace
+
+bool sets_desired_compression_input(const Scenario& s) {
+  for (const std::string& o : s.overrides) {
+    const std::string_view name = std::string_view(o).substr(0, o.find('='));
+    for (std::string_view in : kDesiredCompressionInputs)
+      if (name == in) return true;
+  }
+  return false;
+}
+
+std::string desired_compression_inputs(const Scenario& s) {
+  const auto& inputs = kDesiredCompressionInputs;
+  std::vector<std::string_view> named;
+  for (const std::string& o : s.overrides) {
+    const std::string_view name = std::string_view(o).substr(0, o.find('='));
+    for (std::string_view in : inputs)
+      if (name == in && std::find(named.begin(), named.end(), in) == named.end()) named.push_back(in);
+  }
+  if (named.empty()) named.assign(std::begin(inputs), std::end(inputs));
+  std::string out;
+  for (std::string_view n : named) {
+    if (!out.empty()) out += ", ";
+    out += std::string(n) + " = " + format_number(std::get<double>(find_setting(n)->get(s)));
+  }
+  return out;
+}
+
+
 ShippedFile shipped_file(const std::string& name_or_path, const std::filesystem::path& dir) {
   ShippedFile f{name_or_path};
-  if (f.path.has_extension() || name_or_path.find('/') != std::string::npos) return f;
+  // A folder is never a scenario or a study (a shipped name comes first: out/paper is fine).
+  const bool folder = !name_or_path.empty() && std::filesystem::is_directory(f.path);
+  if (f.path.has_extension() || name_or_path.find('/') != std::string::npos) {
+    f.found = f.found && !folder;
+    f.folder = folder;
+    return f;
+  }
   f.path = dir / (name_or_path + ".toml");
   if (std::filesystem::is_regular_file(f.path)) return f;
   f.found = false;
+  f.folder = folder;
   std::vector<std::string> names;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
@@ -282,6 +301,9 @@ ShippedFile shipped_file(const std::string& name_or_path, const std::filesystem:
 
 Scenario load_scenario(const std::string& name_or_path) {
   const ShippedFile file = shipped_file(name_or_path, scenario_directory());
+  if (file.folder)
+    throw ScenarioError("scenario '" + shown(name_or_path, 120) + "' is a folder; allowed is a scenario name (" +
+                        shipped_file("", scenario_directory()).names + ") or a .toml file");
   if (!file.found)
     throw ScenarioError("scenario '" + shown(name_or_path) + "' not found in " + scenario_directory().string() +
                         "; allowed are " +

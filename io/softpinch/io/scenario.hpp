@@ -67,10 +67,12 @@ std::filesystem::path shipped_directory(const char* variable, const std::filesys
 // NAME_OR_PATH as a file: a path (it has an extension or a '/'), or NAME.toml of DIR. When
 // it is a name that DIR does not hold, found is false and names lists DIR's *.toml stems,
 // sorted and joined by ", " (for the message that refuses it).
+// NAME_OR_PATH that is a folder is not found, with folder = true.
 struct ShippedFile {
   std::filesystem::path path;
   bool found = true;
   std::string names;
+  bool folder = false;
 };
 ShippedFile shipped_file(const std::string& name_or_path, const std::filesystem::path& dir);
 
@@ -86,6 +88,12 @@ void apply_setting(Scenario& s, std::string_view assignment);
 
 // Checks every bound and the cross-field rules; throws ScenarioError.
 void validate_scenario(const Scenario& s);
+
+// The inputs of Eq. 35 (f_d, k_i, r_i, l_i), as "NAME = VALUE, ...": those set with --set
+// when there are any (what the user just changed), else all of them.
+std::string desired_compression_inputs(const Scenario& s);
+// Whether S's overrides set an input of Eq. 35.
+bool sets_desired_compression_input(const Scenario& s);
 
 // Δx_i(0) resolved ("desired" means Δx_di of §11).
 PoseSpec resolved_pose(const Scenario& s);

@@ -15,6 +15,7 @@
 #include "softpinch/io/toml_text.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/studies/sample_columns.hpp"
+#include "softpinch/studies/study_checks.hpp"
 
 #ifndef SOFTPINCH_SOURCE_STUDY_DIR
 #define SOFTPINCH_SOURCE_STUDY_DIR ""
@@ -276,6 +277,13 @@ void read_evaluate(const Reader& rd, const toml::table& t, StudyDesign& d) {
   e.settled_joint_rate = rd.real(t, table, "settled_joint_rate", e.settled_joint_rate, "a number > 0 [rad/s]", positive);
   e.spin_sample_spacing =
       rd.real(t, table, "spin_sample_spacing", e.spin_sample_spacing, "a number of seconds > 0", positive);
+  // Keys of the equilibrium's search, which a study without it would accept and ignore.
+  for (const char* key : {"equilibrium", "settle_c_phi", "settle_time", "settled_joint_rate"}) {
+    const bool settling = std::string_view(key) != "equilibrium";
+    if (t.contains(key) && (!e.stability || (settling && e.equilibrium != EquilibriumSource::simulation)))
+      throw rd.error(table + " " + key + ": used only with stability = true" +
+                     (settling ? std::string(" and equilibrium = \"simulation\"") : std::string()) + "; remove it");
+  }
   if (e.spin_sample_spacing > d.base.sim.t_end)
     throw rd.error(table + " spin_sample_spacing = " + io::format_number(e.spin_sample_spacing) +
                    ": allowed is at most the run's t_end = " + io::format_number(d.base.sim.t_end));
@@ -342,6 +350,9 @@ namespace {
 // The study file NAME_OR_PATH names: a path, or a name of the study folder's NAME.toml.
 std::filesystem::path study_file_path(const std::string& name_or_path) {
   const io::ShippedFile file = io::shipped_file(name_or_path, study_directory());
+  if (file.folder)
+    throw StudyError("study '" + io::shown(name_or_path, 120) + "' is a folder; allowed is a shipped study (" +
+                     io::shipped_file("", study_directory()).names + ") or a .toml file");
   if (!file.found)
     throw StudyError("study '" + name_or_path + "' not found; allowed are " +
                      (file.names.empty() ? std::string() : file.names + " or ") + "a path to a .toml file");
@@ -508,6 +519,7 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
   check_varied_once(rd, d);
   read_evaluate_and_maps(rd, root, d);
   check_sample_count(rd, d);
+  check_study_design(d, sets, path.filename().string() + ": ");
   return d;
 }
 

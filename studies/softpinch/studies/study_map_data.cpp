@@ -7,6 +7,7 @@
 
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/studies/statistics.hpp"
+#include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -17,6 +18,7 @@ double MapCell::metric_mean() const {
 }
 
 std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples) {
+  check_study_folder(d, samples.parent_path(), true);
   std::ifstream in(samples);
   const std::vector<std::string> header = read_samples_header(in, d);
   if (header.empty())
@@ -29,10 +31,9 @@ std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem:
                      (d.evaluate.stability ? "" : " (stability columns need [evaluate] stability = true)"));
   std::vector<MapCell> cells(static_cast<size_t>(d.grid_points()));
   long rows = 0;
-  while (std::getline(in, line)) {
+  for (long lineno = 2; std::getline(in, line); ++lineno) {
+    const std::int64_t i = check_sample_row(d, line, samples, lineno, "run the study again (--fresh starts over)");
     const std::vector<std::string> f = split_csv_line(line);
-    if (f.size() != header.size()) continue;
-    const std::int64_t i = std::stoll(f[0]);
     MapCell& c = cells[static_cast<size_t>(i / d.replicates)];
     ++rows;
     ++c.samples;

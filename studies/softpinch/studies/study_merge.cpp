@@ -7,6 +7,8 @@
 #include <memory>
 
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
+#include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 
@@ -175,7 +177,9 @@ StudyDesign load_shards_design(const StudyMergeOptions& opt, const ShardFolder& 
 // Scans shard S's samples.csv (of N samples in all), marking its samples in SEEN; counts its
 // rows and notes whether they are sorted and which it lacks. Returns what it lacks ("" when
 // nothing); throws for a row that is not one of the shard's or a sample met twice.
-std::string scan_shard(ShardFolder& s, const std::string& header, std::int64_t n, std::vector<std::uint8_t>& seen) {
+std::string scan_shard(const StudyDesign& d, ShardFolder& s, const std::string& header, std::vector<std::uint8_t>& seen) {
+  const std::int64_t n = d.sample_count();
+  check_design_record(s.design, d, s.dir / "design.json", "merge the shards of one run as they were written");
   const fs::path csv = s.dir / "samples.csv";
   std::ifstream in(csv, std::ios::binary);
   std::string line;
@@ -184,8 +188,8 @@ std::string scan_shard(ShardFolder& s, const std::string& header, std::int64_t n
   std::int64_t last = -1;
   for (long lineno = 2; std::getline(in, line); ++lineno) {
     if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
-    const std::int64_t i = samples_csv_index(line);
-    if (i < 0 || i >= n || !s.shard.contains(i))
+    const std::int64_t i = check_sample_row(d, line, csv, lineno, "merge: it is not a row of this study's shards");
+    if (!s.shard.contains(i))
       throw StudyError("merge: " + quoted(csv) + ":" + std::to_string(lineno) + ": not a row of shard " +
                        s.shard.text() + " of this design ('" + line.substr(0, 30) + "')");
     if (seen[static_cast<size_t>(i)])
@@ -206,8 +210,9 @@ std::string scan_shard(ShardFolder& s, const std::string& header, std::int64_t n
 
 // Every shard's samples, each once: scans every shard, then throws naming the shards not
 // given and the samples the given ones lack.
-void check_every_sample(std::vector<ShardFolder>& shards, const std::vector<const ShardFolder*>& by_index,
-                        const std::string& header, std::int64_t n) {
+void check_every_sample(const StudyDesign& d, std::vector<ShardFolder>& shards,
+                        const std::vector<const ShardFolder*>& by_index, const std::string& header) {
+  const std::int64_t n = d.sample_count();
   const auto N = static_cast<std::int64_t>(by_index.size());
   std::string not_given;
   std::int64_t not_given_samples = 0;
@@ -220,7 +225,7 @@ void check_every_sample(std::vector<ShardFolder>& shards, const std::vector<cons
   std::vector<std::uint8_t> seen(static_cast<size_t>(n), 0);
   std::string lacking;
   for (auto& s : shards) {
-    const std::string l = scan_shard(s, header, n, seen);
+    const std::string l = scan_shard(d, s, header, seen);
     if (!l.empty()) lacking += (lacking.empty() ? "" : "; ") + l;
   }
   if (!not_given.empty() || !lacking.empty()) {
@@ -290,10 +295,10 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
 
   // 3. Every shard's samples, each once.
   const std::string header = samples_csv_header(d);
-  check_every_sample(shards, by_index, header, n);
+  check_every_sample(d, shards, by_index, header);
 
   // 4. The merged result: design.json, then samples.csv, study.json and basin.csv together.
-  io::ensure_writable_directory(opt.out);
+  const io::OutputFolder folder(opt.out);
   StudyRunOptions claim;
   claim.dir = opt.out;
   claim.sets = sets;

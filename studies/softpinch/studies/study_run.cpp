@@ -12,7 +12,9 @@
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/studies/parallel_for.hpp"
+#include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_sample.hpp"
 #include "softpinch/stopwatch.hpp"
 
@@ -39,41 +41,76 @@ StudyShard recorded_shard(const nlohmann::json& j) {
   return s;
 }
 
-}  // namespace
+constexpr const char* kFreshRemedy = "--fresh starts over";
+constexpr const char* kOtherOutRemedy = "use another --out, or --fresh to discard them";
 
-void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
-  const fs::path& dir = opt.dir;
-  const fs::path design = dir / "design.json", samples = dir / "samples.csv";
-  const std::string hash = design_hash(d);
-  if (opt.fresh) {
-    for (const char* name : {"samples.csv", "study.json", "basin.csv", "design.json"}) {
-      std::error_code ec;
-      fs::remove(dir / name, ec);
-      if (ec) throw io::OutputError("cannot remove " + (dir / name).string() + ": " + ec.message());
-    }
+// DIR/design.json, which exists, against the design and the shard.
+void check_recorded_design(const StudyDesign& d, const StudyRunOptions& opt) {
+  const fs::path design = opt.dir / "design.json";
+  std::ifstream in(design);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw StudyError(design.string() + " is not readable JSON; --fresh starts the study over");
   }
-  if (fs::exists(design)) {
-    std::ifstream in(design);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception&) {
-      throw StudyError(design.string() + " is not readable JSON; --fresh starts the study over");
-    }
-    const std::string other = j.value("design_hash", std::string());
-    if (other != hash)
-      throw StudyError(dir.string() + " holds results of another design (study '" + j.value("study", std::string("?")) +
-                       "', design " + other + "; this one is " + hash +
-                       "): use another --out, or --fresh to discard them");
-    const StudyShard held = recorded_shard(j);
-    if (!(held == opt.shard))
-      throw StudyError(dir.string() + " holds " + shard_phrase(held) + " of this design, not " +
-                       shard_phrase(opt.shard) + ": use another --out, or --fresh to discard them");
-    return;
-  }
+  check_design_record(j, d, design, kOtherOutRemedy);
+  const StudyShard held = recorded_shard(j);
+  if (!(held == opt.shard))
+    throw StudyError(opt.dir.string() + " holds " + shard_phrase(held) + " of this design, not " +
+                     shard_phrase(opt.shard) + ": " + kOtherOutRemedy);
+}
+
+void refuse_samples_without_design(const fs::path& dir) {
+  const fs::path samples = dir / "samples.csv";
   if (fs::exists(samples))
     throw StudyError(samples.string() + " exists without design.json, so its design is unknown: use another --out, "
                      "or --fresh to discard it");
+}
+
+}  // namespace
+
+StudyFolderState check_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
+  if (const auto why = io::output_folder_refusal(opt.dir)) throw io::OutputError(*why);
+  StudyFolderState st;
+  st.total = opt.shard.size(d.sample_count());
+  if (opt.fresh) return st;
+  if (!fs::exists(opt.dir / "design.json")) {
+    refuse_samples_without_design(opt.dir);
+    return st;
+  }
+  check_recorded_design(d, opt);
+  st.started = true;
+  const fs::path samples = opt.dir / "samples.csv";
+  std::ifstream in(samples, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line)) return st;
+  if (line != samples_csv_header(d))
+    throw StudyError(samples.string() + " starts with '" + io::shown(line) + "', not this design's header; " +
+                     kFreshRemedy);
+  std::vector<std::uint8_t> seen(static_cast<size_t>(d.sample_count()), 0);
+  for (long lineno = 2; std::getline(in, line); ++lineno) {
+    if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
+    const std::int64_t i = check_sample_row(d, line, samples, lineno, kFreshRemedy);
+    if (!opt.shard.contains(i))
+      throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": sample " + std::to_string(i) +
+                       " is not of shard " + opt.shard.text() + "; " + kFreshRemedy);
+    st.finished += seen[static_cast<size_t>(i)] ? 0 : 1;
+    seen[static_cast<size_t>(i)] = 1;
+  }
+  return st;
+}
+
+void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
+  const fs::path& dir = opt.dir;
+  const fs::path design = dir / "design.json";
+  const std::string hash = design_hash(d);
+  if (opt.fresh) remove_study_files(dir);
+  if (fs::exists(design)) {
+    check_recorded_design(d, opt);
+    return;
+  }
+  refuse_samples_without_design(dir);
   nlohmann::json j = design_json(d);
   j["design_hash"] = hash;
   j["version"] = toolkit_version();
@@ -87,22 +124,18 @@ void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
 
 namespace {
 
-// Marks the samples already in samples.csv.
-std::int64_t read_finished(const fs::path& samples, std::int64_t n, const StudyShard& shard,
+// Marks the samples already in samples.csv, each row checked against the design.
+std::int64_t read_finished(const StudyDesign& d, const fs::path& samples, const StudyShard& shard,
                            std::vector<std::uint8_t>& done) {
   std::ifstream in(samples);
   std::string line;
   std::getline(in, line);  // header (checked by AppendFile)
   std::int64_t count = 0;
   for (long lineno = 2; std::getline(in, line); ++lineno) {
-    const std::int64_t i = leading_index(line);
-    if (i < 0 || i >= n)
-      throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": not a row of this design (sample " +
-                       (i < 0 ? std::string("?") : std::to_string(i)) + " of 0.." + std::to_string(n - 1) +
-                       "); --fresh starts over");
+    const std::int64_t i = check_sample_row(d, line, samples, lineno, kFreshRemedy);
     if (!shard.contains(i))
       throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": sample " + std::to_string(i) +
-                       " is not of shard " + shard.text() + "; --fresh starts over");
+                       " is not of shard " + shard.text() + "; " + kFreshRemedy);
     if (!done[static_cast<size_t>(i)]) ++count;
     done[static_cast<size_t>(i)] = 1;
   }
@@ -273,7 +306,7 @@ namespace {
 // Creates samples.csv with its header, or checks the header and drops a row cut short, before
 // the finished samples are read back.
 const StudyRunOptions& claimed(const StudyDesign& d, const StudyRunOptions& opt) {
-  io::ensure_writable_directory(opt.dir);
+  check_study_cost(d, opt.limits);
   claim_study_directory(d, opt);
   io::AppendFile check(opt.dir / "samples.csv", samples_csv_header(d));
   check.close();
@@ -283,7 +316,8 @@ const StudyRunOptions& claimed(const StudyDesign& d, const StudyRunOptions& opt)
 }  // namespace
 
 StudyJournal::StudyJournal(const StudyDesign& d, const StudyRunOptions& opt)
-    : d_(d),
+    : folder_(opt.dir),
+      d_(d),
       opt_(claimed(d, opt)),
       shard_(opt.shard),
       status_column_(1 + static_cast<int>(d.input_names().size())),
@@ -293,7 +327,7 @@ StudyJournal::StudyJournal(const StudyDesign& d, const StudyRunOptions& opt)
       last_sync_(t0_),
       last_progress_(t0_) {
   progress_.total = shard_.size(d.sample_count());
-  progress_.resumed = read_finished(opt.dir / "samples.csv", d.sample_count(), shard_, done_);
+  progress_.resumed = read_finished(d, opt.dir / "samples.csv", shard_, done_);
   progress_.done = progress_.resumed;
 }
 

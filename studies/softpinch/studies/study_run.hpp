@@ -30,7 +30,9 @@
 #include <nlohmann/json.hpp>
 
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/studies/statistics.hpp"
+#include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_design.hpp"
 
 namespace softpinch::studies {
@@ -72,6 +74,7 @@ struct StudyRunOptions {
   // The --set overrides the design was loaded with, recorded with the study file's path in
   // design.json so that `softpinch study merge` can load the same design again.
   std::vector<std::string> sets{};
+  StudyLimits limits{};            // the cost refused before the first sample (study_checks.hpp)
 };
 
 // The threads a run uses: opt.threads, or every core.
@@ -134,6 +137,7 @@ class StudyJournal {
   void report_progress(bool force = false);
 
  private:
+  io::OutputFolder folder_;  // claimed first: one writer per folder
   const StudyDesign& d_;
   const StudyRunOptions& opt_;
   StudyShard shard_;
@@ -146,9 +150,21 @@ class StudyJournal {
   StudyProgress progress_;
 };
 
+// What a run into opt.dir would find, checked as the run checks it, writing nothing (for
+// --dry-run): whether the folder is in use, design.json against the design and the shard,
+// every row of samples.csv against the design. With opt.fresh the earlier results would be
+// discarded, so only the folder is checked. Throws StudyError and OutputError as the run would.
+struct StudyFolderState {
+  bool started = false;        // the folder holds this design's (unfinished or finished) run
+  std::int64_t finished = 0;   // of its samples, found in samples.csv
+  std::int64_t total = 0;      // the shard's samples
+};
+StudyFolderState check_study_directory(const StudyDesign& d, const StudyRunOptions& opt);
+
 // Checks DIR/design.json against the design and opt.shard, or writes it for a new study (the
 // design, its hash, the version, the shard, the study file's path and opt.sets); opt.fresh
-// first removes DIR's earlier results. Throws StudyError and OutputError.
+// first removes every file of an earlier run (remove_study_files). Throws StudyError and
+// OutputError.
 void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt);
 
 // The end of a complete run (all of the shard's samples in samples.csv): sorts samples.csv,

@@ -1,0 +1,96 @@
+// Refused commands as a class: every bad input below, of every command, exits 2 with exactly
+// one line that begins `softpinch: error:`, and creates no folder and no file (run in an
+// empty folder, with the default out/ and an --out inside it). The cases are the classes of
+// docs/studies.md "Checks" and README "Outputs, limits, interrupts": options accepted and
+// ignored, a study checked whole, overrides a varied setting would replace, runaway costs.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+#include "study_files.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace softpinch::test;
+
+// The study files the cases read, in the test's files folder (outside the run's folder).
+std::string study(const std::string& name, const std::string& text) { return write_study(name, text).string(); }
+
+const std::string kGrid = "[set]\nt_end = 0.1\n[[axis]]\nname = \"k1\"\ntied = [\"k2\"]\nvalues = [1e5, 2e5]\n";
+
+struct Case {
+  std::string args;  // after the executable; OUT stands for an --out folder inside the run's folder
+  std::string says;  // a part of the one line
+};
+
+std::vector<Case> cases() {
+  const std::string empty = study("empty", "# only a comment\n");
+  const std::string metric = study("metric", kGrid + "[maps]\nmetric = \"spin_zeta\"\n");
+  const std::string scatter = study("scatter", kGrid + "[maps]\nscatter = [\"k1\", \"k1\"]\n");
+  const std::string units = study("units", "[[axis]]\nname = \"k1\"\ntied = [\"c_phi\"]\nvalues = [1e5, 2e5]\n");
+  const std::string set_varied = study("set_varied", "[set]\nk2 = 3e5\n" + kGrid.substr(kGrid.find("[[axis]]")));
+  const std::string settle = study("settle", kGrid + "[evaluate]\nsettle_time = 5.0\n");
+  const std::string long_settle = study("long_settle", kGrid + "[evaluate]\nstability = true\nsettle_time = 1e12\n");
+  return {
+      // A study checked whole before its first sample.
+      {"study " + empty + " --out OUT", "a study needs an axis"},
+      {"study " + metric + " --out OUT", "[maps] metric = \"spin_zeta\""},
+      {"study " + scatter + " --out OUT", "[maps] scatter"},
+      {"study " + units + " --out OUT", "tie of settings of one unit"},
+      {"study " + set_varied + " --out OUT", "[set] k2="},
+      {"study spin_map --set c_phi=1e-3 --out OUT", "--set c_phi=1e-3: c_phi is varied by [[axis]] c_phi"},
+      {"study " + settle + " --out OUT", "[evaluate] settle_time: used only with stability = true"},
+      // Runaway costs, refused up front with the settings that make them.
+      {"study spin_map --set t_end=1e12 --out OUT", "t_end = 1e+12 s with h_max"},
+      {"study " + long_settle + " --out OUT", "settle_time = 1e+12 s"},
+      {"study spin_map --max-samples 100 --out OUT", "132 samples"},
+      // Options accepted and ignored, and empty ones.
+      {"study spin_map --view --out OUT", "--view"},
+      {"study spin_map --shard '' --out OUT", "--shard ''"},
+      {"study spin_map --out ''", "--out ''"},
+      {"study spin_map --sample 3 --fresh --out OUT", "--sample 3 with --fresh"},
+      {"study spin_map --plot-only --fresh --out OUT", "--plot-only with --fresh"},
+      {"study spin_map --threads 1.5 --out OUT", "--threads 1.5: allowed is a whole number from 1 to 4096"},
+      {"study spin_map --plot-only --out OUT", "holds no design.json"},
+      {"study spin_map --sample 132 --out OUT", "--sample 132: allowed is 0 to 131"},
+      {"simulate paper --out ''", "--out ''"},
+      {"simulate '' --out OUT", "scenario ''"},
+      {"equilibrium paper --out ''", "--out ''"},
+      {"stability paper --hopf '' --out OUT", "--hopf ''"},
+      {"stability paper --sweep c_phi=1e-3:1e-2:1 --out OUT", "N = 1 is the one value START"},
+      {"continuation paper --set k1=1e5 --param k=3e5:2e4 --out OUT", "--set k1=1e5 beside --param k=3e5:2e4"},
+      {"continuation paper --param k=3e5:2e4 --max-steps 0 --out OUT", "--max-steps"},
+      {"view ''", "DIR ''"},
+      // Messages that name what was given.
+      {"simulate paper --set f_d=1e-300 --out OUT", "f_d = 1e-300"},
+      {"simulate " + (fs::path(empty).parent_path()).string() + " --out OUT", "is a folder"},
+      {"study " + (fs::path(empty).parent_path()).string() + " --out OUT", "is a folder"},
+      {"simulate paper --out OUT/" + std::string(300, 'a') + "/x", "characters)"},
+  };
+}
+
+class Refused : public ::testing::TestWithParam<size_t> {};
+
+TEST_P(Refused, OneErrorLineAndNothingCreated) {
+  const Case c = cases()[GetParam()];
+  const fs::path cwd = fresh_dir("run");
+  std::string args = c.args;
+  for (size_t at; (at = args.find("OUT")) != std::string::npos;) args.replace(at, 3, (cwd / "out_dir").string());
+  const CommandResult r = run_command("cd '" + cwd.string() + "' && " + kExe + " " + args);
+  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;
+  EXPECT_EQ(r.out.rfind("softpinch: error: ", 0), 0u) << args << "\n" << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << "\n" << r.out;
+  EXPECT_NE(r.out.find(c.says), std::string::npos) << args << "\nwants: " << c.says << "\n" << r.out;
+  EXPECT_TRUE(fs::is_empty(cwd)) << args << ": left " << fs::directory_iterator(cwd)->path();
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 30));
+
+TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 30u); }
+
+}  // namespace

@@ -46,7 +46,7 @@ std::vector<Case> cases() {
       {"study spin_map --set c_phi=1e-3 --out OUT", "--set c_phi=1e-3: c_phi is varied by [[axis]] c_phi"},
       {"study " + settle + " --out OUT", "[evaluate] settle_time: used only with stability = true"},
       // Runaway costs, refused up front with the settings that make them.
-      {"study spin_map --set t_end=1e12 --out OUT", "t_end = 1e+12 s with h_max"},
+      {"study spin_map --set h_max=1e-8 --out OUT", "t_end = 10 s with h_max = 1e-08 s: at least 1e+09"},
       {"study " + long_settle + " --out OUT", "settle_time = 1e+12 s"},
       {"study spin_map --max-samples 100 --out OUT", "132 samples"},
       // Options accepted and ignored, and empty ones.

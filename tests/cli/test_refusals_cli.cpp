@@ -66,6 +66,7 @@ std::vector<Case> cases() {
       {"continuation paper --set k1=1e5 --param k=3e5:2e4 --out OUT", "--set k1=1e5 beside --param k=3e5:2e4"},
       {"continuation paper --param k=3e5:2e4 --max-steps 0 --out OUT", "--max-steps"},
       {"view ''", "DIR ''"},
+      {"continuation paper --param g=0:9.81 --out OUT", "START = 0: a branch does not start where its setting vanishes"},
       // Messages that name what was given.
       {"simulate paper --set f_d=1e-300 --out OUT", "f_d = 1e-300"},
       {"simulate " + (fs::path(empty).parent_path()).string() + " --out OUT", "is a folder"},
@@ -89,8 +90,8 @@ TEST_P(Refused, OneErrorLineAndNothingCreated) {
   EXPECT_TRUE(fs::is_empty(cwd)) << args << ": left " << fs::directory_iterator(cwd)->path();
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 30));
+INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 31));
 
-TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 30u); }
+TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 31u); }
 
 }  // namespace

@@ -32,6 +32,11 @@ constexpr Named<ContinuationStatus> kContinuationStatusNames[] = {
 
 std::string_view continuation_status_name(ContinuationStatus s) { return name_in(kContinuationStatusNames, s); }
 
+namespace {
+// STOP as the --param text wrote it.
+std::string range_stop_text(const std::string& spec) { return spec.substr(spec.rfind(':') + 1); }
+}  // namespace
+
 void parse_parameter_range(const std::string& spec, const io::Scenario& s, ContinuationRequest& request) {
   const std::string shown_spec = "--param " + io::shown(spec);
   auto bad = [&](const std::string& why) {
@@ -59,6 +64,16 @@ void parse_parameter_range(const std::string& spec, const io::Scenario& s, Conti
   if (!start || !std::isfinite(*start)) throw bad("START '" + io::shown(range.substr(0, colon)) + "' is not a finite number");
   if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + io::shown(range.substr(colon + 1)) + "' is not a finite number");
   if (*start == *stop) throw bad("START = STOP");
+  // Steps are scaled by |START|, and where a setting vanishes the rest point may be degenerate
+  // (at g = 0 the balance has a fifth zero eigenvalue): such a branch reported folds at
+  // g ~ 1e-30 that are not there. It may end at 0.
+  if (*start == 0) {
+    const std::string name = spec.substr(0, eq), small = io::format_digits(*stop / 1000, 2);
+    throw io::ScenarioError(shown_spec + ": START = 0: a branch does not start where its setting vanishes (steps are "
+                            "scaled by |START|, and the rest point may be degenerate there); start near 0 (" + name +
+                            "=" + small + ":" + range_stop_text(spec) + ") or end there (" + name + "=" +
+                            range_stop_text(spec) + ":0)");
+  }
   // START builds the initial pose, so the whole scenario must hold there; along the branch
   // and at STOP only the parameters' own ranges apply (the §4 conditions end the branch).
   try {

@@ -24,8 +24,9 @@ void print_report(const app::ContinuationRequest& req, const app::ContinuationRe
   const auto& br = result.branch;
   std::printf("softpinch continuation  %s  (%s)\n", req.scenario.name.c_str(), req.scenario.source.string().c_str());
   std::printf("  start         X_d at %s = %s (%s, %.3g s), balance residual %.3g\n", req.parameter.name.c_str(),
-              io::format_number(req.start).c_str(), result.start.solver.c_str(), result.start.wall_seconds,
-              result.start.balance_residual);
+              io::format_number(req.start).c_str(), req.at ? ("--at " + req.at_file + ", polished").c_str()
+                                                           : result.start.solver.c_str(),
+              result.start.wall_seconds, result.start.balance_residual);
   std::printf("  branch        %zu points, %d steps (%d rejected), %.3g s; ended: %s\n", br.points.size(), br.steps,
               br.rejected_steps, result.branch_seconds, result.message.c_str());
   if (!br.points.empty())
@@ -46,11 +47,18 @@ void print_report(const app::ContinuationRequest& req, const app::ContinuationRe
     int located = 0;
     for (const auto& c : r.curve) located += c.hopf.status == analysis::HopfStatus::located ? 1 : 0;
     std::printf("  hopf curve    c_phi* located at %d of %zu branch points\n", located, r.curve.size());
-    for (const auto& z : r.zeros)
-      std::printf("  c_phi* = 0    between %s = %s and %s (secant estimate %s); the branch at c_phi = 0 has its Hopf "
-                  "point there\n",
-                  req.parameter.name.c_str(), io::format_number(z.low).c_str(),
-                  io::format_number(z.high).c_str(), io::format_number(z.parameter).c_str());
+    for (const auto& z : r.zeros) {
+      if (z.refined)
+        std::printf("  c_phi* = 0    at %s = %s (refined along the branch to %s relative, %d branch points); the "
+                    "branch at c_phi = 0 has its Hopf point there\n",
+                    req.parameter.name.c_str(), io::format_number(z.parameter).c_str(),
+                    io::format_number(app::kHopfZeroTolerance).c_str(), z.iterations);
+      else
+        std::printf("  c_phi* = 0    between %s = %s and %s (secant estimate %s; %s); the branch at c_phi = 0 has its "
+                    "Hopf point there\n",
+                    req.parameter.name.c_str(), io::format_number(z.low).c_str(), io::format_number(z.high).c_str(),
+                    io::format_number(z.parameter).c_str(), z.message.c_str());
+    }
     for (const auto& f : r.curve_files->written) std::printf("  wrote         %s\n", f.string().c_str());
     if (!r.curve_files->message.empty()) std::printf("  picture       not drawn: %s\n", r.curve_files->message.c_str());
   }
@@ -117,7 +125,12 @@ Command add_continuation_command(CLI::App& app) {
                   "step) or previous (the point before it; first order)")
       ->check(CLI::IsMember({"midpoint", "previous"}))
       ->capture_default_str();
-  add_solver_option(sub, args->text.solver, "solver of the starting equilibrium");
+  sub->add_option("--at", args->text.at,
+                  "start the branch at this stored equilibrium (equilibrium.json, a summary.json's final state, a "
+                  "branch.json's start or its special point K as branch.json#K), polished at START; refused unless "
+                  "it is an equilibrium of the scenario there (balance residual <= 1e-6)")
+      ->type_name("FILE");
+  add_solver_option(sub, args->text.solver, "solver of the starting equilibrium (without --at)");
   sub->add_option("--observable", args->text.observable, "what the bifurcation picture shows of X_d (a column of branch.csv)")
       ->capture_default_str();
   sub->add_option("--hopf-curve", args->text.hopf_curve,

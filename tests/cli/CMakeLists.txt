@@ -24,3 +24,7 @@ endif()
 
 # The 3-D run viewer's page in a browser.
 add_subdirectory(viewer)
+
+# README's usage lines against every command's --help.
+softpinch_add_cli_test(test_readme_cli nlohmann_json::nlohmann_json test_readme_cli.cpp)
+target_compile_definitions(test_readme_cli PRIVATE SOFTPINCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -55,6 +57,24 @@ TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
   EXPECT_EQ(count_lines(dir / "branch_eigenvalues.csv"), 10 * points + 1);
   EXPECT_EQ(count_lines(dir / "special_points.csv"), 2);
   EXPECT_EQ(count_lines(dir / "hopf_curve.csv"), points + 1);
+  // c_phi*(k) = 0, refined along the branch (Brent, 1e-8 relative): the branch at c_phi = 0
+  // has its Hopf point there, so the two roots found apart, one of Re λ of the closed loop's
+  // Jacobian and one of the pencil's spin mode at c_phi = 0, agree; the refined bracket closed.
+  {
+    std::ifstream zin(dir / "hopf_curve_zeros.csv");
+    std::string header, row;
+    std::getline(zin, header);
+    std::getline(zin, row);
+    EXPECT_EQ(header, "k,low,high,refined,iterations,re_low,re_high");
+    std::vector<std::string> f;
+    std::stringstream ss(row);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 7u) << row;
+    EXPECT_EQ(f[3], "true") << row;
+    const double root = std::stod(f[0]), low = std::stod(f[1]), high = std::stod(f[2]);
+    EXPECT_LE(high - low, 1e-8 * root) << row;
+    EXPECT_NEAR(root, h["k"].get<double>(), 1e-6 * root) << row;
+  }
   EXPECT_TRUE(fs::exists(dir / "bifurcation.gp"));
   if (have_gnuplot()) {
     EXPECT_GT(fs::file_size(dir / "bifurcation.png"), 10000u);
@@ -63,6 +83,28 @@ TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
   // Nothing staged is left behind.
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_NE(e.path().extension(), ".partial") << e.path();
+}
+
+// --at: the paper's X_d (found at its own c_phi) followed at c_phi = 0, started at the
+// stored point polished; a point that is no equilibrium at START is refused, nothing written.
+TEST(ContinuationCli, AtAStoredEquilibrium) {
+  const fs::path eq = fresh_path("eq"), dir = fresh_path("at"), refused = fresh_path("at_refused");
+  ASSERT_EQ(run("equilibrium paper --quiet --out " + eq.string()).exit_code, 0);
+  const std::string at = (eq / "equilibrium.json").string();
+  const auto r = run("continuation paper --set c_phi=0 --param k=3e5:2.5e5 --no-plot --quiet --at " + at + " --out " +
+                     dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.out, "");
+  const nlohmann::json j = read_json(dir / "branch.json"), e = read_json(eq / "equilibrium.json");
+  EXPECT_NE(j["start"]["starting_point"].get<std::string>().find("the stored equilibrium " + at), std::string::npos);
+  for (const char* key : {"q", "x", "quaternion"})
+    for (size_t i = 0; i < e[key].size(); ++i)
+      EXPECT_NEAR(j["start"]["state"][key][i].get<double>(), e[key][i].get<double>(), 1e-12) << key << i;
+  const auto bad = run("continuation paper --param k=1e5:2e4 --no-plot --at " + at + " --out " + refused.string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_EQ(bad.out.rfind("softpinch: error: --at " + at + ": its point is not an equilibrium of the scenario at k = "
+                          "1e+05: balance residual ", 0), 0u) << bad.out;
+  EXPECT_FALSE(fs::exists(refused));
 }
 
 TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {

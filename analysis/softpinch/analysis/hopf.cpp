@@ -309,46 +309,77 @@ std::vector<HopfCurveZero> hopf_curve_zeros(const std::vector<HopfCurvePoint>& c
           z.parameter = k0 - f0 * (k1 - k0) / (f1 - f0);
           z.message = "bracketed between two branch points (secant estimate)";
           if (point_at) {
-            // Illinois: regula falsi that halves the value kept at an end that stays put.
-            double g0 = f0, g1 = f1, previous_k = kNaN;
-            int side = 0;
+            // Brent–Dekker: inverse quadratic interpolation or the secant where it stays inside
+            // the bracket [b, c] and shrinks it fast enough, else bisection.
+            double bk = k1, fb = f1, ak = k0, fa = f0, ck = k0, fc = f0, d = k1 - k0, e = d;
             bool failed = false;
             for (int it = 0; it < max_iterations; ++it) {
-              const double k = k0 - g0 * (k1 - k0) / (g1 - g0);
-              const std::optional<CurveInput> p = point_at(k);
+              if ((fb > 0) == (fc > 0)) {
+                ck = ak;
+                fc = fa;
+                d = e = bk - ak;
+              }
+              if (std::abs(fc) < std::abs(fb)) {  // b the best estimate
+                ak = bk;
+                bk = ck;
+                ck = ak;
+                fa = fb;
+                fb = fc;
+                fc = fa;
+              }
+              const double tol = 2 * std::numeric_limits<double>::epsilon() * std::abs(bk) + 0.5 * tolerance * std::abs(bk);
+              const double half = 0.5 * (ck - bk);
+              if (fb == 0 || std::abs(half) <= tol) {
+                z.refined = true;
+                break;
+              }
+              if (std::abs(e) >= tol && std::abs(fa) > std::abs(fb)) {
+                const double sr = fb / fa;
+                double pn, qd;
+                if (ak == ck) {  // secant
+                  pn = 2 * half * sr;
+                  qd = 1 - sr;
+                } else {  // inverse quadratic through a, b, c
+                  const double qa = fa / fc, rb = fb / fc;
+                  pn = sr * (2 * half * qa * (qa - rb) - (bk - ak) * (rb - 1));
+                  qd = (qa - 1) * (rb - 1) * (sr - 1);
+                }
+                if (pn > 0) qd = -qd;
+                pn = std::abs(pn);
+                if (2 * pn < std::min(3 * half * qd - std::abs(tol * qd), std::abs(e * qd))) {
+                  e = d;
+                  d = pn / qd;
+                } else {
+                  d = half;
+                  e = d;
+                }
+              } else {
+                d = half;
+                e = d;
+              }
+              ak = bk;
+              fa = fb;
+              bk += std::abs(d) > tol ? d : (half > 0 ? tol : -tol);
+              const std::optional<CurveInput> p = point_at(bk);
               ++z.iterations;
-              const double f = p ? re_at_zero(*p, opt) : kNaN;
-              if (!std::isfinite(f)) {
-                z.message = "point_at gave no branch point with a spin mode at " + text(k) +
+              fb = p ? re_at_zero(*p, opt) : kNaN;
+              if (!std::isfinite(fb)) {
+                z.message = "point_at gave no branch point with a spin mode at " + text(bk) +
                             "; secant estimate of the last bracket";
                 failed = true;
                 break;
               }
-              const double step = std::abs(k - previous_k);
-              previous_k = k;
-              z.parameter = k;
-              if ((f > 0) == (f1 > 0)) {
-                k1 = k;
-                f1 = g1 = f;
-                if (side == -1) g0 *= 0.5;
-                side = -1;
-              } else {
-                k0 = k;
-                f0 = g0 = f;
-                if (side == +1) g1 *= 0.5;
-                side = +1;
-              }
-              if (f == 0 || step <= tolerance * std::abs(k) || std::abs(k1 - k0) <= tolerance * std::abs(k)) {
-                z.refined = true;
-                break;
-              }
             }
-            if (failed) z.parameter = k0 - f0 * (k1 - k0) / (f1 - f0);
-            z.low = std::min(k0, k1);
-            z.high = std::max(k0, k1);
-            z.re_low = k0 < k1 ? f0 : f1;
-            z.re_high = k0 < k1 ? f1 : f0;
-            if (z.refined) z.message = "refined: Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) +
+            // The last bracket [b, c] (b the root when refined).
+            k0 = ck;
+            f0 = fc;
+            z.parameter = failed ? ak - fa * (ck - ak) / (fc - fa) : bk;
+            const double lo_k = failed ? ak : bk, lo_f = failed ? fa : fb;
+            z.low = std::min(lo_k, k0);
+            z.high = std::max(lo_k, k0);
+            z.re_low = lo_k < k0 ? lo_f : f0;
+            z.re_high = lo_k < k0 ? f0 : lo_f;
+            if (z.refined) z.message = "refined (Brent): Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) +
                                        " branch points";
             else if (!failed) z.message = "not refined within " + std::to_string(max_iterations) + " branch points";
           }

@@ -109,9 +109,10 @@ struct HopfCurveZero {
 };
 
 // Every sign change of re_at_zero between neighbours of CURVE (skipping failed points). With
-// POINT_AT, each is refined by the Illinois variant of regula falsi on Re λ_spin(k, 0) to
-// |Δk| ≤ tolerance · k; without it (or when point_at gives nothing) the secant estimate
-// between the two points is reported with refined = false.
+// POINT_AT, each is refined by Brent's method (inverse quadratic interpolation, the secant or
+// bisection, always inside the bracket) on Re λ_spin(k, 0) until the bracket is at most
+// tolerance · |k|; without it (or when point_at gives nothing) the secant estimate between
+// the two points is reported with refined = false.
 std::vector<HopfCurveZero> hopf_curve_zeros(const std::vector<HopfCurvePoint>& curve, const BranchPointAt& point_at = {},
                                             double tolerance = 1e-10, int max_iterations = 60,
                                             const HopfOptions& opt = {}) noexcept;

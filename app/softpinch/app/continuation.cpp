@@ -7,6 +7,8 @@
 
 #include "softpinch/enum_names.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/app/stability_report.hpp"
+#include "softpinch/analysis/balance.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/stopwatch.hpp"
@@ -90,6 +92,21 @@ void parse_parameter_range(const std::string& spec, const io::Scenario& s, Conti
   request.stop = *stop;
 }
 
+void set_stored_start(const std::string& file, ContinuationRequest& req) {
+  const Configuration<double> X = read_configuration(file);
+  const io::Scenario s = with_value(req.scenario, req.parameter, req.start);
+  const io::InitialState init = io::initial_state(s);
+  const double residual = analysis::balance_residual(init.model, X);
+  if (!(residual <= kStoredStartResidual))
+    throw io::ScenarioError("--at " + io::shown(file, 200) + ": its point is not an equilibrium of the scenario at " +
+                            req.parameter.name + " = " + io::format_number(req.start) + ": balance residual " +
+                            io::format_digits(residual, 3) + ", allowed is at most " +
+                            io::format_number(kStoredStartResidual) +
+                            " (store it at these settings, or start the branch where it was found)");
+  req.at = X;
+  req.at_file = file;
+}
+
 BranchPointReport report_point(const analysis::EquilibriumBranchProblem& problem, const Configuration<double>& X,
                                double p) {
   BranchPointReport r;
@@ -126,7 +143,8 @@ ContinuationResult run_continuation(
       return out;
     }
     out.base_model = init->model;
-    out.start = analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
+    out.start = request.at ? analysis::polish_equilibrium(init->model, *request.at, request.equilibrium)
+                           : analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
     if (!out.start.converged) {
       out.status = ContinuationStatus::start_not_converged;
       out.message = "the equilibrium at " + request.parameter.name + " = " + io::format_number(request.start) + ": " +

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,20 @@ struct ContinuationRequest {
   analysis::BranchPhase phase = analysis::BranchPhase::rolling;
   analysis::ContinuationOptions options;
   analysis::EquilibriumOptions equilibrium;
+  // --at FILE: the branch starts at this stored equilibrium (polished at START) instead of
+  // the one the minimising movement reaches from the pose; at_file names it.
+  std::optional<Configuration<double>> at;
+  std::string at_file;
 };
+
+// The largest balance residual a stored starting point (--at) may have at START: it must be
+// an equilibrium of the scenario there, to rounding of its stored digits and a polish.
+inline constexpr double kStoredStartResidual = 1e-6;
+
+// --at FILE for REQUEST (its scenario, parameter and START already set): reads the point
+// (stability_report.hpp's formats) and refuses one whose balance residual at START exceeds
+// kStoredStartResidual. Throws ScenarioError naming --at, the residual and the limit.
+void set_stored_start(const std::string& file, ContinuationRequest& request);
 
 // NAME=START:STOP on scenario S: the setting, its range (START ≠ STOP, both finite and
 // allowed for the setting on S). Throws ScenarioError naming --param, the text and the rule.

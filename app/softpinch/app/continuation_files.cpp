@@ -152,8 +152,10 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                   {"parameter_scale", br.parameter_scale},
                   {"phase", std::string(analysis::branch_phase_name(request.phase))},
                   {"phase_taken_at", std::string(analysis::phase_condition_name(o.phase))}};
-  j["start"] = {{"starting_point", "the initial pose at " + pname + " = " + io::format_number(request.start) +
-                                       " (minimising movement, " + result.start.solver + ")"},
+  j["start"] = {{"starting_point", request.at ? "the stored equilibrium " + request.at_file + " at " + pname + " = " +
+                                                     io::format_number(request.start) + " (polished)"
+                                               : "the initial pose at " + pname + " = " + io::format_number(request.start) +
+                                                     " (minimising movement, " + result.start.solver + ")"},
                 {"balance_residual", result.start.balance_residual},
                 {"wall_seconds", result.start.wall_seconds},
                 {"state", configuration_json(result.start.X)}};

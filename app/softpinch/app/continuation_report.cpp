@@ -41,6 +41,31 @@ void step_options(const ContinuationOptionsText& a, analysis::ContinuationOption
   }
 }
 
+// The branch point at p between two of RESULT's points: the continuation's own step from the
+// point before p (its arclength the original step's), which ends exactly at p with the
+// branch's phase conditions, as a branch ends at STOP.
+analysis::BranchPointAt branch_point_at(const analysis::EquilibriumBranchProblem& problem, const ContinuationRequest& req,
+                                        const ContinuationResult& result) {
+  return [&problem, &req, &result](double p) -> std::optional<analysis::CurveInput> {
+    const auto& pts = result.branch.points;
+    for (size_t k = 0; k + 1 < pts.size(); ++k) {
+      if (!(std::min(pts[k].p, pts[k + 1].p) <= p && p <= std::max(pts[k].p, pts[k + 1].p))) continue;
+      if (p == pts[k].p) return analysis::CurveInput{p, problem.model_at(p), pts[k].X};
+      analysis::ContinuationOptions o = req.options;
+      o.parameter_scale = result.branch.parameter_scale;
+      o.ds = o.ds_max = std::max(pts[k + 1].arclength - pts[k].arclength, o.ds_min);
+      o.max_steps = 8;
+      const auto br = analysis::continue_branch(problem, pts[k].X, pts[k].p, p, o,
+                                                [](const analysis::BranchPoint<Configuration<double>>&) {
+                                                  return !io::interrupted();
+                                                });
+      if (br.points.empty() || br.end != analysis::BranchEnd::reached_end || br.points.back().p != p) return std::nullopt;
+      return analysis::CurveInput{p, problem.model_at(p), br.points.back().X};
+    }
+    return std::nullopt;
+  };
+}
+
 }  // namespace
 
 ContinuationRequest continuation_request(const io::Scenario& s, const ContinuationOptionsText& a,
@@ -50,6 +75,7 @@ ContinuationRequest continuation_request(const io::Scenario& s, const Continuati
   if (a.param.empty()) throw io::ScenarioError("--param: missing; allowed is NAME=START:STOP, e.g. k=3e5:2e4");
   parse_parameter_range(a.param, req.scenario, req);
   step_options(a, req.options);
+  if (!a.at.empty()) set_stored_start(a.at, req);
   req.equilibrium.solver = analysis::parse_solver(a.solver);
   req.phase = analysis::parse_branch_phase(a.phase);
   const std::optional<analysis::PhaseCondition> phase_at = analysis::parse_phase_condition(a.phase_at);
@@ -111,7 +137,7 @@ ContinuationReport continuation_into(const ContinuationRequest& req, const Conti
     std::vector<analysis::CurveInput> inputs;
     for (const auto& pt : result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
     report.curve = analysis::damping_hopf_curve(inputs);
-    report.zeros = analysis::hopf_curve_zeros(report.curve);
+    report.zeros = analysis::hopf_curve_zeros(report.curve, branch_point_at(problem, req, result), kHopfZeroTolerance);
     report.curve_files = stage_hopf_curve(outputs, dir, req.parameter.name, report.curve, report.zeros, opt.over,
                                           opt.plot,
                                           "softpinch continuation " + req.scenario.name + ": c_phi*(" +

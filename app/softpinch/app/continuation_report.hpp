@@ -25,7 +25,11 @@ struct ContinuationOptionsText {
   std::string observable = "dx1";      // a column of branch.csv, for the picture
   std::string hopf_curve;              // "c_phi" or ""
   std::string over;                    // a stiffness_damping_map study folder, or ""
+  std::string at;                      // a stored starting equilibrium (--at FILE), or ""
 };
+
+// c_φ*(p) = 0 is refined along the branch until its bracket is at most this times |p|.
+inline constexpr double kHopfZeroTolerance = 1e-8;
 
 // What the branch's outputs show, checked with the request.
 struct ContinuationOutputOptions {

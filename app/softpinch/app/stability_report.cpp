@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "softpinch/observables.hpp"
@@ -199,9 +200,18 @@ void check_hopf_parameter(const std::string& name) {
                           "'; allowed is " + joined(kHopfParameters));
 }
 
-Configuration<double> read_configuration(const std::filesystem::path& path) {
-  const std::string at = "--at " + io::shown(path.string());
+Configuration<double> read_configuration(const std::filesystem::path& given) {
+  const std::string at = "--at " + io::shown(given.string());
   std::error_code ec;
+  // FILE#K: the K-th special point of a branch.json.
+  std::filesystem::path path = given;
+  long special = 0;
+  if (const std::string text = given.string(); !std::filesystem::exists(given, ec) && text.find('#') != std::string::npos) {
+    const std::optional<long long> k = io::parse_count(text.substr(text.rfind('#') + 1));
+    if (!k || *k < 1) throw io::ScenarioError(at + ": allowed after '#' is the number K >= 1 of a special point");
+    special = static_cast<long>(*k);
+    path = text.substr(0, text.rfind('#'));
+  }
   if (std::filesystem::is_directory(path, ec))
     throw io::ScenarioError(at + ": is a folder; allowed is a file, an equilibrium.json (or a summary.json, "
                             "its final state)");
@@ -214,14 +224,27 @@ Configuration<double> read_configuration(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw io::ScenarioError(at + ": not JSON (" + io::shown(e.what(), 120) + ")");
   }
-  const nlohmann::json& b = j.contains("q") ? j : (j.contains("final") ? j["final"] : j);
+  const bool branch = j.is_object() && j.contains("special_points") && j.contains("start");
+  if (special > 0 && !(branch && j["special_points"].is_array()))
+    throw io::ScenarioError(at + ": '#K' picks a special point of a branch.json, and this file is none");
+  if (special > static_cast<long>(branch ? j["special_points"].size() : 0))
+    throw io::ScenarioError(at + ": the branch has " + std::to_string(j["special_points"].size()) +
+                            " special points; allowed is #1 to #" + std::to_string(j["special_points"].size()));
+  // equilibrium.json (at the top), a summary.json (its final state), a branch.json (its start,
+  // or special point K).
+  const nlohmann::json& b = special > 0           ? j["special_points"][special - 1]["state"]
+                            : branch               ? j["start"]["state"]
+                            : j.contains("q")      ? j
+                            : j.contains("final")  ? j["final"]
+                                                   : j;
   Configuration<double> X;
   try {
     for (int i = 0; i < 3; ++i) X.q[i] = b.at("q").at(i).get<double>();
     for (int i = 0; i < 3; ++i) X.x[i] = b.at("x").at(i).get<double>();
     for (int i = 0; i < 4; ++i) X.quat[i] = b.at("quaternion").at(i).get<double>();
   } catch (const nlohmann::json::exception&) {
-    throw io::ScenarioError(at + ": needs q [3], x [3] and quaternion [4] at the top or under \"final\"");
+    throw io::ScenarioError(at + ": needs q [3], x [3] and quaternion [4] at the top, under \"final\" (summary.json) "
+                            "or a branch.json's \"start\"");
   }
   return X;
 }

@@ -44,8 +44,9 @@ Sweep parse_sweep(const std::string& spec, const io::Scenario& s);
 // The settings whose Hopf point is located (--hopf NAME): c_phi. Throws ScenarioError.
 void check_hopf_parameter(const std::string& name);
 
-// A stored equilibrium: q, x, quaternion at the top (equilibrium.json) or under "final" (a
-// simulation's summary.json). Throws ScenarioError naming --at and the file.
+// A stored equilibrium: q, x, quaternion at the top (equilibrium.json), under "final" (a
+// simulation's summary.json), or a branch.json's start ("start"."state"); PATH#K is the K-th
+// special point of a branch.json. Throws ScenarioError naming --at and the file.
 Configuration<double> read_configuration(const std::filesystem::path& path);
 
 struct StabilityRequest {

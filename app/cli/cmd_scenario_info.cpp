@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <string>
 
 #include "commands.hpp"
 #include "softpinch/desired_compression.hpp"
@@ -21,18 +22,33 @@ Command add_scenario_command(CLI::App& app, const char* name, const char* help,
           }};
 }
 
-// Every setting: table, name, value, unit, meaning.
+// What a setting allows, as the messages that refuse a value say it.
+std::string allowed_text(const io::Setting& st) {
+  switch (st.kind) {
+    case io::SettingKind::Bool: return "true or false";
+    case io::SettingKind::Choice: {
+      std::string c;
+      for (auto ch : st.choices) c += (c.empty() ? "" : "|") + std::string(ch);
+      return c;
+    }
+    case io::SettingKind::RealOrDesired: return std::string(bound_text(st.bound)) + " or \"desired\"";
+    case io::SettingKind::Real: break;
+  }
+  return std::string(bound_text(st.bound));
+}
+
+// Every setting: table, name, value, unit, what it allows, meaning.
 void print_parameters(const io::Scenario& s) {
-  std::printf("%-12s %-22s %-14s %-14s %s\n", "table", "name", "value", "unit", "meaning");
+  std::printf("%-12s %-22s %-14s %-14s %-24s %s\n", "table", "name", "value", "unit", "allowed", "meaning");
   for (const auto& st : io::settings()) {
     std::ostringstream v;
     std::visit([&](const auto& x) {
       if constexpr (std::is_same_v<std::decay_t<decltype(x)>, bool>) v << (x ? "true" : "false");
       else v << x;
     }, st.get(s));
-    std::printf("%-12.*s %-22.*s %-14s %-14.*s %.*s\n", int(st.table.size()), st.table.data(), int(st.name.size()),
-                st.name.data(), v.str().c_str(), int(st.unit.size()), st.unit.data(), int(st.doc.size()),
-                st.doc.data());
+    std::printf("%-12.*s %-22.*s %-14s %-14.*s %-24s %.*s\n", int(st.table.size()), st.table.data(),
+                int(st.name.size()), st.name.data(), v.str().c_str(), int(st.unit.size()), st.unit.data(),
+                allowed_text(st).c_str(), int(st.doc.size()), st.doc.data());
   }
 }
 

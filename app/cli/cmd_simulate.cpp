@@ -70,7 +70,7 @@ Command add_simulate_command(CLI::App& app) {
       "simulate", "simulate the closed loop; writes DIR/trajectory.csv, DIR/summary.json and DIR/transients.png");
   add_scenario_args(sub, args->scenario);
   sub->add_option("--t-end", args->t_end, "end time T [s] (default 6, or the scenario's t_end)")->type_name("T");
-  sub->add_option("--dt-out", args->dt_out, "trajectory sample spacing S [s] (default 0.002)")->type_name("S");
+  sub->add_option("--dt-out", args->dt_out, "trajectory sample spacing S [s] (default 0.002; simulate refuses 0: its trajectory needs samples)")->type_name("S");
   add_out_option(sub, args->out);
   sub->add_flag("--no-plot", args->no_plot, "do not draw transients.png");
   sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");

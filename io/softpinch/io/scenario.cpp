@@ -89,7 +89,7 @@ std::vector<Setting> build_settings() {
   // Run settings.
   out.push_back(real_setting("t_end", "simulation", "s", "end time", Bound::Positive,
                              [](Scenario& s) -> double& { return s.sim.t_end; }));
-  out.push_back(real_setting("dt_out", "simulation", "s", "trajectory sample spacing (0: none)", Bound::NonNegative,
+  out.push_back(real_setting("dt_out", "simulation", "s", "trajectory sample spacing (0: no samples, as a study's runs; simulate refuses 0: its trajectory needs samples)", Bound::NonNegative,
                              [](Scenario& s) -> double& { return s.sim.dt_out; }));
   out.push_back(Setting{"method", "simulation", "", "integrator", SettingKind::Choice, Bound::Any, {"dopri5", "dop853", "rk4"},
                         [](Scenario& s, const SettingValue& v) {

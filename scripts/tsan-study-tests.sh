@@ -7,7 +7,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-tsan}
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOFTPINCH_BUILD_BENCHMARKS=OFF \
+# Only what its three tests need: no benchmarks, no viewer page (no npm; test_study_maps draws
+# no view), no MPI, no Python module, and line tables only (-g1) for the reports.
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DSOFTPINCH_BUILD_BENCHMARKS=OFF -DSOFTPINCH_BUILD_VIEWER=OFF -DSOFTPINCH_WITH_MPI=OFF \
+  -DCMAKE_DISABLE_FIND_PACKAGE_pybind11=ON \
   -DSOFTPINCH_TSAN_LOOP=ON -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer"
 cmake --build "$build" -j2 --target test_study test_study_maps test_ipopt_threads
 export TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1"

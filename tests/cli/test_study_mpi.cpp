@@ -173,6 +173,20 @@ TEST(StudyMpi, ARankOfAnotherDesignEndsTheRunWithItsName) {
   expect_same_result(whole, dir);
 }
 
+// Every rank reads the same input and meets the same error: it is said once, by rank 0.
+TEST(StudyMpi, AnErrorIsPrintedOnceNotOncePerRank) {
+  const fs::path dir = fresh_path("error_once");
+  for (const std::string& args : {std::string(" study nosuch --out ") + dir.string(),
+                                  std::string(" study spin_map --threads 0 --out ") + dir.string()}) {
+    const CommandResult r = run_command(mpirun(2) + SOFTPINCH_EXE + args);
+    EXPECT_NE(r.exit_code, 0) << r.out;
+    size_t lines = 0;
+    for (size_t at = 0; (at = r.out.find("softpinch: error:", at)) != std::string::npos; ++at) ++lines;
+    EXPECT_EQ(lines, 1u) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir));
+}
+
 TEST(StudyMpi, WithoutMpirunTheCommandRunsAsOneProcess) {
   // The binary linked with MPI runs without a launcher, and never starts MPI there.
   const fs::path f = study_file("plain", 1.0);

@@ -113,6 +113,16 @@ TEST(StudyCli, InterruptedStudyExits130AndSaysHowToContinue) {
   const CommandResult again = run("study " + f.string() + " --threads 2 --no-plot --out " + dir.string());
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find(std::to_string(kept) + " found finished"), std::string::npos) << again.out;
+  // The progress line counts the whole study, the samples found finished included.
+  const size_t line = again.out.find("study  160 / 160 samples");
+  ASSERT_NE(line, std::string::npos) << again.out;
+  const std::string counts = again.out.substr(again.out.find('[', line) + 1,
+                                              again.out.find(']', line) - again.out.find('[', line) - 1);
+  long sum = 0;
+  std::istringstream words(counts);
+  for (std::string w; words >> w;)
+    if (std::isdigit(static_cast<unsigned char>(w[0]))) sum += std::stol(w);
+  EXPECT_EQ(sum, 160) << counts;
   EXPECT_EQ(data_rows(dir / "samples.csv"), 160);
 }
 

@@ -124,9 +124,11 @@ void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
 
 namespace {
 
-// Marks the samples already in samples.csv, each row checked against the design.
+// Marks the samples already in samples.csv, each row checked against the design, and counts
+// them by status (the progress line counts the whole study).
 std::int64_t read_finished(const StudyDesign& d, const fs::path& samples, const StudyShard& shard,
-                           std::vector<std::uint8_t>& done) {
+                           std::vector<std::uint8_t>& done, std::map<std::string, std::int64_t>& by_status) {
+  const size_t status_field = 1 + d.input_names().size();
   std::ifstream in(samples);
   std::string line;
   std::getline(in, line);  // header (checked by AppendFile)
@@ -136,7 +138,10 @@ std::int64_t read_finished(const StudyDesign& d, const fs::path& samples, const 
     if (!shard.contains(i))
       throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": sample " + std::to_string(i) +
                        " is not of shard " + shard.text() + "; " + kFreshRemedy);
-    if (!done[static_cast<size_t>(i)]) ++count;
+    if (!done[static_cast<size_t>(i)]) {
+      ++count;
+      ++by_status[split_csv_line(line)[status_field]];
+    }
     done[static_cast<size_t>(i)] = 1;
   }
   return count;
@@ -327,7 +332,7 @@ StudyJournal::StudyJournal(const StudyDesign& d, const StudyRunOptions& opt)
       last_sync_(t0_),
       last_progress_(t0_) {
   progress_.total = shard_.size(d.sample_count());
-  progress_.resumed = read_finished(d, opt.dir / "samples.csv", shard_, done_);
+  progress_.resumed = read_finished(d, opt.dir / "samples.csv", shard_, done_, progress_.counts);
   progress_.done = progress_.resumed;
 }
 

@@ -43,7 +43,7 @@ struct StudyProgress {
   std::int64_t resumed = 0;  // found finished when the run started
   double elapsed = 0;        // seconds since this run started
   double rate = 0;           // samples per second in this run
-  std::map<std::string, std::int64_t> counts;  // this run's samples by status
+  std::map<std::string, std::int64_t> counts;  // the finished samples by status, those found included
 };
 
 // Shard I of N (1 <= I <= N): the samples i with i mod N = I - 1, in increasing order;

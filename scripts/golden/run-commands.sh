@@ -22,6 +22,9 @@ out=$(realpath "$out")
 cd "$root"
 # Both binaries read this checkout's scenarios and studies (they name the files they read).
 export SOFTPINCH_SCENARIO_DIR="$root/studies/scenarios" SOFTPINCH_STUDY_DIR="$root/studies"
+# The reports are compared, so no --quiet (which prints nothing on success); no periodic
+# progress lines either (a study's last one is masked: its rate and ETA are times).
+export SOFTPINCH_PROGRESS_SECONDS=1e9
 
 # run NAME ARGS...: softpinch ARGS, its files into $out/NAME (through --out where the
 # command takes one), its stdout, stderr and exit code beside them.
@@ -34,40 +37,41 @@ run() {
 }
 
 for sc in paper centred; do
-  run "simulate-$sc" simulate "$sc" --out files --quiet
-  run "simulate-$sc-rk4" simulate "$sc" --set method=rk4 --t-end 2 --out files --quiet
+  run "simulate-$sc" simulate "$sc" --out files
+  run "simulate-$sc-rk4" simulate "$sc" --set method=rk4 --t-end 2 --out files
   run "desired-compression-$sc" desired-compression "$sc"
   run "parameters-$sc" parameters "$sc"
-  run "equilibrium-$sc-ipopt" equilibrium "$sc" --out files --quiet
-  run "equilibrium-$sc-nlopt" equilibrium "$sc" --solver nlopt --out files --quiet
-  run "stability-$sc" stability "$sc" --hopf c_phi --sweep c_phi=1e-5:1e-2:31:log --out files --quiet
+  run "equilibrium-$sc-ipopt" equilibrium "$sc" --out files
+  run "equilibrium-$sc-nlopt" equilibrium "$sc" --solver nlopt --out files
+  run "stability-$sc" stability "$sc" --hopf c_phi --sweep c_phi=1e-5:1e-2:31:log --out files
 done
-run simulate-paper-undamped simulate paper --set c_phi=0 --t-end 10 --dt-out 0.01 --out files --quiet
-run simulate-paper-view simulate paper --t-end 1 --view --out files --quiet
-run simulate-paper-no-plot simulate paper --t-end 1 --no-plot --out files --quiet
+run simulate-paper-undamped simulate paper --set c_phi=0 --t-end 10 --dt-out 0.01 --out files
+run simulate-paper-view simulate paper --t-end 1 --view --out files
+run simulate-paper-no-plot simulate paper --t-end 1 --no-plot --out files
 for sc in contact_lost off_face past_rim tip_crushed; do
-  run "simulate-$sc" simulate "$root/tests/scenarios/$sc.toml" --out files --quiet
+  run "simulate-$sc" simulate "$root/tests/scenarios/$sc.toml" --out files
 done
-run equilibrium-paper-from-simulation equilibrium paper --from-simulation 20 --out files --quiet
-run equilibrium-paper-compare equilibrium paper --compare-simulation 10 --out files --quiet
-run stability-paper-at stability paper --at "$out/equilibrium-paper-ipopt/files/equilibrium.json" --out files --quiet
-run stability-paper-sweep-lin stability paper --sweep c2=0.01:0.1:5 --out files --quiet --no-plot
+run equilibrium-paper-from-simulation equilibrium paper --from-simulation 20 --out files
+run equilibrium-paper-compare equilibrium paper --compare-simulation 10 --out files
+run stability-paper-at stability paper --at "$out/equilibrium-paper-ipopt/files/equilibrium.json" --out files
+run stability-paper-sweep-lin stability paper --sweep c2=0.01:0.1:5 --out files --no-plot
 run view-paper view "$out/simulate-paper-no-plot/files" --out view.html
-run continuation-k continuation paper --set c_phi=0 --param k=3e5:1.5e4 --ds-max 0.02 --out files --quiet
+run continuation-k continuation paper --set c_phi=0 --param k=3e5:1.5e4 --ds-max 0.02 --out files
 run continuation-k-family continuation paper --set c_phi=0 --param k=3e5:1.5e4 --ds-max 0.02 \
-    --phase family-normal --out files --quiet
-run continuation-k-previous continuation paper --set c_phi=0 --param k=3e5:1e5 --phase-at previous --out files --quiet
-run continuation-M continuation paper --param M=0.5:1.5 --observable q11 --out files --quiet
-run continuation-hopf-curve continuation paper --param k=3e5:5e4 --hopf-curve c_phi --out files --quiet
+    --phase family-normal --out files
+run continuation-k-previous continuation paper --set c_phi=0 --param k=3e5:1e5 --phase-at previous --out files
+run continuation-M continuation paper --param M=0.5:1.5 --observable q11 --out files
+run continuation-hopf-curve continuation paper --param k=3e5:5e4 --hopf-curve c_phi --out files
 for st in spin_map stiffness_damping_map pose_basin; do
-  run "study-$st" study "$st" --threads 2 --out files --quiet
+  run "study-$st" study "$st" --threads 2 --out files
   run "study-$st-dry-run" study "$st" --dry-run
 done
 run continuation-hopf-curve-over continuation paper --set c_phi=0 --param k=1e6:2e4 --hopf-curve c_phi \
-    --over "$out/study-stiffness_damping_map/files" --out files --quiet
-run study-spin_map-sample study spin_map --out "$out/study-spin_map/files" --sample 7 --quiet
-run study-spin_map-shard1 study spin_map --shard 1/2 --threads 2 --out files --quiet
-run study-spin_map-shard2 study spin_map --shard 2/2 --threads 2 --out files --quiet
+    --over "$out/study-stiffness_damping_map/files" --out files
+run study-spin_map-sample study spin_map --out "$out/study-spin_map/files" --sample 7
+run simulate-paper-quiet simulate paper --t-end 0.5 --out files --quiet   # prints nothing
+run study-spin_map-shard1 study spin_map --shard 1/2 --threads 2 --out files
+run study-spin_map-shard2 study spin_map --shard 2/2 --threads 2 --out files
 run study-spin_map-merge study merge "$out/study-spin_map-shard1/files" "$out/study-spin_map-shard2/files" \
     --out files
 run study-spin_map-plot-only study spin_map --out "$out/study-spin_map-merge/files" --plot-only

@@ -14,6 +14,7 @@
 #include "softpinch/app/equilibrium_report.hpp"
 #include "softpinch/app/hopf_files.hpp"
 #include "softpinch/app/stability_report.hpp"
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/interrupt.hpp"
 
 namespace softpinch::python {
@@ -84,7 +85,7 @@ Stability stability(const py::object& at, const py::object& set) {
   Stability st;
   st.scenario = req.scenario;
   st.result = interruptible([&] { return app::analyse_request(req); });
-  const Pose pose = build_initial_pose(req.scenario.params, io::resolved_pose(req.scenario));
+  const Pose pose = io::initial_pose(req.scenario);
   st.model = Model(req.scenario.params, pose.X.q);
   return st;
 }

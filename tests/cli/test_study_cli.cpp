@@ -110,9 +110,19 @@ TEST(StudyCli, InterruptedStudyExits130AndSaysHowToContinue) {
   EXPECT_NE(read_file(log).find("run the same command again to continue"), std::string::npos) << read_file(log);
   const long kept = data_rows(dir / "samples.csv");
   EXPECT_GT(kept, 0);
-  const CommandResult again = run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + dir.string());
+  const CommandResult again = run("study " + f.string() + " --threads 2 --no-plot --out " + dir.string());
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find(std::to_string(kept) + " found finished"), std::string::npos) << again.out;
+  // The progress line counts the whole study, the samples found finished included.
+  const size_t line = again.out.find("study  160 / 160 samples");
+  ASSERT_NE(line, std::string::npos) << again.out;
+  const std::string counts = again.out.substr(again.out.find('[', line) + 1,
+                                              again.out.find(']', line) - again.out.find('[', line) - 1);
+  long sum = 0;
+  std::istringstream words(counts);
+  for (std::string w; words >> w;)
+    if (std::isdigit(static_cast<unsigned char>(w[0]))) sum += std::stol(w);
+  EXPECT_EQ(sum, 160) << counts;
   EXPECT_EQ(data_rows(dir / "samples.csv"), 160);
 }
 

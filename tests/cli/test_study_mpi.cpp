@@ -51,7 +51,7 @@ fs::path study_file(const std::string& name, double t_end) {
 }
 
 std::string study_args(const fs::path& f, const fs::path& dir, int threads) {
-  return " study " + f.string() + " --threads " + std::to_string(threads) + " --quiet --no-plot --out " + dir.string();
+  return " study " + f.string() + " --threads " + std::to_string(threads) + " --no-plot --out " + dir.string();
 }
 
 // The process of RANK that mpirun PARENT started, or -1.
@@ -171,6 +171,20 @@ TEST(StudyMpi, ARankOfAnotherDesignEndsTheRunWithItsName) {
   const CommandResult again = run_command(mpirun(2) + SOFTPINCH_EXE + study_args(f, dir, 1));
   ASSERT_EQ(again.exit_code, 0) << again.out;
   expect_same_result(whole, dir);
+}
+
+// Every rank reads the same input and meets the same error: it is said once, by rank 0.
+TEST(StudyMpi, AnErrorIsPrintedOnceNotOncePerRank) {
+  const fs::path dir = fresh_path("error_once");
+  for (const std::string& args : {std::string(" study nosuch --out ") + dir.string(),
+                                  std::string(" study spin_map --threads 0 --out ") + dir.string()}) {
+    const CommandResult r = run_command(mpirun(2) + SOFTPINCH_EXE + args);
+    EXPECT_NE(r.exit_code, 0) << r.out;
+    size_t lines = 0;
+    for (size_t at = 0; (at = r.out.find("softpinch: error:", at)) != std::string::npos; ++at) ++lines;
+    EXPECT_EQ(lines, 1u) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(StudyMpi, WithoutMpirunTheCommandRunsAsOneProcess) {

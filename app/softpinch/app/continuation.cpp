@@ -1,11 +1,14 @@
 #include "softpinch/app/continuation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
 
 #include "softpinch/enum_names.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/app/stability_report.hpp"
+#include "softpinch/analysis/balance.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/stopwatch.hpp"
@@ -31,6 +34,11 @@ constexpr Named<ContinuationStatus> kContinuationStatusNames[] = {
 
 std::string_view continuation_status_name(ContinuationStatus s) { return name_in(kContinuationStatusNames, s); }
 
+namespace {
+// STOP as the --param text wrote it.
+std::string range_stop_text(const std::string& spec) { return spec.substr(spec.rfind(':') + 1); }
+}  // namespace
+
 void parse_parameter_range(const std::string& spec, const io::Scenario& s, ContinuationRequest& request) {
   const std::string shown_spec = "--param " + io::shown(spec);
   auto bad = [&](const std::string& why) {
@@ -43,6 +51,13 @@ void parse_parameter_range(const std::string& spec, const io::Scenario& s, Conti
   } catch (const InvalidValue& e) {
     throw io::ScenarioError(e.what());
   }
+  // START replaces the scenario's value of the setting: an override of it would be ignored.
+  for (const std::string& o : s.overrides) {
+    const std::string name = o.substr(0, o.find('='));
+    if (std::find(request.parameter.fields.begin(), request.parameter.fields.end(), name) != request.parameter.fields.end())
+      throw io::ScenarioError("--set " + io::shown(o) + " beside " + shown_spec + ": the branch starts at " + name +
+                              " = START, which replaces it; remove the --set (or start the branch there)");
+  }
   const std::string range = spec.substr(eq + 1);
   const auto colon = range.find(':');
   if (colon == std::string::npos || range.find(':', colon + 1) != std::string::npos)
@@ -51,6 +66,16 @@ void parse_parameter_range(const std::string& spec, const io::Scenario& s, Conti
   if (!start || !std::isfinite(*start)) throw bad("START '" + io::shown(range.substr(0, colon)) + "' is not a finite number");
   if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + io::shown(range.substr(colon + 1)) + "' is not a finite number");
   if (*start == *stop) throw bad("START = STOP");
+  // Steps are scaled by |START|, and where a setting vanishes the rest point may be degenerate
+  // (at g = 0 the balance has a fifth zero eigenvalue): such a branch reported folds at
+  // g ~ 1e-30 that are not there. It may end at 0.
+  if (*start == 0) {
+    const std::string name = spec.substr(0, eq), small = io::format_digits(*stop / 1000, 2);
+    throw io::ScenarioError(shown_spec + ": START = 0: a branch does not start where its setting vanishes (steps are "
+                            "scaled by |START|, and the rest point may be degenerate there); start near 0 (" + name +
+                            "=" + small + ":" + range_stop_text(spec) + ") or end there (" + name + "=" +
+                            range_stop_text(spec) + ":0)");
+  }
   // START builds the initial pose, so the whole scenario must hold there; along the branch
   // and at STOP only the parameters' own ranges apply (the §4 conditions end the branch).
   try {
@@ -65,6 +90,21 @@ void parse_parameter_range(const std::string& spec, const io::Scenario& s, Conti
   }
   request.start = *start;
   request.stop = *stop;
+}
+
+void set_stored_start(const std::string& file, ContinuationRequest& req) {
+  const Configuration<double> X = read_configuration(file);
+  const io::Scenario s = with_value(req.scenario, req.parameter, req.start);
+  const io::InitialState init = io::initial_state(s);
+  const double residual = analysis::balance_residual(init.model, X);
+  if (!(residual <= kStoredStartResidual))
+    throw io::ScenarioError("--at " + io::shown(file, 200) + ": its point is not an equilibrium of the scenario at " +
+                            req.parameter.name + " = " + io::format_number(req.start) + ": balance residual " +
+                            io::format_digits(residual, 3) + ", allowed is at most " +
+                            io::format_number(kStoredStartResidual) +
+                            " (store it at these settings, or start the branch where it was found)");
+  req.at = X;
+  req.at_file = file;
 }
 
 BranchPointReport report_point(const analysis::EquilibriumBranchProblem& problem, const Configuration<double>& X,
@@ -103,7 +143,8 @@ ContinuationResult run_continuation(
       return out;
     }
     out.base_model = init->model;
-    out.start = analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
+    out.start = request.at ? analysis::polish_equilibrium(init->model, *request.at, request.equilibrium)
+                           : analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
     if (!out.start.converged) {
       out.status = ContinuationStatus::start_not_converged;
       out.message = "the equilibrium at " + request.parameter.name + " = " + io::format_number(request.start) + ": " +

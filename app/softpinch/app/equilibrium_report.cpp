@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
@@ -11,6 +12,7 @@
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 
 namespace softpinch::app {
@@ -169,8 +171,9 @@ nlohmann::json equilibrium_json(const io::Scenario& s, const EquilibriumReport& 
   return j;
 }
 
-// The report of REQ; with DIR, the folder is checked after the inputs and before the work.
-EquilibriumReport compute(const EquilibriumRequest& req, const std::filesystem::path* dir) {
+// The report of REQ; CLAIM_FOLDER, when given, claims the output folder after the inputs are
+// checked and before the work.
+EquilibriumReport compute(const EquilibriumRequest& req, const std::function<void()>& claim_folder) {
   // Every input is checked before anything is computed or written.
   const io::Scenario& s = req.scenario;
   const analysis::EquilibriumOptions& opt = req.options;
@@ -181,12 +184,11 @@ EquilibriumReport compute(const EquilibriumRequest& req, const std::filesystem::
     s_cmp = with_end_time(s, "--compare-simulation", req.compare_simulation, true, req.limits);
   const io::InitialState init = io::initial_state(s);
   const Model& model = init.model;
-  if (dir) io::ensure_writable_directory(*dir);
+  if (claim_folder) claim_folder();
 
   // A stop request ends a simulation or a search early; each is checked before its result
   // is used, and nothing is staged until the end.
   EquilibriumReport r;
-  if (dir) r.dir = *dir;
   if (s_cmp) r.comparison = compare_with_simulation(init, *s_cmp, opt, req.quiet);
   if (s_from) {
     const SimulationResult run = run_held(init, *s_from, "--from-simulation", req.quiet);
@@ -220,10 +222,10 @@ EquilibriumReport compute(const EquilibriumRequest& req, const std::filesystem::
 
 }  // namespace
 
-EquilibriumReport compute_equilibrium(const EquilibriumRequest& req) { return compute(req, nullptr); }
+EquilibriumReport compute_equilibrium(const EquilibriumRequest& req) { return compute(req, {}); }
 
 void write_equilibrium(EquilibriumReport& r, const std::filesystem::path& dir) {
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
   io::OutputSet outputs;
   r.non_finite = io::write_json(outputs.add(dir / "equilibrium.json"), r.json);
   io::throw_if_interrupted();
@@ -232,7 +234,8 @@ void write_equilibrium(EquilibriumReport& r, const std::filesystem::path& dir) {
 }
 
 EquilibriumReport equilibrium_into(const EquilibriumRequest& req, const std::filesystem::path& dir) {
-  EquilibriumReport r = compute(req, &dir);
+  std::optional<io::OutputFolder> folder;  // held from before the work to the end
+  EquilibriumReport r = compute(req, [&] { folder.emplace(dir); });
   write_equilibrium(r, dir);
   return r;
 }

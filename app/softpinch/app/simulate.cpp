@@ -8,6 +8,7 @@
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/json_output.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 #include "softpinch/io/trajectory_csv.hpp"
 
@@ -181,6 +182,8 @@ void finish_outputs(const io::Scenario& s, const Model& model, const Pose& pose,
                                   "softpinch simulate " + s.name + ": " + std::string(status_name(r.status)));
   else
     io::retire_picture(outputs, report.dir / "transients.gp", report.dir / "transients.png");
+  // An earlier view.html shows the earlier run: gone with it (--view writes the new one).
+  outputs.retire(report.dir / "view.html");
   io::throw_if_interrupted();
   outputs.commit();
   report.failure = failure_line(r, trajectory, non_finite);
@@ -192,7 +195,7 @@ SimulateReport simulate_into(const io::Scenario& s, const fs::path& dir, const S
   if (options.view && !viewer_available()) throw ViewError(viewer_missing_reason());
   const io::InitialState init = io::initial_state(s);
   const Model& model = init.model;
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
 
   // Every output is staged and renamed at the end, together, or not at all.
   io::OutputSet outputs;
@@ -238,7 +241,7 @@ SimulateReport save_recorded_run(const io::Scenario& s, const RecordedRun& rec, 
                                  const SimulateOptions& options) {
   if (options.view && !viewer_available()) throw ViewError(viewer_missing_reason());
   const Model model(s.params, rec.pose.X.q);  // the run's model: the controller references q(0)
-  io::ensure_writable_directory(dir);
+  const io::OutputFolder folder(dir);
   io::OutputSet outputs;
   io::AtomicFile& trajectory_file = outputs.add(dir / "trajectory.csv");
   io::TrajectoryWriter trajectory(trajectory_file);

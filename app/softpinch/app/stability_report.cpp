@@ -4,17 +4,21 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <sstream>
 
 #include "softpinch/observables.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/analysis/equilibrium_branch.hpp"
 #include "softpinch/app/hopf_files.hpp"
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/progress.hpp"
 
 namespace softpinch::app {
@@ -175,6 +179,8 @@ Sweep parse_sweep(const std::string& spec, const io::Scenario& s) {
   sw.stop = *stop;
   sw.count = static_cast<int>(*count);
   if (sw.log && !(sw.start > 0 && sw.stop > 0)) throw bad("log spacing needs START, STOP > 0");
+  // One value is START alone: a STOP beside it would be accepted and ignored.
+  if (sw.count == 1 && sw.start != sw.stop) throw bad("N = 1 is the one value START; write START:START:1 (or N >= 2)");
   // Every value against the setting's bounds and the scenario's rules.
   const io::Setting* setting = io::find_setting(sw.name);
   for (int k = 0; k < sw.count; ++k) {
@@ -199,9 +205,18 @@ void check_hopf_parameter(const std::string& name) {
                           "'; allowed is " + joined(kHopfParameters));
 }
 
-Configuration<double> read_configuration(const std::filesystem::path& path) {
-  const std::string at = "--at " + io::shown(path.string());
+Configuration<double> read_configuration(const std::filesystem::path& given) {
+  const std::string at = "--at " + io::shown(given.string());
   std::error_code ec;
+  // FILE#K: the K-th special point of a branch.json.
+  std::filesystem::path path = given;
+  long special = 0;
+  if (const std::string text = given.string(); !std::filesystem::exists(given, ec) && text.find('#') != std::string::npos) {
+    const std::optional<long long> k = io::parse_count(text.substr(text.rfind('#') + 1));
+    if (!k || *k < 1) throw io::ScenarioError(at + ": allowed after '#' is the number K >= 1 of a special point");
+    special = static_cast<long>(*k);
+    path = text.substr(0, text.rfind('#'));
+  }
   if (std::filesystem::is_directory(path, ec))
     throw io::ScenarioError(at + ": is a folder; allowed is a file, an equilibrium.json (or a summary.json, "
                             "its final state)");
@@ -214,14 +229,27 @@ Configuration<double> read_configuration(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw io::ScenarioError(at + ": not JSON (" + io::shown(e.what(), 120) + ")");
   }
-  const nlohmann::json& b = j.contains("q") ? j : (j.contains("final") ? j["final"] : j);
+  const bool branch = j.is_object() && j.contains("special_points") && j.contains("start");
+  if (special > 0 && !(branch && j["special_points"].is_array()))
+    throw io::ScenarioError(at + ": '#K' picks a special point of a branch.json, and this file is none");
+  if (special > static_cast<long>(branch ? j["special_points"].size() : 0))
+    throw io::ScenarioError(at + ": the branch has " + std::to_string(j["special_points"].size()) +
+                            " special points; allowed is #1 to #" + std::to_string(j["special_points"].size()));
+  // equilibrium.json (at the top), a summary.json (its final state), a branch.json (its start,
+  // or special point K).
+  const nlohmann::json& b = special > 0           ? j["special_points"][special - 1]["state"]
+                            : branch               ? j["start"]["state"]
+                            : j.contains("q")      ? j
+                            : j.contains("final")  ? j["final"]
+                                                   : j;
   Configuration<double> X;
   try {
     for (int i = 0; i < 3; ++i) X.q[i] = b.at("q").at(i).get<double>();
     for (int i = 0; i < 3; ++i) X.x[i] = b.at("x").at(i).get<double>();
     for (int i = 0; i < 4; ++i) X.quat[i] = b.at("quaternion").at(i).get<double>();
   } catch (const nlohmann::json::exception&) {
-    throw io::ScenarioError(at + ": needs q [3], x [3] and quaternion [4] at the top or under \"final\"");
+    throw io::ScenarioError(at + ": needs q [3], x [3] and quaternion [4] at the top, under \"final\" (summary.json) "
+                            "or a branch.json's \"start\"");
   }
   return X;
 }
@@ -255,16 +283,16 @@ nlohmann::json stability_json(const analysis::StabilityReport& r) {
 
 namespace {
 
-// The equilibrium, its linearisation, the Hopf point and stability.json's content; with DIR,
-// the folder is checked after the inputs and before the work.
+// The equilibrium, its linearisation, the Hopf point and stability.json's content;
+// CLAIM_FOLDER, when given, claims the output folder after the inputs are checked and before
+// the work.
 StabilityResult compute(const StabilityRequest& req, const Model& model, const Pose& pose,
-                        const std::filesystem::path* dir) {
+                        const std::function<void()>& claim_folder) {
   const io::Scenario& s = req.scenario;
   if (!req.at.empty() && !req.at_point) read_configuration(req.at);
-  if (dir) io::ensure_writable_directory(*dir);
+  if (claim_folder) claim_folder();
 
   StabilityResult result;
-  if (dir) result.dir = *dir;
   result.equilibrium = equilibrium_for(req, model, pose);
   const analysis::Equilibrium& eq = result.equilibrium;
   result.equilibrium_source =
@@ -293,15 +321,17 @@ StabilityResult compute(const StabilityRequest& req, const Model& model, const P
 }  // namespace
 
 StabilityResult analyse_request(const StabilityRequest& req) {
-  const Pose pose = build_initial_pose(req.scenario.params, io::resolved_pose(req.scenario));
-  return compute(req, Model(req.scenario.params, pose.X.q), pose, nullptr);
+  const Pose pose = io::initial_pose(req.scenario);
+  return compute(req, Model(req.scenario.params, pose.X.q), pose, {});
 }
 
 StabilityResult stability_into(const StabilityRequest& req, const std::filesystem::path& dir) {
   const io::Scenario& s = req.scenario;
-  const Pose pose = build_initial_pose(s.params, io::resolved_pose(s));
+  const Pose pose = io::initial_pose(s);
   const Model model(s.params, pose.X.q);
-  StabilityResult result = compute(req, model, pose, &dir);
+  std::optional<io::OutputFolder> folder;  // held from before the work to the end
+  StabilityResult result = compute(req, model, pose, [&] { folder.emplace(dir); });
+  result.dir = dir;
   if (!result.report) return result;
   io::OutputSet outputs;
   result.json_non_finite = io::write_json(outputs.add(dir / "stability.json"), result.json);

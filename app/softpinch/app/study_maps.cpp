@@ -9,6 +9,7 @@
 #include "softpinch/app/sensitivity_pictures.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/gnuplot.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 #include "softpinch/studies/study_map_data.hpp"
@@ -183,6 +184,7 @@ std::string scatter_script(const studies::StudyDesign& d, const fs::path& sample
 }  // namespace
 
 StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, bool draw) {
+  const io::OutputFolder folder(dir);  // one writer: not while a run of the study is under way
   StudyMaps maps;
   const fs::path samples = dir / "samples.csv";
   const std::vector<studies::MapCell> cells = studies::read_map_cells(d, samples);
@@ -213,6 +215,17 @@ StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, b
                         dir / "scatter.png", scatter_script(d, samples, xy, title)});
   }
   if (d.sensitivity.active()) stage_sensitivity_outputs(d, dir, out, draw, maps);
+  // A map file of an earlier run that this design (or draw = false) does not make again
+  // goes, so the folder never shows a stale picture beside these tables.
+  std::vector<fs::path> made;
+  if (map_file) made.push_back(dir / "map.csv");
+  for (const Picture& pic : pictures)
+    if (draw) made.insert(made.end(), {pic.script, pic.image});
+  if (d.sensitivity.active()) made.insert(made.end(), {dir / "sensitivity.json", dir / "sensitivity.csv"});
+  if (d.sensitivity.active() && draw) made.insert(made.end(), {dir / "sensitivity.gp", dir / "sensitivity.png"});
+  for (const char* name : {"map.csv", "map.gp", "map.png", "basin.gp", "basin.png", "scatter.gp", "scatter.png",
+                           "sensitivity.json", "sensitivity.csv", "sensitivity.gp", "sensitivity.png"})
+    if (std::find(made.begin(), made.end(), dir / name) == made.end()) out.retire(dir / name);
   // Every picture is staged with the tables and committed with them, or not at all.
   for (const Picture& pic : pictures) {
     if (!draw) continue;

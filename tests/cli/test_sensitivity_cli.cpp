@@ -66,7 +66,7 @@ TEST(SensitivityCli, BadFilesExitTwoWithOneLineAndWriteNothing) {
 TEST(SensitivityCli, RunPrintsTheIndicesAndPlotOnlyRecomputesThemFromTheRows) {
   const fs::path f = write_sensitivity_study("sens_run", 0.4);
   const fs::path dir = fresh_path("sens_run");
-  const CommandResult r = run("study " + f.string() + " --threads 2 --quiet --out " + dir.string());
+  const CommandResult r = run("study " + f.string() + " --threads 2 --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("S_T           held of Sobol' (8 used): rot0_z"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("dummy         noise"), std::string::npos) << r.out;
@@ -108,7 +108,7 @@ TEST(SensitivityCli, AKilledSensitivityStudyResumesToTheSameIndices) {
   const long rows_at_kill = data_rows(killed / "samples.csv");
   EXPECT_GT(rows_at_kill, 0);
   EXPECT_LT(rows_at_kill, 448);
-  const CommandResult again = run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + killed.string());
+  const CommandResult again = run("study " + f.string() + " --threads 2 --no-plot --out " + killed.string());
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find(std::to_string(rows_at_kill) + " found finished"), std::string::npos) << again.out;
   EXPECT_EQ(read_file(killed / "samples.csv"), read_file(whole / "samples.csv"));

@@ -57,7 +57,7 @@ void check_ties(const std::string& table, const std::string& name, const std::ve
 // The fields of this design's samples.csv header, counted.
 std::size_t header_fields(const StudyDesign& d) {
   std::size_t n = 1 + d.input_names().size();
-  for (const SampleColumn& c : sample_columns()) n += d.evaluate.stability || !c.with_stability ? 1 : 0;
+  for (const SampleColumn& c : sample_columns()) n += has_sample_column(d, c) ? 1 : 0;
   return n;
 }
 
@@ -81,6 +81,10 @@ void check_study_design(const StudyDesign& d, const std::vector<std::string>& co
     throw StudyError(where + "[maps] metric = \"" + d.maps.metric +
                      "\": a stability column, which this study does not write; set [evaluate] stability = true, or "
                      "choose a column of the simulation (spin_rms_final, spin_peak, t_stop, ...)");
+  else if (!has_sample_column(d, *c))
+    throw StudyError(where + "[maps] metric = \"" + d.maps.metric +
+                     "\": a column of another kind of sensitivity design, which this study does not write; choose a "
+                     "column of the simulation (spin_rms_final, spin_peak, t_stop, ...)");
   if (!d.maps.scatter.empty()) {
     if (d.random.empty())
       throw StudyError(where + "[maps] scatter: a scatter shows the samples of a random design, and this study has no "

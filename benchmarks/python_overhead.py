@@ -15,14 +15,23 @@ from softpinch import _core
 rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 30
 softpinch.simulate("paper")  # warm: the scenario file, the allocator
 py, cpp = [], []
-for _ in range(rounds):
+for _ in range(rounds):  # interleaved, so both see the same machine
     t0 = time.perf_counter()
     run = softpinch.simulate("paper")
     columns = run.trajectory
     py.append(time.perf_counter() - t0)
-    cpp.extend(_core._time_simulate_in_cpp("paper", 1))
+    cpp.extend(_core._time_simulate_in_cpp("paper", 1))  # on the worker thread, as simulate's work
 assert len(columns["t"]) == 3001 and run.status == "held"
+# The same C++ calls on the main thread, for comparison (a block of their own: interleaved,
+# they slow the calls after them).
+main = _core._time_simulate_in_cpp("paper", rounds, on_calling_thread=True)
+
+
+def ms(xs):
+    return f"median {1e3 * statistics.median(xs):.3f} ms (min {1e3 * min(xs):.3f})"
+
+
 mp, mc = statistics.median(py), statistics.median(cpp)
-print(f"rounds {rounds}: python median {1e3 * mp:.3f} ms (min {1e3 * min(py):.3f}), "
-      f"C++ median {1e3 * mc:.3f} ms (min {1e3 * min(cpp):.3f}); overhead {100 * (mp / mc - 1):+.2f} % "
-      f"(min to min {100 * (min(py) / min(cpp) - 1):+.2f} %)")
+print(f"rounds {rounds}: python {ms(py)}; C++ on the worker thread {ms(cpp)}; C++ on the main thread {ms(main)}")
+print(f"overhead of the Python call over the C++ call: {100 * (mp / mc - 1):+.2f} % (medians), "
+      f"{100 * (min(py) / min(cpp) - 1):+.2f} % (minima)")

@@ -90,18 +90,24 @@ std::string view(const fs::path& run_dir, const std::optional<fs::path>& out) {
 }
 
 // For benchmarks/python_overhead.py: the seconds of each of REPEATS calls of what simulate
-// does in C++ (the scenario resolved and checked, the run recorded), with no Python between.
-std::vector<double> time_simulate_in_cpp(const std::string& scenario, int repeats) {
-  std::vector<double> seconds;
+// does in C++ (the scenario resolved and checked, the run recorded), with no Python between,
+// on the thread simulate's work runs on (the worker, from the main thread) or, with
+// ON_CALLING_THREAD, on the caller's.
+std::vector<double> time_simulate_in_cpp(const std::string& scenario, int repeats, bool on_calling_thread) {
+  auto work = [&] {
+    std::vector<double> seconds;
+    for (int k = 0; k < repeats; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const io::Scenario s = app::simulate_scenario(scenario, {}, "", "", io::RunLimits{});
+      const app::RecordedRun r = app::record_run(s, true);
+      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (r.trajectory.empty()) throw std::runtime_error("no trajectory");
+    }
+    return seconds;
+  };
+  if (!on_calling_thread) return interruptible(work);
   const py::gil_scoped_release no_gil;
-  for (int k = 0; k < repeats; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const io::Scenario s = app::simulate_scenario(scenario, {}, "", "", io::RunLimits{});
-    const app::RecordedRun r = app::record_run(s, true);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    if (r.trajectory.empty()) throw std::runtime_error("no trajectory");
-  }
-  return seconds;
+  return work();
 }
 
 }  // namespace
@@ -161,6 +167,7 @@ method: "dopri5", "dop853" or "rk4"; max_steps: the step limit (as --max-steps).
 A run whose own checks fail returns with status "integration_failed"; it does not raise.
 Raises InputError for bad input and KeyboardInterrupt on Ctrl-C (within a second).)");
   m.def("_time_simulate_in_cpp", &time_simulate_in_cpp, py::arg("scenario"), py::arg("repeats"),
+        py::arg("on_calling_thread") = false,
         "For benchmarks/python_overhead.py: seconds of each C++ call that simulate makes, without Python.");
   m.def("view", &view, py::arg("run_dir"), py::arg("out") = py::none(),
         R"(Writes the 3-D view of a saved run (`softpinch view`): RUN_DIR/view.html, or OUT. Returns its path.)");

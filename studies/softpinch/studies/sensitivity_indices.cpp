@@ -105,8 +105,10 @@ inline __attribute__((always_inline)) void accumulate_columns(double* acc, const
 
 // The same for every column: in chunks of 16, then 8, 4, 2 and 1. On x86-64 also compiled
 // for AVX2 (chosen at run time): wider registers, each sum still in the same order and
-// without fused multiply-adds, so the bits are those of the baseline build.
-#if defined(__GNUC__) && defined(__x86_64__)
+// without fused multiply-adds, so the bits are those of the baseline build. Not under
+// ThreadSanitizer: the clones' resolver runs while the program is loaded, before the TSan
+// runtime is ready, and its instrumented code crashes there.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void accumulate(double* acc, const double* table, int K, const int* rows, const int* w, int count) {

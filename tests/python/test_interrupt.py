@@ -40,7 +40,7 @@ LONG_STUDY = textwrap.dedent(
     """\
     scenario = "paper"
     [set]
-    t_end = 10.0
+    t_end = 20.0
     c_phi = 0.0
     [random]
     method = "sobol"

@@ -41,15 +41,7 @@ void sensitivity_sample_inputs(const StudyDesign& d, std::int64_t i, SampleInput
 nlohmann::json sensitivity_design_json(const SensitivitySpec& s) {
   nlohmann::json inputs = nlohmann::json::array();
   for (size_t k = 0; k < s.inputs.size(); ++k) {
-    const RandomInput& in = s.inputs[k];
-    nlohmann::json j = {{"name", in.name}, {"tied", in.tied}, {"distribution", distribution_name(in.distribution)}};
-    if (in.distribution == Distribution::normal) {
-      j["mean"] = in.a;
-      j["sd"] = in.b;
-    } else {
-      j["low"] = in.a;
-      j["high"] = in.b;
-    }
+    nlohmann::json j = random_input_json(s.inputs[k]);
     if (static_cast<int>(k) == s.dummy) j["dummy"] = true;
     inputs.push_back(j);
   }

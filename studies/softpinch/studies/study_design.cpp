@@ -671,22 +671,24 @@ StudyDesign load_study(const std::string& name_or_path, const std::vector<std::s
   return d;
 }
 
+nlohmann::json random_input_json(const RandomInput& in) {
+  nlohmann::json j = {{"name", in.name}, {"tied", in.tied}, {"distribution", distribution_name(in.distribution)}};
+  if (in.distribution == Distribution::normal) {
+    j["mean"] = in.a;
+    j["sd"] = in.b;
+  } else {
+    j["low"] = in.a;
+    j["high"] = in.b;
+  }
+  return j;
+}
+
 nlohmann::json design_json(const StudyDesign& d) {
   nlohmann::json axes = nlohmann::json::array();
   for (const auto& ax : d.axes)
     axes.push_back({{"name", ax.name}, {"tied", ax.tied}, {"scale", axis_scale_name(ax.scale)}, {"values", ax.values}});
   nlohmann::json inputs = nlohmann::json::array();
-  for (const auto& in : d.random) {
-    nlohmann::json j = {{"name", in.name}, {"tied", in.tied}, {"distribution", distribution_name(in.distribution)}};
-    if (in.distribution == Distribution::normal) {
-      j["mean"] = in.a;
-      j["sd"] = in.b;
-    } else {
-      j["low"] = in.a;
-      j["high"] = in.b;
-    }
-    inputs.push_back(j);
-  }
+  for (const auto& in : d.random) inputs.push_back(random_input_json(in));
   nlohmann::json j;
   j["study"] = d.name;
   j["scenario"] = d.base.name;

@@ -123,6 +123,9 @@ std::filesystem::path study_directory();
 // overrides of the base scenario, applied after the file's own. Throws StudyError.
 StudyDesign load_study(const std::string& name_or_path, const std::vector<std::string>& sets = {});
 
+// One [[random.input]] (or [[sensitivity.input]]) as design.json records it.
+nlohmann::json random_input_json(const RandomInput& in);
+
 // The resolved design as JSON (every number, the base scenario's every setting); its hash
 // identifies a study's results: FNV-1a 64 of its compact text and the toolkit's version
 // (without a sensitivity design's outputs, bootstrap and confidence, which the rows do not

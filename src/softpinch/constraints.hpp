@@ -89,13 +89,15 @@ Vec5<S> free_velocity(const ContactGeometry<S>& c, const Vec9<S>& v) {
 template <class S>
 struct ContactRates {
   Vec3<S> omega_s;      // object angular velocity, frame components
-  Vec3<S> wf1, wf2;     // tip angular velocities, frame
-  Vec3<S> xd01, xd02;   // tip-centre velocities, frame
   Vec3<S> pd1, pd2;     // d/dt of p_i (body components of x0i − x)
   S ddx1, ddx2;         // Δẋ_i
   Vec4<S> Adot_v;       // Ȧ(X, v) v, rows (Y1, Z1, Y2, Z2)
 };
 
+// Ȧv differentiates the rows of compute_rolling_rows along v. The frame vectors turn with
+// the object, ṙ_a = ω_s × r_a = R(ω × e_a), so ṙ_aᵀ w = (ω × e_a)ᵀ(Rᵀ w) for any frame vector
+// w: (ω × e_Y)ᵀu = ω_X u_Z − ω_Z u_X and (ω × e_Z)ᵀu = ω_Y u_X − ω_X u_Y, with u the body
+// components of the tip-to-object relative velocity or of a tip's angular velocity.
 template <class S, class T>
 void compute_contact_rates(const BasicParameters<T>& p, const FingerKinematics<S>& k, const ContactGeometry<S>& c,
                            const Vec9<S>& v, ContactRates<S>& r) {
@@ -105,30 +107,28 @@ void compute_contact_rates(const BasicParameters<T>& p, const FingerKinematics<S
   const Vec3<S> xd = v.template segment<3>(3);
   const Vec3<S> w = v.template tail<3>();
   r.omega_s = c.R * w;
-  r.wf1 = tip_angular_velocity_1(qd);
-  r.wf2 = tip_angular_velocity_2(k, qd);
-  r.xd01 = k.J01 * qd[0];
-  r.xd02 = k.J02 * qd.template tail<2>();
+  // Body components: u_i = Rᵀ(ẋ0i − ẋ), g_i = Rᵀ ω_fi (ω_f1 = q̇11 e_z).
+  const Vec3<S> u1 = c.R.transpose() * Vec3<S>(k.J01 * qd[0] - xd);
+  const Vec3<S> u2 = c.R.transpose() * Vec3<S>(k.J02 * qd.template tail<2>() - xd);
+  const Vec3<S> g1 = qd[0] * c.R.row(2).transpose();
+  const Vec3<S> g2 = c.R.transpose() * tip_angular_velocity_2(k, qd);
   // ṗ = Rᵀ(ẋ0i − ẋ) − ω × p.
-  r.pd1 = c.R.transpose() * (r.xd01 - xd) - w.cross(c.p1);
-  r.pd2 = c.R.transpose() * (r.xd02 - xd) - w.cross(c.p2);
+  r.pd1 = u1 - w.cross(c.p1);
+  r.pd2 = u2 - w.cross(c.p2);
   r.ddx1 = r.pd1[0];
   r.ddx2 = -r.pd2[0];
-  const Vec3<S> rYd = r.omega_s.cross(rY);
-  const Vec3<S> rZd = r.omega_s.cross(rZ);
+  auto turn_Y = [&w](const Vec3<S>& u) { return w[0] * u[2] - w[2] * u[0]; };  // ṙ_Yᵀ(R u)
+  auto turn_Z = [&w](const Vec3<S>& u) { return w[1] * u[0] - w[0] * u[1]; };  // ṙ_Zᵀ(R u)
   const Vec3<S> acc01 = tip_bias_acceleration_1(p, k, qd);
   const Vec3<S> acc02 = tip_bias_acceleration_2(p, k, qd);
   const Vec3<S> wb2 = tip_angular_bias_2(k, qd);  // d/dt(W2) q̇2; W1 is constant
-  const Vec3<S> rel1 = r.xd01 - xd, rel2 = r.xd02 - xd;
   const S rho1d = -r.ddx1, rho2d = r.ddx2;
-  r.Adot_v[0] = rYd.dot(rel1) + rY.dot(acc01) + rho1d * rZ.dot(r.wf1) + c.rho1 * rZd.dot(r.wf1) +
-                r.pd1[2] * w[0];
-  r.Adot_v[1] = rZd.dot(rel1) + rZ.dot(acc01) - rho1d * rY.dot(r.wf1) - c.rho1 * rYd.dot(r.wf1) -
-                r.pd1[1] * w[0];
-  r.Adot_v[2] = rYd.dot(rel2) + rY.dot(acc02) + rho2d * rZ.dot(r.wf2) + c.rho2 * rZd.dot(r.wf2) +
-                c.rho2 * rZ.dot(wb2) + r.pd2[2] * w[0];
-  r.Adot_v[3] = rZd.dot(rel2) + rZ.dot(acc02) - rho2d * rY.dot(r.wf2) - c.rho2 * rYd.dot(r.wf2) -
-                c.rho2 * rY.dot(wb2) - r.pd2[1] * w[0];
+  r.Adot_v[0] = turn_Y(u1) + rY.dot(acc01) + rho1d * g1[2] + c.rho1 * turn_Z(g1) + r.pd1[2] * w[0];
+  r.Adot_v[1] = turn_Z(u1) + rZ.dot(acc01) - rho1d * g1[1] - c.rho1 * turn_Y(g1) - r.pd1[1] * w[0];
+  r.Adot_v[2] = turn_Y(u2) + rY.dot(acc02) + rho2d * g2[2] + c.rho2 * turn_Z(g2) + c.rho2 * rZ.dot(wb2) +
+                r.pd2[2] * w[0];
+  r.Adot_v[3] = turn_Z(u2) + rZ.dot(acc02) - rho2d * g2[1] - c.rho2 * turn_Y(g2) - c.rho2 * rY.dot(wb2) -
+                r.pd2[1] * w[0];
 }
 
 }  // namespace softpinch

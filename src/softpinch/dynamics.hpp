@@ -3,7 +3,7 @@
 //   Mass(X) v̇ + b(X, v) = τ(X, v, u) + A(X)ᵀ λ,      A(X) v̇ + Ȧ(X, v) v = 0
 //
 // Mass(X) = blockdiag(H1, H2(q2), M I3, H) is diagonal here (H2 is diagonal, MODEL.md §2),
-// so the constrained solve is a 4×4 Schur complement:
+// so the constrained solve is a 4×4 Schur complement (schur_complement, solve_ldlt4):
 //   (A M⁻¹ Aᵀ) λ = −Ȧv − A M⁻¹(τ − b),   v̇ = M⁻¹(τ − b + Aᵀλ).
 // τ collects gravity, the normal forces −f_i G_iᵀ (G_i = ∂Δx_i/∂v), the spin damping
 // −c_φ (e_xᵀ ω_s) Rᵀ e_x on ω, and the controller u on q̇.
@@ -39,34 +39,78 @@ void compute_mass_and_bias(const BasicModel<T>& m, const Workspace<S>& ws, const
   bias.template tail<3>() = w.cross(Hw);
 }
 
-// Lower Cholesky factor of a 4×4 symmetric positive definite matrix (no pivoting needed).
-template <class S>
-void cholesky4(const Mat4<S>& a, Mat4<S>& L) {
-  using std::sqrt;
-  L.setZero();
-  for (int j = 0; j < 4; ++j) {
-    S d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    L(j, j) = sqrt(d);
-    for (int i = j + 1; i < 4; ++i) {
-      S s = a(i, j);
-      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
-      L(i, j) = s / L(j, j);
-    }
-  }
+// The constrained solve in the rows' structure (constraints.hpp): A has the translational
+// blocks −r_Yᵀ (rows Y1, Y2) and −r_Zᵀ (rows Z1, Z2), whose products in A M⁻¹ Aᵀ are
+// r_aᵀr_b / M = 1/M or 0 (R is orthonormal), finger 1 only in column q̇11, finger 2 only in
+// (q̇20, q̇21), and the object's rotation columns (Z_i, 0, ±l_i) or (−Y_i, ∓l_i, 0). So the ten
+// entries of the symmetric 4×4 Schur complement are the closed forms below (docs/model-notes.md,
+// "The constrained solve"), and A a, Aᵀ λ skip the structural zeros.
+template <class S, class T>
+void schur_complement(const BasicModel<T>& m, const Mat49<S>& A, const ContactGeometry<S>& c, const S& inv_H2,
+                      Mat4<S>& K) {
+  const S a00 = A(0, 0), a10 = A(1, 0), a21 = A(2, 1), a22 = A(2, 2), a31 = A(3, 1), a32 = A(3, 2);
+  const S iX_Y1 = m.inv_I[0] * c.Y1, iX_Y2 = m.inv_I[0] * c.Y2;
+  const S iX_Z1 = m.inv_I[0] * c.Z1, iX_Z2 = m.inv_I[0] * c.Z2;
+  K(0, 0) = m.inv_H1 * a00 * a00 + iX_Z1 * c.Z1 + m.schur_const[0];
+  K(1, 0) = m.inv_H1 * a10 * a00 - iX_Y1 * c.Z1;
+  K(1, 1) = m.inv_H1 * a10 * a10 + iX_Y1 * c.Y1 + m.schur_const[1];
+  K(2, 0) = iX_Z2 * c.Z1 + m.schur_const[2];
+  K(2, 1) = -iX_Y1 * c.Z2;
+  K(2, 2) = inv_H2 * a21 * a21 + m.inv_Ip * a22 * a22 + iX_Z2 * c.Z2 + m.schur_const[3];
+  K(3, 0) = -iX_Y2 * c.Z1;
+  K(3, 1) = iX_Y2 * c.Y1 + m.schur_const[4];
+  K(3, 2) = inv_H2 * a31 * a21 + m.inv_Ip * a32 * a22 - iX_Y2 * c.Z2;
+  K(3, 3) = inv_H2 * a31 * a31 + m.inv_Ip * a32 * a32 + iX_Y2 * c.Y2 + m.schur_const[5];
 }
 
+// A a for a 9-vector a (the nonzeros of compute_rolling_rows only).
 template <class S>
-Vec4<S> cholesky4_solve(const Mat4<S>& L, Vec4<S> b) {
-  for (int i = 0; i < 4; ++i) {
-    for (int k = 0; k < i; ++k) b[i] -= L(i, k) * b[k];
-    b[i] /= L(i, i);
-  }
-  for (int i = 3; i >= 0; --i) {
-    for (int k = i + 1; k < 4; ++k) b[i] -= L(k, i) * b[k];
-    b[i] /= L(i, i);
-  }
-  return b;
+Vec4<S> rows_times(const Mat49<S>& A, const Vec9<S>& a) {
+  const S aY = A(0, 3) * a[3] + A(0, 4) * a[4] + A(0, 5) * a[5];  // −r_Yᵀ a_x
+  const S aZ = A(1, 3) * a[3] + A(1, 4) * a[4] + A(1, 5) * a[5];  // −r_Zᵀ a_x
+  return Vec4<S>(A(0, 0) * a[0] + aY + A(0, 6) * a[6] + A(0, 8) * a[8],
+                 A(1, 0) * a[0] + aZ + A(1, 6) * a[6] + A(1, 7) * a[7],
+                 A(2, 1) * a[1] + A(2, 2) * a[2] + aY + A(2, 6) * a[6] + A(2, 8) * a[8],
+                 A(3, 1) * a[1] + A(3, 2) * a[2] + aZ + A(3, 6) * a[6] + A(3, 7) * a[7]);
+}
+
+// Aᵀ λ (the nonzeros of compute_rolling_rows only).
+template <class S>
+Vec9<S> rows_transpose_times(const Mat49<S>& A, const Vec4<S>& l) {
+  Vec9<S> r;
+  r[0] = A(0, 0) * l[0] + A(1, 0) * l[1];
+  r[1] = A(2, 1) * l[2] + A(3, 1) * l[3];
+  r[2] = A(2, 2) * l[2] + A(3, 2) * l[3];
+  const S lY = l[0] + l[2], lZ = l[1] + l[3];
+  for (int j = 3; j < 6; ++j) r[j] = A(0, j) * lY + A(1, j) * lZ;
+  r[6] = A(0, 6) * l[0] + A(1, 6) * l[1] + A(2, 6) * l[2] + A(3, 6) * l[3];
+  r[7] = A(1, 7) * l[1] + A(3, 7) * l[3];
+  r[8] = A(0, 8) * l[0] + A(2, 8) * l[2];
+  return r;
+}
+
+// K x = b for a symmetric positive definite 4×4 K (lower triangle read) by K = L D Lᵀ:
+// no square roots, four divisions.
+template <class S>
+Vec4<S> solve_ldlt4(const Mat4<S>& K, const Vec4<S>& b) {
+  const S d0 = K(0, 0), i0 = 1.0 / d0;
+  const S l10 = K(1, 0) * i0, l20 = K(2, 0) * i0, l30 = K(3, 0) * i0;
+  const S d1 = K(1, 1) - l10 * K(1, 0), i1 = 1.0 / d1;
+  const S e21 = K(2, 1) - l20 * K(1, 0), e31 = K(3, 1) - l30 * K(1, 0);
+  const S l21 = e21 * i1, l31 = e31 * i1;
+  const S d2 = K(2, 2) - l20 * K(2, 0) - l21 * e21, i2 = 1.0 / d2;
+  const S e32 = K(3, 2) - l30 * K(2, 0) - l31 * e21;
+  const S l32 = e32 * i2;
+  const S d3 = K(3, 3) - l30 * K(3, 0) - l31 * e31 - l32 * e32, i3 = 1.0 / d3;
+  // L z = b, then D Lᵀ x = z.
+  const S z0 = b[0], z1 = b[1] - l10 * z0, z2 = b[2] - l20 * z0 - l21 * z1;
+  const S z3 = b[3] - l30 * z0 - l31 * z1 - l32 * z2;
+  Vec4<S> x;
+  x[3] = z3 * i3;
+  x[2] = z2 * i2 - l32 * x[3];
+  x[1] = z1 * i1 - l21 * x[2] - l31 * x[3];
+  x[0] = z0 * i0 - l10 * x[1] - l20 * x[2] - l30 * x[3];
+  return x;
 }
 
 // Applied generalised forces τ(X, v, u). Needs positions and contact rates.
@@ -93,13 +137,15 @@ void compute_forward_dynamics(const BasicModel<T>& m, const Configuration<S>& X,
   compute_contact_rates(m.p, ws.kin, ws.geo, v, ws.rates);
   compute_applied_forces(m, X, ws);
   compute_mass_and_bias(m, ws, v, ws.mass, ws.bias);
-  const Vec9<S> minv = ws.mass.cwiseInverse();
+  const S inv_H2 = 1.0 / ws.mass[1];
+  Vec9<S> minv;
+  minv << S(m.inv_H1), inv_H2, S(m.inv_Ip), S(m.inv_M), S(m.inv_M), S(m.inv_M), S(m.inv_I[0]), S(m.inv_I[1]),
+      S(m.inv_I[2]);
   const Vec9<S> free_acc = minv.cwiseProduct(ws.force - ws.bias);
-  const Eigen::Matrix<S, 4, 9> AMinv = ws.A * minv.asDiagonal();
-  const Mat4<S> schur = AMinv * ws.A.transpose();
-  cholesky4(schur, ws.schur_L);
-  ws.lambda = cholesky4_solve(ws.schur_L, Vec4<S>(-ws.rates.Adot_v - ws.A * free_acc));
-  ws.vdot = free_acc + minv.cwiseProduct(ws.A.transpose() * ws.lambda);
+  Mat4<S> K;
+  schur_complement(m, ws.A, ws.geo, inv_H2, K);
+  ws.lambda = solve_ldlt4(K, Vec4<S>(-ws.rates.Adot_v - rows_times(ws.A, free_acc)));
+  ws.vdot = free_acc + minv.cwiseProduct(rows_transpose_times(ws.A, ws.lambda));
 }
 
 }  // namespace softpinch

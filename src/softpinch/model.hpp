@@ -24,6 +24,12 @@ struct BasicModel {
   T H1 = 0;          // inertia of finger 1 about its joint, I_YY11 + m11 (l11/2)²
   T Ip = 0;          // I_YY21 + m21 (l21/2)²
   T fd_over_r = 0;   // f_d/(r1 + r2)
+  // Constants of the constrained solve (dynamics.hpp): the inverse masses and the parts of
+  // A M⁻¹ Aᵀ that do not move, (1/M + l1²/I_ZZ, 1/M + l1²/I_YY, 1/M − l1 l2/I_ZZ,
+  // 1/M + l2²/I_ZZ, 1/M − l1 l2/I_YY, 1/M + l2²/I_YY).
+  T inv_H1 = 0, inv_Ip = 0, inv_M = 0;
+  Vec3<T> inv_I = Vec3<T>::Zero();  // (1/I_XX, 1/I_YY, 1/I_ZZ)
+  Eigen::Matrix<T, 6, 1> schur_const = Eigen::Matrix<T, 6, 1>::Zero();
   T y0_sum0 = 0;     // y01(0) + y02(0) [m]
   BasicDesiredCompression<T> dxd;  // Δx_di of §11
 };

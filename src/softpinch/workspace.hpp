@@ -21,7 +21,6 @@ struct Workspace {
   Vec9<S> mass;           // diagonal of the mass matrix blockdiag(H1, H2, M I3, H)
   Vec9<S> bias;           // b(X, v): Coriolis, centrifugal and gyroscopic terms
   Vec9<S> force;          // τ(X, v, u): gravity, normal forces, spin damping, controller
-  Mat4<S> schur_L;        // Cholesky factor of A M⁻¹ Aᵀ (4×4, lower)
   Vec4<S> lambda;         // rolling multipliers (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
   Vec9<S> vdot;           // generalised acceleration
 };

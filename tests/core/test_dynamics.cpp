@@ -5,6 +5,7 @@
 // a free body's angular momentum.
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include "softpinch/closed_loop.hpp"
@@ -197,6 +198,35 @@ TEST(Dynamics, MultiplierSolveSatisfiesBothEquations) {
     const double ascale = (ws.A.cwiseAbs() * ws.vdot.cwiseAbs()).maxCoeff() + ws.rates.Adot_v.cwiseAbs().maxCoeff();
     EXPECT_LT(c.cwiseAbs().maxCoeff(), kRelRoundTol * ascale);
     EXPECT_GT(ws.lambda.cwiseAbs().maxCoeff(), 1e-3) << "the rolling reactions are not trivial [N]";
+  }
+}
+
+// The structured solve (schur_complement, rows_times, rows_transpose_times, solve_ldlt4)
+// against the dense products of the 4×9 rows and a dense solve.
+TEST(Dynamics, StructuredSchurComplementIsTheDenseProduct) {
+  std::mt19937_64 rng(45);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < kStates; ++n) {
+    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+    Workspace<double> ws;
+    evaluate_state(s.model, s.y, ws);
+    const Vec9<double> minv = ws.mass.cwiseInverse();
+    const Mat4<double> dense = ws.A * minv.asDiagonal() * ws.A.transpose();
+    Mat4<double> K;
+    schur_complement(s.model, ws.A, ws.geo, minv[1], K);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j <= i; ++j)
+        EXPECT_NEAR(K(i, j), dense(i, j), kRelRoundTol * dense.cwiseAbs().maxCoeff()) << i << "," << j;
+    Vec9<double> a;
+    Vec4<double> l;
+    for (int j = 0; j < 9; ++j) a[j] = u(rng);
+    for (int j = 0; j < 4; ++j) l[j] = u(rng);
+    EXPECT_LT((rows_times(ws.A, a) - ws.A * a).cwiseAbs().maxCoeff(), kRelRoundTol * ws.A.cwiseAbs().maxCoeff());
+    EXPECT_LT((rows_transpose_times(ws.A, l) - ws.A.transpose() * l).cwiseAbs().maxCoeff(),
+              kRelRoundTol * ws.A.cwiseAbs().maxCoeff());
+    const Vec4<double> x = solve_ldlt4(dense, l);
+    const Vec4<double> x_dense = dense.ldlt().solve(l);
+    EXPECT_LT((x - x_dense).cwiseAbs().maxCoeff(), 1e-12 * x_dense.cwiseAbs().maxCoeff());
   }
 }
 

@@ -35,6 +35,11 @@ target_link_libraries(bench_study PRIVATE softpinch::studies)
 softpinch_add_benchmark(bench_sensitivity bench_sensitivity.cpp)
 target_link_libraries(bench_sensitivity PRIVATE softpinch::studies)
 
+# How far a change moves the simulated trajectories against the integrators' own error
+# (trajectory_agreement.cpp, reports/performance.md). A benchmark program: run it by hand.
+add_executable(trajectory_agreement trajectory_agreement.cpp)
+target_link_libraries(trajectory_agreement PRIVATE softpinch::core)
+
 # The work-precision diagram (work_precision.cpp, reports/performance.md), built only where
 # Boost.Odeint and SUNDIALS CVODE are found (Debian: libboost-dev, libsundials-dev). A
 # benchmark program, not a test: run it by hand.

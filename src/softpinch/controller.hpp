@@ -29,10 +29,10 @@ Vec3<S> finger_gravity_gradient(const BasicParameters<T>& p, const FingerKinemat
 template <class S, class T>
 void compute_estimates(const BasicModel<T>& m, const FingerKinematics<S>& k, const Vec3<S>& q, ControllerOutput<S>& out) {
   const auto& p = m.p;
-  out.M_hat = p.M_hat0 + (p.g / (2.0 * p.gamma_M)) * (k.x01[1] + k.x02[1] - m.y0_sum0);
-  out.N_hat1 = p.N_hat1_0 + (p.r1 / p.gamma_N1) * (q[0] - m.q0[0]);
-  out.N_hat02 = p.N_hat02_0 + (p.r2 / p.gamma_N02) * (q[1] - m.q0[1]);
-  out.N_hat2 = p.N_hat2_0 + (p.r2 / p.gamma_N2) * (q[2] - m.q0[2]);
+  out.M_hat = p.M_hat0 + m.estimator_gain[0] * (k.x01[1] + k.x02[1] - m.y0_sum0);
+  out.N_hat1 = p.N_hat1_0 + m.estimator_gain[1] * (q[0] - m.q0[0]);
+  out.N_hat02 = p.N_hat02_0 + m.estimator_gain[2] * (q[1] - m.q0[1]);
+  out.N_hat2 = p.N_hat2_0 + m.estimator_gain[3] * (q[2] - m.q0[2]);
 }
 
 template <class S, class T>

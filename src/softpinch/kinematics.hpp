@@ -73,11 +73,12 @@ Vec3<S> tip_bias_acceleration_1(const BasicParameters<T>& p, const FingerKinemat
 template <class S, class T>
 Vec3<S> tip_bias_acceleration_2(const BasicParameters<T>& p, const FingerKinematics<S>& k, const Vec3<S>& qd) {
   const S w0 = qd[1], w1 = qd[2];
-  // Second derivatives of a2: ∂²/∂q20², ∂²/∂q20∂q21, ∂²/∂q21².
-  const Vec3<S> a00(S(0), -k.c21 * k.c20, -k.c21 * k.s20);
-  const Vec3<S> a01(S(0), k.s21 * k.s20, -k.s21 * k.c20);
-  const Vec3<S> a11(k.s21, -k.c21 * k.c20, -k.c21 * k.s20);
-  return p.l21 * (a00 * (w0 * w0) + a01 * (2.0 * w0 * w1) + a11 * (w1 * w1));
+  // l21 (∂²a2/∂q20² w0² + 2 ∂²a2/∂q20∂q21 w0 w1 + ∂²a2/∂q21² w1²), with
+  // ∂²a2/∂q20² = −(0, c21 c20, c21 s20), ∂²a2/∂q20∂q21 = (0, s21 s20, −s21 c20),
+  // ∂²a2/∂q21² = (s21, −c21 c20, −c21 s20).
+  const S sq = w0 * w0 + w1 * w1, cross = 2.0 * w0 * w1;
+  return p.l21 * Vec3<S>(k.s21 * (w1 * w1), -k.c21 * k.c20 * sq + k.s21 * k.s20 * cross,
+                         -k.c21 * k.s20 * sq - k.s21 * k.c20 * cross);
 }
 
 // d/dt(W2) q̇2 = q̇20 q̇21 d/dq20 Rx(q20) e_z.

@@ -20,6 +20,7 @@ BasicModel<T>::BasicModel(const BasicParameters<T>& params, const Vec3<double>& 
   inv_I << 1.0 / p.I_XX, 1.0 / p.I_YY, 1.0 / p.I_ZZ;
   schur_const << inv_M + p.l1 * p.l1 * inv_I[2], inv_M + p.l1 * p.l1 * inv_I[1], inv_M - p.l1 * p.l2 * inv_I[2],
       inv_M + p.l2 * p.l2 * inv_I[2], inv_M - p.l1 * p.l2 * inv_I[1], inv_M + p.l2 * p.l2 * inv_I[1];
+  estimator_gain << p.g / (2.0 * p.gamma_M), p.r1 / p.gamma_N1, p.r2 / p.gamma_N02, p.r2 / p.gamma_N2;
   FingerKinematics<T> k;
   compute_finger_kinematics(p, Vec3<T>(q0.cast<T>()), k);
   y0_sum0 = k.x01[1] + k.x02[1];

@@ -31,6 +31,7 @@ struct BasicModel {
   Vec3<T> inv_I = Vec3<T>::Zero();  // (1/I_XX, 1/I_YY, 1/I_ZZ)
   Eigen::Matrix<T, 6, 1> schur_const = Eigen::Matrix<T, 6, 1>::Zero();
   T y0_sum0 = 0;     // y01(0) + y02(0) [m]
+  Vec4<T> estimator_gain = Vec4<T>::Zero();  // g/(2γ_M), r1/γ_N1, r2/γ_N02, r2/γ_N2 (controller.hpp)
   BasicDesiredCompression<T> dxd;  // Δx_di of §11
 };
 using Model = BasicModel<double>;

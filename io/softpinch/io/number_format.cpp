@@ -2,7 +2,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 
 namespace softpinch::io {
 
@@ -28,9 +27,11 @@ bool append_digits(std::string& out, double v, int digits) {
     out += non_finite_text(v);
     return false;
   }
+  // to_chars with a precision writes what printf's %.*g writes (C++17 [charconv.to.chars]),
+  // at half its cost: the trajectory's 47 columns are most of a simulate run's time.
   char buf[40];
-  const int n = std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  out.append(buf, static_cast<std::size_t>(n));
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits);
+  out.append(buf, res.ptr);
   return true;
 }
 

@@ -53,6 +53,29 @@ TEST(Stability, RestPointAndFourZeroEigenvaluesAtPaperDamping) {
   EXPECT_GT(r.spin.damping_ratio, 1.0);  // at c_phi = 0.001 the spin is overdamped
 }
 
+// Each eigenvector: J v = λ v, unit length, and its phase fixed (the largest component real
+// and positive), so a conjugate pair's vectors are conjugate.
+TEST(Stability, EigenvectorsAreUnitWithTheirLargestComponentRealPositive) {
+  const PaperEquilibrium& e = paper();
+  const StabilityReport r = analyse_stability(e.model, e.X);
+  const Eigen::Matrix<std::complex<double>, kNz, kNz> J = r.jacobian.cast<std::complex<double>>();
+  double scale = 0;
+  for (int i = 0; i < kNz; ++i) scale = std::max(scale, std::abs(r.eigenvalues[i]));
+  for (int i = 0; i < kNz; ++i) {
+    const auto v = r.eigenvectors.col(i);
+    EXPECT_NEAR(v.norm(), 1.0, 1e-12) << i;
+    EXPECT_LT((J * v - r.eigenvalues[i] * v).norm(), 1e-8 * scale) << i;
+    int big = 0;
+    for (int k = 1; k < kNz; ++k)
+      if (std::abs(v[k]) > std::abs(v[big])) big = k;
+    EXPECT_EQ(v[big].imag(), 0.0) << i;
+    EXPECT_GT(v[big].real(), 0.0) << i;
+    if (i + 1 < kNz && r.eigenvalues[i].imag() > 0 && r.eigenvalues[i + 1] == std::conj(r.eigenvalues[i])) {
+      EXPECT_EQ((r.eigenvectors.col(i + 1) - v.conjugate()).norm(), 0.0) << i;
+    }
+  }
+}
+
 TEST(Stability, SpinModeFarLessDampedWithoutSpinViscosity) {
   const PaperEquilibrium& e = paper();
   const StabilityReport damped = analyse_stability(e.with_c_phi(1e-3), e.X);

@@ -87,6 +87,17 @@ StabilityReport analyse_stability(const Model& m, const Configuration<double>& X
   for (int i = 0; i < kNz; ++i) {
     r.eigenvalues[i] = ev[order[i]];
     r.eigenvectors.col(i) = vec.col(order[i]);
+    // A unit eigenvector is defined up to a phase, which the solver leaves to its rounding;
+    // fix it (the largest component, the first of equals, real and positive) so that the
+    // same mode is written the same way by any build. A conjugate pair stays conjugate.
+    int big = 0;
+    for (int k = 1; k < kNz; ++k)
+      if (std::abs(r.eigenvectors(k, i)) > std::abs(r.eigenvectors(big, i))) big = k;
+    const std::complex<double> c = r.eigenvectors(big, i);
+    if (std::abs(c) > 0) {
+      r.eigenvectors.col(i) *= std::conj(c) / std::abs(c);
+      r.eigenvectors(big, i) = std::abs(c);  // c conj(c)/|c|, without its rounding in Im
+    }
   }
 
   double max_abs = 0;

@@ -121,7 +121,7 @@ TEST(StudyMpi, TwoRanksEqualOneProcessBitForBit) {
 }
 
 TEST(StudyMpi, AKilledRankThenARerunEndWithTheFullResult) {
-  const fs::path f = study_file("killed", 6.0);
+  const fs::path f = study_file("killed", 20.0);  // long enough that the kill lands mid-study
   const fs::path whole = fresh_path("whole"), killed = fresh_path("killed");
   ASSERT_EQ(run_command(std::string(SOFTPINCH_EXE) + study_args(f, whole, 2)).exit_code, 0);
 

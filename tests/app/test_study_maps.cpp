@@ -2,6 +2,7 @@
 // the pictures of a small study, with nothing half-written left behind.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -40,6 +41,39 @@ TEST(StudyMaps, WritesTheMapTablesAndScripts) {
   EXPECT_EQ(rows, 4);
   for (const auto& f : fs::directory_iterator(o.dir))
     EXPECT_NE(f.path().extension(), ".partial") << "left behind: " << f.path();
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The key names failures only where some cell has one: the small study's runs all hold,
+// and a grid over k1 from 1e4 (no pose: Δx_d beyond the tip's radius) has failed cells.
+TEST(StudyMaps, MarksFailuresOnlyWhereThereAreSome) {
+  const StudyDesign held = load_study(write_study("all_held", kSmallStudy).string());
+  StudyRunOptions o{fresh_dir("maps_held")};
+  run_study(held, o);
+  write_study_maps(held, o.dir, true);
+  const std::string gp_held = read_text(o.dir / "map.gp");
+  EXPECT_EQ(gp_held.find("not held"), std::string::npos) << gp_held;
+  EXPECT_NE(gp_held.find("with image"), std::string::npos) << gp_held;
+
+  const StudyDesign failing = load_study(write_study("some_fail", R"(scenario = "paper"
+[set]
+t_end = 0.2
+[[axis]]
+name = "k1"
+values = [1e4, 3e5]
+[[axis]]
+name = "spin_rate0"
+values = [0.0, 5.0]
+)").string());
+  StudyRunOptions of{fresh_dir("maps_failing")};
+  run_study(failing, of);
+  write_study_maps(failing, of.dir, true);
+  const std::string gp_failing = read_text(of.dir / "map.gp");
+  EXPECT_NE(gp_failing.find("some samples not held (grasp failed)"), std::string::npos) << gp_failing;
 }
 
 }  // namespace

@@ -56,9 +56,24 @@ struct Picture {
 
 const char* kTerminal = "set terminal pngcairo size 1100,800 font 'Sans,11'\nset output image\n";
 
+// Which markers a picture needs: a key entry for failures or instability that no cell has
+// would tell the reader that some samples failed.
+struct Markers {
+  bool failed = false, unstable = false;
+};
+Markers markers_of(const studies::StudyDesign& d, const std::vector<studies::MapCell>& cells) {
+  Markers m;
+  for (const studies::MapCell& c : cells) {
+    m.failed = m.failed || c.failed > 0;
+    m.unstable = m.unstable || (d.evaluate.stability && c.unstable > 0);
+  }
+  return m;
+}
+
 // Two or more axes: a heat map of the metric over the first two, failures and instability marked.
 void heat_map_script(std::ostringstream& gp, const studies::StudyDesign& d, const std::vector<studies::MapCell>& cells,
                      const std::string& title, const std::string& metric, bool random) {
+  const Markers marks = markers_of(d, cells);
   const studies::GridAxis& ax = d.axes[0];
   const studies::GridAxis& ay = d.axes[1];
   // A metric spanning decades (a damping ratio from 1e-5 to 30, a spin rate from 1e-11
@@ -86,18 +101,20 @@ void heat_map_script(std::ostringstream& gp, const studies::StudyDesign& d, cons
      << "set xrange [-0.5:" << ax.values.size() - 0.5 << "]\nset yrange [-0.5:" << ay.values.size() - 0.5 << "]\n"
      << "set palette rgb 33,13,10\n" << (log_cb ? "set logscale cb\nset format cb '%.0e'\n" : "")
      << "set key outside bottom center horizontal\n"
-     << "plot f using 'i0':'i1':" << cell_value << " with image notitle, \\\n"
-     << "  f using 'i0':(column('failed') > 0 ? column('i1') : 1/0) with points pt 2 ps 1.6 lc rgb 'black' "
-        "title 'some samples not held (grasp failed)'"
-     << (d.evaluate.stability ? ", \\\n  f using 'i0':(column('unstable') > 0 ? column('i1') : 1/0) with points "
-                                "pt 6 ps 2 lw 2 lc rgb 'black' title 'linearisation unstable'"
-                              : "")
+     << "plot f using 'i0':'i1':" << cell_value << " with image notitle"
+     << (marks.failed ? ", \\\n  f using 'i0':(column('failed') > 0 ? column('i1') : 1/0) with points pt 2 ps 1.6 "
+                        "lc rgb 'black' title 'some samples not held (grasp failed)'"
+                      : "")
+     << (marks.unstable ? ", \\\n  f using 'i0':(column('unstable') > 0 ? column('i1') : 1/0) with points "
+                          "pt 6 ps 2 lw 2 lc rgb 'black' title 'linearisation unstable'"
+                        : "")
      << "\n";
 }
 
 // One axis: the metric along it and, with random inputs, the basin fraction with its interval.
-void curves_script(std::ostringstream& gp, const studies::StudyDesign& d, const std::string& title,
-                   const std::string& metric, bool random) {
+void curves_script(std::ostringstream& gp, const studies::StudyDesign& d, const std::vector<studies::MapCell>& cells,
+                   const std::string& title, const std::string& metric, bool random) {
+  const Markers marks = markers_of(d, cells);
   const studies::GridAxis& ax = d.axes[0];
   const bool has_zero = std::any_of(ax.values.begin(), ax.values.end(), [](double v) { return v <= 0; });
   const bool true_log = ax.scale == studies::AxisScale::log && !has_zero;
@@ -108,10 +125,11 @@ void curves_script(std::ostringstream& gp, const studies::StudyDesign& d, const 
      << (true_log ? "set logscale x\nset format x '%g'\n" : "") << (cells_axis ? "set xtics " + tics(ax) + "\n" : "")
      << "set ylabel " << io::gnuplot_quoted(label(metric)) << " noenhanced\nset key top left\n"
      << "plot f using " << x << ":'" << metric << "_mean' with linespoints pt 7 lw 2 title "
-     << io::gnuplot_quoted(metric + (random ? " (mean)" : "")) << " noenhanced, \\\n"
-     << "  f using " << x << ":(column('failed') > 0 ? column('" << metric
-     << "_mean') : 1/0) with points pt 2 ps 2 lc rgb 'red' title 'some samples not held'";
-  if (d.evaluate.stability)
+     << io::gnuplot_quoted(metric + (random ? " (mean)" : "")) << " noenhanced";
+  if (marks.failed)
+    gp << ", \\\n  f using " << x << ":(column('failed') > 0 ? column('" << metric
+       << "_mean') : 1/0) with points pt 2 ps 2 lc rgb 'red' title 'some samples not held'";
+  if (marks.unstable)
     gp << ", \\\n  f using " << x << ":(column('unstable') > 0 ? column('" << metric
        << "_mean') : 1/0) with points pt 6 ps 2 lc rgb 'black' title 'unstable'";
   gp << "\n";
@@ -201,7 +219,7 @@ StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, b
     std::ostringstream gp;
     gp << kTerminal << "set datafile separator ','\nf = mapdata\n";
     if (d.axes.size() >= 2) heat_map_script(gp, d, cells, title, metric, random);
-    else curves_script(gp, d, title, metric, random);
+    else curves_script(gp, d, cells, title, metric, random);
     pictures.push_back({dir / "map.gp", "# " + title + ": " + metric + " per grid point.\n", true, dir / "map.png",
                         gp.str()});
     if (random && d.axes.size() >= 2)

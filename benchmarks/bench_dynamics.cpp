@@ -76,8 +76,7 @@ BENCHMARK(BM_PaperSimulation6s)->Unit(benchmark::kMillisecond);
 
 // 10 s from the paper's pose (rtol 1e-8, atol 1e-10, no samples) with one method: the
 // damped paper run, the centred contacts, c_φ = 0 (undamped spin) and the stiffest shipped
-// tips (k1 = k2 = 1e6, stiffness_damping_map's upper end). Arguments: case, method
-// (0 dopri5, 1 dop853).
+// tips (k1 = k2 = 1e6, stiffness_damping_map's upper end).
 struct TenSecondCase {
   const char* name;
   Parameters p;
@@ -91,8 +90,8 @@ TenSecondCase ten_second_case(int i) {
   return c;
 }
 
-void BM_TenSeconds(benchmark::State& state) {
-  const TenSecondCase c = ten_second_case(static_cast<int>(state.range(0)));
+void ten_seconds(benchmark::State& state, int case_index, Method method, int rtol_exponent) {
+  const TenSecondCase c = ten_second_case(case_index);
   const Pose pose = build_initial_pose(c.p, c.spec);
   const Model model(c.p, pose.X.q);
   const StateVector<double> y0 = make_state(pose.X, Vec5<double>(Vec5<double>::Zero()));
@@ -107,7 +106,8 @@ void BM_TenSeconds(benchmark::State& state) {
   SimulationOptions opt;
   opt.t_end = 10.0;
   opt.dt_out = 0;
-  opt.method = state.range(1) == 0 ? Method::dopri5 : Method::dop853;
+  opt.method = method;
+  opt.control.rtol = std::stod("1e-" + std::to_string(rtol_exponent));  // the literal's double
   SimulationResult r;
   for (auto _ : state) {
     r = simulate(model, y0, opt);
@@ -120,9 +120,23 @@ void BM_TenSeconds(benchmark::State& state) {
   const double floor = 1e-3 * y_ref.cwiseAbs().maxCoeff();
   state.counters["error"] =
       ((r.final_state - y_ref).cwiseAbs().array() / y_ref.cwiseAbs().cwiseMax(floor).array()).maxCoeff();
-  state.SetLabel(std::string(c.name) + ", " + std::string(method_name(opt.method)) + ", " +
+  const std::string tolerance = rtol_exponent == 8 ? "" : ", rtol 1e-" + std::to_string(rtol_exponent);
+  state.SetLabel(std::string(c.name) + ", " + std::string(method_name(opt.method)) + tolerance + ", " +
                  std::string(status_name(r.status)));
 }
+
+// Arguments: case, method (0 dopri5, 1 dop853); rtol 1e-8, the scenarios' default.
+void BM_TenSeconds(benchmark::State& state) {
+  ten_seconds(state, static_cast<int>(state.range(0)), state.range(1) == 0 ? Method::dopri5 : Method::dop853, 8);
+}
 BENCHMARK(BM_TenSeconds)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+// dop853 at looser tolerances (arguments: case, −log10 rtol), to set its cost beside
+// dopri5's at rtol 1e-8 for the same accuracy: at one rtol the two methods' errors differ
+// by orders of magnitude (the error counter of each).
+void BM_TenSecondsDop853AtRtol(benchmark::State& state) {
+  ten_seconds(state, static_cast<int>(state.range(0)), Method::dop853, static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_TenSecondsDop853AtRtol)->ArgsProduct({{0, 2}, {6, 7}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

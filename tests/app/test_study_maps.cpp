@@ -11,6 +11,7 @@
 #include "test_files.hpp"
 #include "softpinch/app/study_maps.hpp"
 #include "softpinch/studies/study_design.hpp"
+#include "softpinch/studies/study_map_data.hpp"
 #include "softpinch/studies/study_run.hpp"
 
 namespace {
@@ -54,6 +55,9 @@ TEST(StudyMaps, MarksFailuresOnlyWhereThereAreSome) {
   const StudyDesign held = load_study(write_study("all_held", kSmallStudy).string());
   StudyRunOptions o{fresh_dir("maps_held")};
   run_study(held, o);
+  long failed = 0;
+  for (const MapCell& c : read_map_cells(held, o.dir / "samples.csv")) failed += c.failed;
+  ASSERT_EQ(failed, 0);
   write_study_maps(held, o.dir, true);
   const std::string gp_held = read_text(o.dir / "map.gp");
   EXPECT_EQ(gp_held.find("not held"), std::string::npos) << gp_held;
@@ -71,6 +75,9 @@ values = [0.0, 5.0]
 )").string());
   StudyRunOptions of{fresh_dir("maps_failing")};
   run_study(failing, of);
+  failed = 0;
+  for (const MapCell& c : read_map_cells(failing, of.dir / "samples.csv")) failed += c.failed;
+  ASSERT_EQ(failed, 2);  // k1 = 1e4 with both kicks
   write_study_maps(failing, of.dir, true);
   const std::string gp_failing = read_text(of.dir / "map.gp");
   EXPECT_NE(gp_failing.find("some samples not held (grasp failed)"), std::string::npos) << gp_failing;

@@ -49,8 +49,9 @@ std::string read_text(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// The key names failures only where some cell has one: the small study's runs all hold,
-// and a grid over k1 from 1e4 (no pose: Δx_d beyond the tip's radius) has failed cells.
+// The keys name failures and outcomes only where some sample has them: the small study's
+// runs all hold, and a grid over k1 from 1e4 (no pose: Δx_d beyond the tip's radius) has
+// failed cells.
 TEST(StudyMaps, MarksFailuresOnlyWhereThereAreSome) {
   const StudyDesign held = load_study(write_study("all_held", kSmallStudy).string());
   StudyRunOptions o{fresh_dir("maps_held")};
@@ -62,6 +63,11 @@ TEST(StudyMaps, MarksFailuresOnlyWhereThereAreSome) {
   const std::string gp_held = read_text(o.dir / "map.gp");
   EXPECT_EQ(gp_held.find("not held"), std::string::npos) << gp_held;
   EXPECT_NE(gp_held.find("with image"), std::string::npos) << gp_held;
+  // Its scatter's key: the one outcome there is.
+  const std::string scatter = read_text(o.dir / "scatter.gp");
+  EXPECT_NE(scatter.find("title 'held'"), std::string::npos) << scatter;
+  for (const char* absent : {"contact_lost", "tip_crushed", "off_face", "past_rim", "'failed'", "unstable"})
+    EXPECT_EQ(scatter.find(absent), std::string::npos) << absent << "\n" << scatter;
 
   const StudyDesign failing = load_study(write_study("some_fail", R"(scenario = "paper"
 [set]

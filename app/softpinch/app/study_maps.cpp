@@ -4,7 +4,9 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
+#include <string>
 
 #include "softpinch/app/sensitivity_pictures.hpp"
 #include "softpinch/io/input_text.hpp"
@@ -175,9 +177,10 @@ std::vector<std::string> scatter_inputs(const studies::StudyDesign& d, const std
   return xy;
 }
 
-// Random designs: each sample over two inputs, coloured by outcome.
-std::string scatter_script(const studies::StudyDesign& d, const fs::path& samples, const std::vector<std::string>& xy,
-                           const std::string& title) {
+// Random designs: each sample over two inputs, coloured by outcome; the key names the
+// outcomes that occur (STATUSES) and no others.
+std::string scatter_script(const fs::path& samples, const std::vector<std::string>& xy,
+                           const std::string& title, const std::set<std::string>& statuses, const Markers& marks) {
   std::ostringstream s;
   s << kTerminal << "set datafile separator ','\nf = " << io::gnuplot_quoted(samples.string()) << "\n"
     << "set title " << io::gnuplot_quoted(title + ": each sample, coloured by outcome") << " noenhanced\n"
@@ -188,12 +191,15 @@ std::string scatter_script(const studies::StudyDesign& d, const fs::path& sample
       {"held", "#1b9e77"},     {"contact_lost", "#d95f02"}, {"tip_crushed", "#7570b3"},
       {"off_face", "#e7298a"}, {"past_rim", "#e6ab02"},     {"failed", "#000000"}};
   s << "plot ";
-  for (size_t k = 0; k < outcomes.size(); ++k)
-    s << (k ? ", \\\n  " : "") << "f using '" << xy[0] << "':(outcome('" << outcomes[k].first << "', column('"
-      << xy[1] << "'))) with points pt 7 ps 0.6 lc rgb '" << outcomes[k].second << "' title '"
-      << outcomes[k].first << "' noenhanced";
-  if (d.evaluate.stability)
-    s << ", \\\n  f using '" << xy[0] << "':(strcol('verdict') eq 'unstable' ? column('" << xy[1]
+  bool first = true;
+  for (const auto& [status, colour] : outcomes) {
+    if (!statuses.count(status)) continue;
+    s << (first ? "" : ", \\\n  ") << "f using '" << xy[0] << "':(outcome('" << status << "', column('" << xy[1]
+      << "'))) with points pt 7 ps 0.6 lc rgb '" << colour << "' title '" << status << "' noenhanced";
+    first = false;
+  }
+  if (marks.unstable)
+    s << (first ? "" : ", \\\n  ") << "f using '" << xy[0] << "':(strcol('verdict') eq 'unstable' ? column('" << xy[1]
       << "') : 1/0) with points pt 6 ps 1.2 lc rgb 'black' title 'unstable'";
   s << "\n";
   return s.str();
@@ -205,7 +211,9 @@ StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, b
   const io::OutputFolder folder(dir);  // one writer: not while a run of the study is under way
   StudyMaps maps;
   const fs::path samples = dir / "samples.csv";
-  const std::vector<studies::MapCell> cells = studies::read_map_cells(d, samples);
+  std::set<std::string> statuses;
+  const std::vector<studies::MapCell> cells = studies::read_map_cells(d, samples, &statuses);
+  const Markers marks = markers_of(d, cells);
   io::OutputSet out;
   io::AtomicFile* map_file = nullptr;
   std::vector<Picture> pictures;
@@ -230,7 +238,7 @@ StudyMaps write_study_maps(const studies::StudyDesign& d, const fs::path& dir, b
     const std::vector<std::string> xy = scatter_inputs(d, metric);
     pictures.push_back({dir / "scatter.gp",
                         "# " + title + ": samples over " + xy[0] + " and " + xy[1] + ", by outcome.\n", false,
-                        dir / "scatter.png", scatter_script(d, samples, xy, title)});
+                        dir / "scatter.png", scatter_script(samples, xy, title, statuses, marks)});
   }
   if (d.sensitivity.active()) stage_sensitivity_outputs(d, dir, out, draw, maps);
   // A map file of an earlier run that this design (or draw = false) does not make again

@@ -17,7 +17,8 @@ double MapCell::metric_mean() const {
   return with_metric ? metric_sum / static_cast<double>(with_metric) : std::nan("");
 }
 
-std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples) {
+std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples,
+                                    std::set<std::string>* statuses) {
   check_study_folder(d, samples.parent_path(), true);
   std::ifstream in(samples);
   const std::vector<std::string> header = read_samples_header(in, d);
@@ -38,6 +39,7 @@ std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem:
     ++rows;
     ++c.samples;
     const bool held = f[c_status] == "held";
+    if (statuses) statuses->insert(f[c_status]);
     c.held += held;
     c.failed += !held;
     if (c_verdict >= 0) {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "softpinch/io/output_file.hpp"
@@ -18,10 +20,12 @@ struct MapCell {
   double metric_mean() const;
 };
 
-// One cell per grid point, in grid order, from a complete SAMPLES (samples.csv). Throws
+// One cell per grid point, in grid order, from a complete SAMPLES (samples.csv), and, when
+// STATUSES is given, the statuses that occur in it (held, contact_lost, …, failed). Throws
 // StudyError when the file is missing, of another design, or not complete, or when the
 // metric is not one of its columns.
-std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples);
+std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples,
+                                    std::set<std::string>* statuses = nullptr);
 
 // map.csv of CELLS: grid_point, the axes' indices and values, samples, METRIC_mean, the
 // held and stable fractions with their 95 % Wilson intervals, failed, unstable.

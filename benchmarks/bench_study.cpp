@@ -1,5 +1,6 @@
-// Parameter studies: what one sample costs beyond its simulation, and the throughput of the
-// shipped spin_map with 1 and 2 threads (reports/studies.md).
+// Parameter studies: what one sample costs beyond its simulation (unsampled, and sampled as
+// the sample samples it), and the throughput of the shipped spin_map with 1 and 2 threads
+// (reports/studies.md).
 #include <filesystem>
 
 #include <benchmark/benchmark.h>
@@ -34,6 +35,25 @@ void BM_SpinMapSimulationOnly(benchmark::State& state) {
   state.SetLabel("c_phi = " + std::to_string(s.params.c_phi) + ", spin_rate0 = " + std::to_string(s.velocity.spin_rate));
 }
 BENCHMARK(BM_SpinMapSimulationOnly)->Unit(benchmark::kMillisecond);
+
+// The same simulation read every spin_sample_spacing (as the sample reads it) by a sink
+// that keeps nothing: what the dense output itself costs. dopri5's costs no evaluations;
+// dop853's costs three for each step that holds a sample.
+void BM_SpinMapSimulationSampled(benchmark::State& state) {
+  SampleInputs in;
+  sample_inputs(spin_map(), kSample, in);
+  const Scenario s = sample_scenario(spin_map(), in);
+  const InitialState init = initial_state(s);
+  SimulationOptions opt = s.sim;
+  opt.dt_out = spin_map().evaluate.spin_sample_spacing;
+  double sum = 0;
+  for (auto _ : state) {
+    const SimulationResult r = simulate(init.model, init.y0, opt, [&](double, const StateVector<double>& y) { sum += y[0]; });
+    benchmark::DoNotOptimize(r.final_state);
+  }
+  benchmark::DoNotOptimize(sum);
+}
+BENCHMARK(BM_SpinMapSimulationSampled)->Unit(benchmark::kMillisecond);
 
 // The whole sample: inputs, scenario, pose, the sampled run, spin metrics and the CSV row.
 void BM_SpinMapSample(benchmark::State& state) {

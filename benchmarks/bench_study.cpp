@@ -2,6 +2,7 @@
 // the sample samples it), and the throughput of the shipped spin_map with 1 and 2 threads
 // (reports/studies.md).
 #include <filesystem>
+#include <utility>
 
 #include <benchmark/benchmark.h>
 
@@ -23,16 +24,27 @@ const StudyDesign& spin_map() {
 // Sample 7 of spin_map: c_phi = 0 (never settles) with a spin kick, the full 10 s run.
 constexpr std::int64_t kSample = 7;
 
-// The simulation alone, exactly as the sample runs it, with no sampling at all.
-void BM_SpinMapSimulationOnly(benchmark::State& state) {
+// The sample's scenario and initial state, built once for the simulation benchmarks.
+struct SampleRun {
+  Scenario scenario;
+  InitialState init;
+};
+SampleRun sample_run() {
   SampleInputs in;
   sample_inputs(spin_map(), kSample, in);
-  const Scenario s = sample_scenario(spin_map(), in);
-  const InitialState init = initial_state(s);
-  SimulationOptions opt = s.sim;
+  Scenario s = sample_scenario(spin_map(), in);
+  InitialState init = initial_state(s);
+  return {std::move(s), std::move(init)};
+}
+
+// The simulation alone, exactly as the sample runs it, with no sampling at all.
+void BM_SpinMapSimulationOnly(benchmark::State& state) {
+  const SampleRun run = sample_run();
+  SimulationOptions opt = run.scenario.sim;
   opt.dt_out = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(simulate(init.model, init.y0, opt).final_state);
-  state.SetLabel("c_phi = " + std::to_string(s.params.c_phi) + ", spin_rate0 = " + std::to_string(s.velocity.spin_rate));
+  for (auto _ : state) benchmark::DoNotOptimize(simulate(run.init.model, run.init.y0, opt).final_state);
+  state.SetLabel("c_phi = " + std::to_string(run.scenario.params.c_phi) +
+                 ", spin_rate0 = " + std::to_string(run.scenario.velocity.spin_rate));
 }
 BENCHMARK(BM_SpinMapSimulationOnly)->Unit(benchmark::kMillisecond);
 
@@ -40,15 +52,13 @@ BENCHMARK(BM_SpinMapSimulationOnly)->Unit(benchmark::kMillisecond);
 // that keeps nothing: what the dense output itself costs. dopri5's costs no evaluations;
 // dop853's costs three for each step that holds a sample.
 void BM_SpinMapSimulationSampled(benchmark::State& state) {
-  SampleInputs in;
-  sample_inputs(spin_map(), kSample, in);
-  const Scenario s = sample_scenario(spin_map(), in);
-  const InitialState init = initial_state(s);
-  SimulationOptions opt = s.sim;
+  const SampleRun run = sample_run();
+  SimulationOptions opt = run.scenario.sim;
   opt.dt_out = spin_map().evaluate.spin_sample_spacing;
   double sum = 0;
   for (auto _ : state) {
-    const SimulationResult r = simulate(init.model, init.y0, opt, [&](double, const StateVector<double>& y) { sum += y[0]; });
+    const SimulationResult r =
+        simulate(run.init.model, run.init.y0, opt, [&](double, const StateVector<double>& y) { sum += y[0]; });
     benchmark::DoNotOptimize(r.final_state);
   }
   benchmark::DoNotOptimize(sum);

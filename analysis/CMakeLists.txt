@@ -13,6 +13,11 @@ softpinch_add_library(analysis SOURCES
   softpinch/analysis/stability.cpp
   softpinch/analysis/hopf.cpp
   softpinch/analysis/paper_claims.cpp
+  softpinch/analysis/family_member.cpp
+  softpinch/analysis/spin_windows.cpp
+  softpinch/analysis/family_track.cpp
+  softpinch/analysis/section_return.cpp
+  softpinch/analysis/spin_envelope.cpp
   EXCLUDE "*_internal.hpp")
 target_link_libraries(softpinch_analysis PUBLIC softpinch::core PRIVATE PkgConfig::IPOPT NLopt::nlopt)
 

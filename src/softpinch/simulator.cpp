@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "softpinch/bracketed_root.hpp"
 #include "softpinch/enum_names.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/stop_request.hpp"
@@ -181,26 +182,6 @@ double margin_at(const Model& m, const Vec& y, int index, Workspace<double>& pro
   return physical_margins(m, probe.geo).value[index];
 }
 
-// Root of g(t) on [a, b] with g(a) > 0 ≥ g(b), by the Illinois variant of regula falsi.
-template <class G>
-double locate_root(G g, double a, double b, double ga, double gb, double tol) {
-  int side = 0;
-  for (int it = 0; it < 200 && b - a > tol; ++it) {
-    const double c = std::clamp((a * gb - b * ga) / (gb - ga), a, b);
-    const double gc = g(c);
-    if (gc > 0) {
-      a = c; ga = gc;
-      if (side == -1) gb *= 0.5;
-      side = -1;
-    } else {
-      b = c; gb = gc;
-      if (side == 1) ga *= 0.5;
-      side = 1;
-    }
-  }
-  return b;  // the first time known to be past the boundary (g ≤ 0)
-}
-
 int first_failed_margin(const Margins& mg) {
   for (int j = 0; j < kNumMargins; ++j)
     if (!(mg.value[j] > 0)) return j;
@@ -286,7 +267,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
         if (mg.value[j] > 0) continue;
         auto g = [&](double t) { return margin_at(m, stepper.interpolate(t), j, probe); };
         const double ga = margin_at(m, stepper.y_prev(), j, probe);
-        const double tj = ga > 0 ? locate_root(g, stepper.t_prev(), stepper.t(), ga, mg.value[j], opt.event_time_tol)
+        const double tj = ga > 0 ? illinois_root(g, stepper.t_prev(), stepper.t(), ga, mg.value[j], opt.event_time_tol)
                                  : stepper.t_prev();
         if (first < 0 || tj < t_event) { first = j; t_event = tj; }
       }

@@ -7,7 +7,7 @@ softpinch_add_library(app SOURCES
   softpinch/app/study_maps.cpp softpinch/app/view.cpp softpinch/app/simulate.cpp
   softpinch/app/equilibrium_report.cpp softpinch/app/stability_report.cpp
   softpinch/app/continuation_report.cpp softpinch/app/study_replay.cpp
-  softpinch/app/sensitivity_pictures.cpp)
+  softpinch/app/sensitivity_pictures.cpp softpinch/app/track.cpp softpinch/app/track_files.cpp)
 target_link_libraries(softpinch_app PUBLIC softpinch::studies softpinch::analysis softpinch::io)
 # The 3-D run viewer's page template (viewer/viewer.cmake: option SOFTPINCH_BUILD_VIEWER).
 include(${PROJECT_SOURCE_DIR}/viewer/viewer.cmake)
@@ -24,7 +24,8 @@ add_executable(softpinch
   cli/cmd_study.cpp
   cli/cmd_study_merge.cpp
   cli/study_printing.cpp
-  cli/cmd_view.cpp)
+  cli/cmd_view.cpp
+  cli/cmd_track.cpp)
 # MPI first on the link line (studies/CMakeLists.txt says why).
 if(TARGET softpinch::studies_mpi)
   target_link_libraries(softpinch PRIVATE softpinch::studies_mpi)

@@ -69,5 +69,6 @@ Command add_study_command(CLI::App& app);
 Command add_study_merge_command(CLI::App* study);  // `study merge`, added by add_study_command
 Command add_view_command(CLI::App& app);
 Command add_continuation_command(CLI::App& app);
+Command add_track_command(CLI::App& app);
 
 }  // namespace softpinch::cli

@@ -1,0 +1,89 @@
+// `softpinch track` as a library call (app/track.hpp): its files and their columns, the fitted
+// law on rows with a known one, and the checks of its inputs.
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/app/track.hpp"
+#include "softpinch/app/track_files.hpp"
+#include "test_files.hpp"
+
+namespace {
+
+using namespace softpinch;
+using namespace softpinch::app;
+
+TEST(Track, WritesItsFilesWithTheirColumns) {
+  const auto dir = softpinch::test::fresh_path("track");
+  TrackRequest req;
+  req.sets = {"c_phi=0"};
+  req.t_end = "40";
+  req.envelope = true;
+  req.plot = false;
+  req.quiet = true;
+  const TrackReport rep = track_into(req, dir);
+  EXPECT_EQ(rep.status, "reached_end");
+  ASSERT_GE(rep.rows.size(), 5u);
+  std::ifstream csv(dir / "family_track.csv");
+  std::string header;
+  std::getline(csv, header);
+  std::string expected;
+  for (const auto& c : track_columns()) expected += (expected.empty() ? "" : ",") + c;
+  EXPECT_EQ(header, expected);
+  long lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, static_cast<long>(rep.rows.size()));
+  EXPECT_TRUE(std::filesystem::exists(dir / "track.json"));
+  EXPECT_EQ(rep.summary["method"], "envelope");
+  EXPECT_EQ(track_values(rep.rows.front()).size(), track_columns().size());
+}
+
+TEST(Track, FitsThePowerLawOfItsRows) {
+  std::vector<analysis::TrackRow> rows;
+  for (double t = 100; t <= 1e4; t *= 1.2) {
+    analysis::TrackRow r;
+    r.window.t_begin = t;
+    r.window.spin_rms = 3.0 * std::pow(t, -0.5) * (1 + 0.01 * std::sin(t));  // a little noise
+    rows.push_back(r);
+  }
+  const PowerLaw law = fit_power_law(rows, [](const analysis::TrackRow& r) { return r.window.spin_rms; });
+  ASSERT_TRUE(law.fitted);
+  EXPECT_NEAR(law.exponent, 0.5, 3 * law.exponent_error + 1e-3);
+  EXPECT_LT(law.exponent_error, 0.01);
+  EXPECT_GE(law.t_from, 0.1 * rows.back().window.t_begin);  // the last decade only
+  // A value that changes sign has no power law.
+  rows[rows.size() - 2].window.spin_rms *= -1;
+  EXPECT_FALSE(fit_power_law(rows, [](const analysis::TrackRow& r) { return r.window.spin_rms; }).fitted);
+}
+
+TEST(Track, RefusesBadOptionsNamingThem) {
+  auto refused = [](TrackRequest req, const std::string& option) {
+    try {
+      track_inputs(req);
+    } catch (const io::ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(option), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  TrackRequest r;
+  r.window = "0";
+  EXPECT_TRUE(refused(r, "--window"));
+  r = {};
+  r.dt_out = "0.1";
+  EXPECT_TRUE(refused(r, "--dt-out"));
+  r = {};
+  r.tolerance = "0.9";
+  EXPECT_TRUE(refused(r, "--tolerance"));
+  r = {};
+  r.t_end = "-1";
+  EXPECT_TRUE(refused(r, "--t-end"));
+  r = {};
+  r.t_end = "1e9";  // 1e11 steps of at most h_max = 0.01 s
+  EXPECT_TRUE(refused(r, "--max-steps"));
+  r.envelope = true;  // the envelope integrates a fraction of the periods
+  EXPECT_FALSE(refused(r, ""));
+}
+
+}  // namespace

@@ -12,7 +12,7 @@ GIL released, and Ctrl-C raises KeyboardInterrupt within a second at any stage.
     softpinch.stability(eq).hopf("c_phi")      # the Hopf point c_phi* of the spin mode
 
 Functions: parameters, parameter_info, desired_compression, simulate, equilibrium,
-stability, continuation, study, view. Classes: Run, Equilibrium, Stability, Branch, Study.
+stability, continuation, study, track, view. Classes: Run, Equilibrium, Stability, Branch, Study.
 Errors: InputError (a ValueError) for bad input, OSError for files; an analysis that does
 not converge returns its status. docs/python.md describes every function.
 """
@@ -33,6 +33,7 @@ from ._core import (  # noqa: F401
     stability,
     continuation,
     study,
+    track,
     view,
 )
 
@@ -51,6 +52,7 @@ __all__ = [
     "stability",
     "continuation",
     "study",
+    "track",
     "view",
 ]
 

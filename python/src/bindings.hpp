@@ -25,5 +25,6 @@ Run run_scenario(const io::Scenario& s);
 void bind_run(py::module_& m);
 void bind_analysis(py::module_& m);
 void bind_study(py::module_& m);
+void bind_track(py::module_& m);
 
 }  // namespace softpinch::python

@@ -56,4 +56,5 @@ PYBIND11_MODULE(_core, m) {
   python::bind_run(m);
   python::bind_analysis(m);
   python::bind_study(m);
+  python::bind_track(m);
 }

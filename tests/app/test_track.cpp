@@ -87,3 +87,29 @@ TEST(Track, RefusesBadOptionsNamingThem) {
 }
 
 }  // namespace
+
+namespace {
+
+// reports/spin_fate.md's headline: from the paper's pose at c_φ = 0 the spin rms at 1e5 s is
+// 0.8306 rad/s (the envelope is within 0.3 % of the direct simulation there: 1 % here), the
+// member's spin mode still grows, ever more slowly, and the rms falls as t^-0.44 over the
+// last decade (the exponent's fit scatter is 3e-4; the simulation's fit gives 0.441).
+TEST(TrackHeadline, TheUndampedSpinDecaysAlgebraically) {
+  TrackRequest req;
+  req.sets = {"c_phi=0"};
+  req.t_end = "1e5";
+  req.envelope = true;
+  req.quiet = true;
+  const TrackReport rep = track_run(req);
+  ASSERT_EQ(rep.status, "reached_end") << rep.message;
+  const analysis::TrackRow& last = rep.rows.back();
+  EXPECT_GT(last.window.t_begin, 0.99e5);
+  EXPECT_NEAR(last.window.spin_rms, 0.8306 * std::pow(1e5 / last.window.t_begin, 0.44), 0.01 * 0.8306);
+  EXPECT_GT(last.spin.eigenvalue_undamped.real(), 0.0);
+  EXPECT_LT(last.spin.eigenvalue_undamped.real(), 2e-6);
+  ASSERT_TRUE(rep.spin_law.fitted);
+  EXPECT_NEAR(rep.spin_law.exponent, 0.441, 0.01);
+  EXPECT_LT(2 * rep.periods_integrated, rep.periods_covered / 10);  // the envelope's saving
+}
+
+}  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "softpinch/enum_names.hpp"
@@ -9,6 +10,7 @@
 namespace softpinch::analysis {
 
 constexpr Named<EnvelopeStatus> kEnvelopeStatusNames[] = {{EnvelopeStatus::reached_end, "reached_end"},
+                                                          {EnvelopeStatus::spin_stopped, "spin_stopped"},
                                                           {EnvelopeStatus::grasp_failed, "grasp_failed"},
                                                           {EnvelopeStatus::no_return, "no_return"},
                                                           {EnvelopeStatus::step_failed, "step_failed"}};
@@ -136,6 +138,14 @@ EnvelopeResult follow_envelope(const Model& m, const StateVector<double>& y0, co
       sink(row);
     }
     base = windows.last().X_mean;
+    if (windows.last().spin_peak < opt.spin_floor) {
+      res.status = EnvelopeStatus::spin_stopped;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "the spin stopped (peak spin rate %.3g rad/s, below %.3g)",
+                    windows.last().spin_peak, opt.spin_floor);
+      res.message = buf;
+      break;
+    }
     g_prev = g;
     T_prev = T;
     n_prev = n;

@@ -36,11 +36,14 @@ struct EnvelopeOptions {
   long max_stride = 2000;    // largest H [periods]
   double growth = 2.0;       // largest growth of H per step
   long first_stride = 2;     // H of the first step (no g' yet)
+  // The spin has stopped once a slope period's peak frame spin rate is below this [rad/s]
+  // (what is left then is the rounding of a motion at rest, not a swing).
+  double spin_floor = 1e-9;
   ReturnOptions ret;
   MemberOptions member;
 };
 
-enum class EnvelopeStatus { reached_end, grasp_failed, no_return, step_failed };
+enum class EnvelopeStatus { reached_end, spin_stopped, grasp_failed, no_return, step_failed };
 std::string_view envelope_status_name(EnvelopeStatus s);
 
 struct EnvelopeResult {

@@ -79,7 +79,7 @@ Command add_track_command(CLI::App& app) {
             req.quiet = args->quiet;
             req.limits = resolve_limits(args->limits);
             const app::TrackInputs in = app::track_inputs(req);
-            const app::TrackReport report = app::track_into(req, output_directory(args->out, in.scenario));
+            const app::TrackReport report = app::track_into(in, req, output_directory(args->out, in.scenario));
             // A grasp failure or a swing that stopped is a result; only failed numerics exit 3.
             const bool failed = report.status == "integration_failed" || report.status == "step_failed";
             if (!args->quiet || failed) print_report(report);

@@ -146,7 +146,10 @@ TrackReport run_track(const TrackInputs& in, bool quiet) {
 TrackReport track_run(const TrackRequest& request) { return run_track(track_inputs(request), request.quiet); }
 
 TrackReport track_into(const TrackRequest& request, const fs::path& dir) {
-  const TrackInputs in = track_inputs(request);  // every input checked before the folder is claimed
+  return track_into(track_inputs(request), request, dir);  // every input checked before the folder is claimed
+}
+
+TrackReport track_into(const TrackInputs& in, const TrackRequest& request, const fs::path& dir) {
   const io::OutputFolder folder(dir);
   TrackReport rep = run_track(in, request.quiet);
   rep.dir = dir;

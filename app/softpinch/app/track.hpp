@@ -71,6 +71,9 @@ PowerLaw fit_power_law(const std::vector<analysis::TrackRow>& rows, double (*val
 // Runs the request into DIR: every output staged and committed together, or none. Throws
 // ScenarioError, PoseError, io::Interrupted and OutputError.
 TrackReport track_into(const TrackRequest& request, const std::filesystem::path& dir);
+// The same from inputs already checked by track_inputs(REQUEST) (the command, which needs the
+// scenario's name for its default folder, checks them once).
+TrackReport track_into(const TrackInputs& inputs, const TrackRequest& request, const std::filesystem::path& dir);
 
 // The same computation without files (the Python module): report.dir empty, no plot.
 TrackReport track_run(const TrackRequest& request);

@@ -267,7 +267,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
         if (mg.value[j] > 0) continue;
         auto g = [&](double t) { return margin_at(m, stepper.interpolate(t), j, probe); };
         const double ga = margin_at(m, stepper.y_prev(), j, probe);
-        const double tj = ga > 0 ? illinois_root(g, stepper.t_prev(), stepper.t(), ga, mg.value[j], opt.event_time_tol)
+        const double tj = ga > 0 ? root_past(g, stepper.t_prev(), stepper.t(), ga, mg.value[j], opt.event_time_tol)
                                  : stepper.t_prev();
         if (first < 0 || tj < t_event) { first = j; t_event = tj; }
       }

@@ -65,7 +65,11 @@ TEST(SectionReturn, ASwingThatStoppedHasNoReturn) {
   // Exactly at rest on an equilibrium-near point: ω_X never goes down and up again.
   const SectionReturn r = next_return(sc.model, y, opt);
   EXPECT_NE(r.status, ReturnStatus::grasp_failed);
-  if (r.status == ReturnStatus::returned) EXPECT_GT(r.period, 0.0);
+  if (r.status == ReturnStatus::returned) {
+    EXPECT_GT(r.period, 0.0);
+  } else {
+    EXPECT_EQ(r.status, ReturnStatus::no_return);
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <Eigen/SVD>
 
 #include "softpinch/analysis/continuation.hpp"
+#include "softpinch/bracketed_root.hpp"
 
 namespace softpinch::analysis {
 
@@ -97,10 +98,6 @@ inline std::string number_text(double x) {
   std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
 }
-
-// Brent's root finder (continuation_special_points.hxx).
-template <class Sample>
-struct BrentOutcome;
 
 // The family's zeros and the rest of a spectrum.
 struct SpectrumSplit {

@@ -12,69 +12,9 @@
 #include <vector>
 
 #include "softpinch/analysis/continuation.hpp"
+#include "softpinch/bracketed_root.hpp"
 
 namespace softpinch::analysis::detail {
-
-// Brent's root finder on samples that carry their abscissa s and value g; a and b bracket.
-template <class Sample>
-struct BrentOutcome {
-  bool converged = false;
-  Sample best;   // the estimate
-  Sample other;  // the far end of the final bracket
-};
-
-template <class Sample, class Eval>
-std::optional<BrentOutcome<Sample>> brent_root(Sample a, Sample b, double tol, int max_evaluations, Eval&& eval) {
-  constexpr double eps = std::numeric_limits<double>::epsilon();
-  Sample c = b;
-  double d = b.s - a.s, e = d;
-  for (int k = 0;; ++k) {
-    if ((b.g > 0 && c.g > 0) || (b.g < 0 && c.g < 0)) {
-      c = a;
-      d = e = b.s - a.s;
-    }
-    if (std::abs(c.g) < std::abs(b.g)) {
-      a = b;
-      b = c;
-      c = a;
-    }
-    const double tol1 = 2 * eps * std::abs(b.s) + 0.5 * tol;
-    const double xm = 0.5 * (c.s - b.s);
-    if (b.g == 0) return BrentOutcome<Sample>{true, b, b};  // an exact root: the bracket is one point
-    if (std::abs(xm) <= tol1) return BrentOutcome<Sample>{true, b, c};
-    if (k >= max_evaluations) return BrentOutcome<Sample>{false, b, c};
-    if (std::abs(e) >= tol1 && std::abs(a.g) > std::abs(b.g)) {
-      // Inverse quadratic interpolation, or the secant when only two points differ.
-      const double s = b.g / a.g;
-      double p, q;
-      if (a.s == c.s) {
-        p = 2 * xm * s;
-        q = 1 - s;
-      } else {
-        const double qa = a.g / c.g, r = b.g / c.g;
-        p = s * (2 * xm * qa * (qa - r) - (b.s - a.s) * (r - 1));
-        q = (qa - 1) * (r - 1) * (s - 1);
-      }
-      if (p > 0) q = -q;
-      else p = -p;
-      if (2 * p < std::min(3 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
-        e = d;
-        d = p / q;
-      } else {
-        d = xm;
-        e = d;
-      }
-    } else {
-      d = xm;
-      e = d;
-    }
-    a = b;
-    const double s_next = b.s + (std::abs(d) > tol1 ? d : std::copysign(tol1, xm));
-    std::optional<Sample> next = eval(s_next);
-    if (!next) return std::nullopt;
-    b = std::move(*next);
-  }
-}
 
 // The solved samples nearest to s on either side (either may be null).
 template <class Sample>
@@ -139,7 +79,7 @@ auto ContinuationEngine<P>::found_from(SpecialPointType type, const std::optiona
   if (type == SpecialPointType::hopf) sp.eigenvalue = at.lambda;
   const double dp = r ? r->best.solve.p - r->other.solve.p : end_solve.p - k.point.p;
   sp.precision = std::abs(dp) / std::max(std::abs(sp.p), sigma_);
-  sp.refined = r && r->converged;
+  sp.refined = r && r->converged();
   sp.iterations = evaluations;
   return f;
 }
@@ -160,7 +100,7 @@ auto ContinuationEngine<P>::refine_fold(const Node& k, const Solve& end_solve, d
   int evaluations = 0;
   std::optional<BrentOutcome<Sample>> r;
   if (a.g * b.g < 0) {
-    r = brent_root(a, b, opt_.refine_tolerance, opt_.max_refine, [&](double s) -> std::optional<Sample> {
+    r = brent_root(a, b, RootTolerance{opt_.refine_tolerance, 0}, opt_.max_refine, [&](double s) -> std::optional<Sample> {
       ++evaluations;
       std::optional<Sample> x = sample_at(k, samples, s);
       if (!x) return std::nullopt;
@@ -170,6 +110,7 @@ auto ContinuationEngine<P>::refine_fold(const Node& k, const Solve& end_solve, d
       samples.push_back(*x);
       return x;
     });
+    if (r->status == RootStatus::evaluation_failed) r.reset();
   }
   return found_from(SpecialPointType::fold, r, a, b, k, end_solve, evaluations);
 }
@@ -207,8 +148,8 @@ auto ContinuationEngine<P>::refine_hopfs(const Node& k, const Node& e, const Sol
     samples.push_back(a);
     samples.push_back(b);
     int evaluations = 0;
-    const std::optional<BrentOutcome<Sample>> r =
-        brent_root(a, b, opt_.refine_tolerance, opt_.max_refine, [&](double s) -> std::optional<Sample> {
+    std::optional<BrentOutcome<Sample>> r =
+        brent_root(a, b, RootTolerance{opt_.refine_tolerance, 0}, opt_.max_refine, [&](double s) -> std::optional<Sample> {
           ++evaluations;
           std::optional<Sample> x = sample_at(k, samples, s);
           if (!x) return std::nullopt;
@@ -226,6 +167,7 @@ auto ContinuationEngine<P>::refine_hopfs(const Node& k, const Node& e, const Sol
           samples.push_back(*x);
           return x;
         });
+    if (r->status == RootStatus::evaluation_failed) r.reset();
     found.push_back(found_from(SpecialPointType::hopf, r, a, b, k, end_solve, evaluations));
   }
   return found;

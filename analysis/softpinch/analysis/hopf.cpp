@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "softpinch/bracketed_root.hpp"
 #include "softpinch/enum_names.hpp"
 #include "softpinch/stop_request.hpp"
 #include "softpinch/analysis/chart.hpp"
@@ -294,6 +295,44 @@ std::vector<HopfCurvePoint> damping_hopf_curve(const std::vector<CurveInput>& po
   return curve;
 }
 
+namespace {
+
+// Refines the zero of Re λ_spin(k, 0) bracketed by (k0, f0) and (k1, f1) with the one
+// bracketed root finder; a failed branch point leaves the secant estimate of the last bracket.
+void refine_curve_zero(HopfCurveZero& z, double k0, double f0, double k1, double f1, const BranchPointAt& point_at,
+                       double tolerance, int max_iterations, const HopfOptions& opt) {
+  double failed_at = kNaN;
+  const BrentOutcome<RootSample> r = brent_root(
+      RootSample{k0, f0}, RootSample{k1, f1}, RootTolerance{0, tolerance}, max_iterations,
+      [&](double k) -> std::optional<RootSample> {
+        const std::optional<CurveInput> p = point_at(k);
+        const double f = p ? re_at_zero(*p, opt) : kNaN;
+        if (!std::isfinite(f)) {
+          failed_at = k;
+          return std::nullopt;
+        }
+        return RootSample{k, f};
+      });
+  const bool failed = r.status == RootStatus::evaluation_failed;
+  const RootSample &b = r.best, &c = r.other;
+  z.iterations = r.evaluations;
+  z.refined = r.converged();
+  z.parameter = failed ? b.s - b.g * (c.s - b.s) / (c.g - b.g) : b.s;
+  z.low = std::min(b.s, c.s);
+  z.high = std::max(b.s, c.s);
+  z.re_low = b.s < c.s ? b.g : c.g;
+  z.re_high = b.s < c.s ? c.g : b.g;
+  if (failed)
+    z.message = "point_at gave no branch point with a spin mode at " + text(failed_at) +
+                "; secant estimate of the last bracket";
+  else if (z.refined)
+    z.message = "refined (Brent): Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) + " branch points";
+  else
+    z.message = "not refined within " + std::to_string(max_iterations) + " branch points";
+}
+
+}  // namespace
+
 std::vector<HopfCurveZero> hopf_curve_zeros(const std::vector<HopfCurvePoint>& curve, const BranchPointAt& point_at,
                                             double tolerance, int max_iterations, const HopfOptions& opt) noexcept {
   std::vector<HopfCurveZero> zeros;
@@ -307,88 +346,14 @@ std::vector<HopfCurveZero> hopf_curve_zeros(const std::vector<HopfCurvePoint>& c
         const double re_prev = curve[previous].hopf.re_at_zero;
         if ((re_prev > 0) != (re > 0)) {
           HopfCurveZero z;
-          double k0 = curve[previous].parameter, k1 = curve[i].parameter, f0 = re_prev, f1 = re;
+          const double k0 = curve[previous].parameter, k1 = curve[i].parameter, f0 = re_prev, f1 = re;
           z.low = std::min(k0, k1);
           z.high = std::max(k0, k1);
           z.re_low = k0 < k1 ? f0 : f1;
           z.re_high = k0 < k1 ? f1 : f0;
           z.parameter = k0 - f0 * (k1 - k0) / (f1 - f0);
           z.message = "bracketed between two branch points (secant estimate)";
-          if (point_at) {
-            // Brent–Dekker: inverse quadratic interpolation or the secant where it stays inside
-            // the bracket [b, c] and shrinks it fast enough, else bisection.
-            double bk = k1, fb = f1, ak = k0, fa = f0, ck = k0, fc = f0, d = k1 - k0, e = d;
-            bool failed = false;
-            for (int it = 0; it < max_iterations; ++it) {
-              if ((fb > 0) == (fc > 0)) {
-                ck = ak;
-                fc = fa;
-                d = e = bk - ak;
-              }
-              if (std::abs(fc) < std::abs(fb)) {  // b the best estimate
-                ak = bk;
-                bk = ck;
-                ck = ak;
-                fa = fb;
-                fb = fc;
-                fc = fa;
-              }
-              const double tol = 2 * std::numeric_limits<double>::epsilon() * std::abs(bk) + 0.5 * tolerance * std::abs(bk);
-              const double half = 0.5 * (ck - bk);
-              if (fb == 0 || std::abs(half) <= tol) {
-                z.refined = true;
-                break;
-              }
-              if (std::abs(e) >= tol && std::abs(fa) > std::abs(fb)) {
-                const double sr = fb / fa;
-                double pn, qd;
-                if (ak == ck) {  // secant
-                  pn = 2 * half * sr;
-                  qd = 1 - sr;
-                } else {  // inverse quadratic through a, b, c
-                  const double qa = fa / fc, rb = fb / fc;
-                  pn = sr * (2 * half * qa * (qa - rb) - (bk - ak) * (rb - 1));
-                  qd = (qa - 1) * (rb - 1) * (sr - 1);
-                }
-                if (pn > 0) qd = -qd;
-                pn = std::abs(pn);
-                if (2 * pn < std::min(3 * half * qd - std::abs(tol * qd), std::abs(e * qd))) {
-                  e = d;
-                  d = pn / qd;
-                } else {
-                  d = half;
-                  e = d;
-                }
-              } else {
-                d = half;
-                e = d;
-              }
-              ak = bk;
-              fa = fb;
-              bk += std::abs(d) > tol ? d : (half > 0 ? tol : -tol);
-              const std::optional<CurveInput> p = point_at(bk);
-              ++z.iterations;
-              fb = p ? re_at_zero(*p, opt) : kNaN;
-              if (!std::isfinite(fb)) {
-                z.message = "point_at gave no branch point with a spin mode at " + text(bk) +
-                            "; secant estimate of the last bracket";
-                failed = true;
-                break;
-              }
-            }
-            // The last bracket [b, c] (b the root when refined).
-            k0 = ck;
-            f0 = fc;
-            z.parameter = failed ? ak - fa * (ck - ak) / (fc - fa) : bk;
-            const double lo_k = failed ? ak : bk, lo_f = failed ? fa : fb;
-            z.low = std::min(lo_k, k0);
-            z.high = std::max(lo_k, k0);
-            z.re_low = lo_k < k0 ? lo_f : f0;
-            z.re_high = lo_k < k0 ? f0 : lo_f;
-            if (z.refined) z.message = "refined (Brent): Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) +
-                                       " branch points";
-            else if (!failed) z.message = "not refined within " + std::to_string(max_iterations) + " branch points";
-          }
+          if (point_at) refine_curve_zero(z, k0, f0, k1, f1, point_at, tolerance, max_iterations, opt);
           zeros.push_back(z);
         }
       }

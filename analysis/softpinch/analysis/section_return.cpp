@@ -70,7 +70,7 @@ SectionReturn integrate_to_section(const Model& m, const StateVector<double>& y0
     // g > 0 before the crossing: g = −ω_X.
     auto g = [&](double t) { return -stepper.interpolate(t)[kOmegaX]; };
     const double tc = w_prev == 0 ? stepper.t_prev()
-                                  : illinois_root(g, stepper.t_prev(), stepper.t(), -w_prev, -w, opt.time_tol);
+                                  : root_past(g, stepper.t_prev(), stepper.t(), -w_prev, -w, opt.time_tol);
     StateVector<double> yc = tc == stepper.t() ? stepper.y() : stepper.interpolate(tc);
     yc[kOmegaX] = 0;
     yc.segment<4>(StateIndex::quat).normalize();

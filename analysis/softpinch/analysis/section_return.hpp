@@ -6,7 +6,7 @@
 // state on it satisfies the rolling constraints exactly. next_return integrates the closed
 // loop from y0 ∈ Σ with Dormand–Prince 8(5,3) until ω_X has crossed zero downwards and then
 // upwards, and locates that upward crossing in the step's seventh-order dense output
-// (Illinois, to time_tol); the state there, with ω_X set to exactly 0 and the quaternion
+// (Brent, to time_tol); the state there, with ω_X set to exactly 0 and the quaternion
 // normalised, is P(y0). The physical conditions of MODEL.md §4 are checked after every step,
 // and the energy identity E(P(y0)) − E(y0) + ∫D dt = 0 is reported for the period.
 #pragma once

@@ -32,7 +32,9 @@ TEST(FamilyTrack, RowsHaveTheirMembersOnTheFamily) {
     EXPECT_EQ(r.stride, r.window.periods);
     EXPECT_TRUE(r.spin.found);
     EXPECT_EQ(r.spin.eigenvalue, r.spin.eigenvalue_undamped);  // c_φ = 0
-    if (i > 0) EXPECT_EQ(r.window.t_begin, rows[i - 1].window.t_end);
+    if (i > 0) {
+      EXPECT_EQ(r.window.t_begin, rows[i - 1].window.t_end);
+    }
     // The object hangs below the contacts: the member's spin angle near −π/2.
     EXPECT_NEAR(r.coords.spin_angle, -1.5708, 0.01);
   }

@@ -62,7 +62,9 @@ TEST(SpinWindows, SmallSwingHasTheSpinModesPeriodAndMean) {
     // The mean configuration is X to second order in the swing: halving A quarters it.
     const double d = local_difference(e.X, s.windows[2].X_mean).cwiseAbs().maxCoeff();
     EXPECT_LT(d, 0.05 * A);
-    if (previous > 0) EXPECT_NEAR(previous / d, 4.0, 0.8);
+    if (previous > 0) {
+      EXPECT_NEAR(previous / d, 4.0, 0.8);
+    }
     previous = d;
   }
 }
@@ -74,7 +76,9 @@ TEST(SpinWindows, WindowsAreWholePeriodsAtLeastTheirDuration) {
     const WindowStats& w = s.windows[i];
     EXPECT_GE(w.t_end - w.t_begin, 1.2);
     EXPECT_EQ(w.periods, 3);  // a period is 0.498 s: three make the first past 1.2 s
-    if (i > 0) EXPECT_EQ(w.t_begin, s.windows[i - 1].t_end);
+    if (i > 0) {
+      EXPECT_EQ(w.t_begin, s.windows[i - 1].t_end);
+    }
   }
 }
 

@@ -1,4 +1,4 @@
-// Dormand–Prince 8(5,3) (DormandPrince853 of integrator.hpp, method dop853 of simulate):
+// Dormand–Prince 8(5,3) (DormandPrince853 of dop853.hpp, method dop853 of simulate):
 // orders of the steps and of the continuous extension on a nonlinear problem with an exact
 // solution, adaptive accuracy and step control on the harmonic oscillator, FSAL and the
 // cost of the dense output; on the closed loop: the run's energy identity and rolling

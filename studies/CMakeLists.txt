@@ -2,9 +2,13 @@
 # sample's evaluation, the journal and resume, the parallel run, shards and their merge,
 # statistics. It draws no picture and prints nothing (app/ does). The MPI runner is a
 # target of its own, softpinch::studies_mpi.
-# The MPI runner's header (study_mpi.hpp) is the command's, not the libraries': not installed.
+# The MPI runner's header (study_mpi.hpp) is the command's, not the libraries', and the study
+# file's private header (study_file_internal.hpp) the library's own: neither is installed.
 softpinch_add_library(studies SOURCES
   softpinch/studies/study_design.cpp
+  softpinch/studies/study_file.cpp
+  softpinch/studies/study_file_sensitivity.cpp
+  softpinch/studies/design_record.cpp
   softpinch/studies/study_sample.cpp
   softpinch/studies/sample_columns.cpp
   softpinch/studies/study_map_data.cpp
@@ -17,7 +21,7 @@ softpinch_add_library(studies SOURCES
   softpinch/studies/sensitivity_indices.cpp
   softpinch/studies/sensitivity_study.cpp
   softpinch/studies/sensitivity_results.cpp
-  EXCLUDE "study_mpi.hpp")
+  EXCLUDE "study_mpi.hpp" "*_internal.hpp")
 target_link_libraries(softpinch_studies PUBLIC softpinch::io softpinch::analysis PRIVATE tomlplusplus::tomlplusplus)
 # The studies' parallel loop (parallel_for.hpp); without OpenMP it runs on std::thread.
 find_package(OpenMP)

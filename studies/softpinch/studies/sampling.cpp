@@ -47,12 +47,6 @@ std::uint64_t low64(const Philox4x32& b) {
 // per call; eight rounds make the permutations of different keys look unrelated.
 constexpr int kFeistelRounds = 8;
 
-constexpr std::uint64_t mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 constexpr std::uint64_t low_mask(int w) { return w == 0 ? 0 : (~std::uint64_t{0} >> (64 - w)); }
 
 // One pass of the network over [0, 2^bits). The halves may differ in width by one bit (bits

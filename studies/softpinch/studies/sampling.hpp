@@ -16,6 +16,18 @@
 
 namespace softpinch::studies {
 
+// The splitmix64 finaliser (Steele, Lea & Flood, OOPSLA'14): a bijection of 64-bit words
+// with full avalanche; the Feistel network's round function.
+constexpr std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// splitmix64's output for state x: the golden-ratio increment, then the finaliser. The one
+// hash that derives a draw's key from a seed (grid points, the bootstrap, Morris' trajectories).
+constexpr std::uint64_t splitmix64(std::uint64_t x) { return mix64(x + 0x9E3779B97F4A7C15ull); }
+
 // Philox4x32-10 (Salmon et al., SC'11): 4 × 32 output bits from a 128-bit counter and a
 // 64-bit key.
 struct Philox4x32 {

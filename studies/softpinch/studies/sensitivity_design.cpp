@@ -15,13 +15,6 @@ namespace {
 constexpr Named<SensitivityMethod> kSensitivityMethodNames[] = {
     {SensitivityMethod::none, "none"}, {SensitivityMethod::sobol, "sobol"}, {SensitivityMethod::morris, "morris"}};
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 // The keys of trajectory t's draws: its levels (uniform01 under the first, dims 0 … d−1)
 // and its order (a permutation under the second); distinct from the seed's other uses.
 std::uint64_t morris_level_key(std::uint64_t seed) { return splitmix64(seed ^ 0x4D6F727269734C76ull); }

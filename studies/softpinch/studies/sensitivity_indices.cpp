@@ -12,13 +12,6 @@ namespace softpinch::studies {
 
 namespace {
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 // The bootstrap's Philox key: apart from the design's own draws under the same seed.
 std::uint64_t bootstrap_key(std::uint64_t seed) { return splitmix64(seed ^ 0x426F6F7473747270ull); }
 

@@ -1,4 +1,4 @@
-// The designs of the parameter studies: Philox4x32-10 against the published known answers,
+// The designs of the parameter studies: splitmix64 against its reference outputs, Philox4x32-10 against the published known answers,
 // uniform01's range, moments and independence, permute_index as a bijection, Latin-hypercube
 // strata, the Sobol sequence's net properties (raw and scrambled) and integration error, and
 // the normal quantile against high-precision values.
@@ -15,6 +15,25 @@
 
 namespace softpinch::studies {
 namespace {
+
+// ---------------------------------------------------------------------------------------------
+// splitmix64: the reference generator's first outputs from state 0 (Vigna's splitmix64.c),
+// and its finaliser a bijection (it has an inverse: each step is invertible).
+
+TEST(Splitmix64, ReferenceOutputsFromStateZero) {
+  constexpr std::uint64_t golden = 0x9E3779B97F4A7C15ull;
+  EXPECT_EQ(splitmix64(0), 0xE220A8397B1DCDAFull);
+  EXPECT_EQ(splitmix64(golden), 0x6E789E6AA1B965F4ull);
+  EXPECT_EQ(splitmix64(2 * golden), 0x06C45D188009454Full);
+  static_assert(splitmix64(0) == mix64(golden));
+}
+
+TEST(Splitmix64, FinaliserHasNoCollisionsOnASample) {
+  std::vector<std::uint64_t> out;
+  for (std::uint64_t x = 0; x < 1u << 16; ++x) out.push_back(mix64(x << 20));
+  std::sort(out.begin(), out.end());
+  EXPECT_EQ(std::adjacent_find(out.begin(), out.end()), out.end());
+}
 
 // ---------------------------------------------------------------------------------------------
 // Philox4x32-10

@@ -12,7 +12,6 @@
 #include "interruptible.hpp"
 #include "softpinch/app/continuation_report.hpp"
 #include "softpinch/app/equilibrium_report.hpp"
-#include "softpinch/app/hopf_files.hpp"
 #include "softpinch/app/stability_report.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/interrupt.hpp"

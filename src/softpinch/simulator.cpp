@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "softpinch/bracketed_root.hpp"
 #include "softpinch/enum_names.hpp"
@@ -188,6 +189,44 @@ int first_failed_margin(const Margins& mg) {
   return -1;
 }
 
+// The margin that crossed zero first within the last step (MG: the margins at its end, at
+// least one ≤ 0), and when: each crossing located on the dense output to TOL.
+template <class Stepper>
+std::pair<int, double> earliest_crossing(const Model& m, Stepper& stepper, const Margins& mg, double tol,
+                                         Workspace<double>& probe) {
+  int first = -1;
+  double t_event = stepper.t();
+  for (int j = 0; j < kNumMargins; ++j) {
+    if (mg.value[j] > 0) continue;
+    auto g = [&](double t) { return margin_at(m, stepper.interpolate(t), j, probe); };
+    const double ga = margin_at(m, stepper.y_prev(), j, probe);
+    const double tj = ga > 0 ? root_past(g, stepper.t_prev(), stepper.t(), ga, mg.value[j], tol) : stepper.t_prev();
+    if (first < 0 || tj < t_event) {
+      first = j;
+      t_event = tj;
+    }
+  }
+  return {first, t_event};
+}
+
+// The summary's energies, residuals and tolerances at the run's end (T_FINAL, Y_FINAL).
+void summarise(const Model& m, double t_final, const Vec& y_final, const RunRecord& rec, const CheckTolerances& tol,
+               Workspace<double>& probe, SimulationResult& res) {
+  const Observables of = observe(m, y_final, probe);
+  res.t_end = t_final;
+  res.final_state = y_final;
+  res.energy_initial = rec.energy_initial;
+  res.energy_final = of.energy;
+  res.dissipated = y_final[StateIndex::dissipated] - rec.dissipated0;
+  res.energy_identity_error = std::abs(of.energy - res.energy_initial + res.dissipated);
+  res.max_energy_identity_error = rec.max_identity;
+  res.max_energy_increase = rec.max_increase;
+  res.max_constraint_residual = rec.max_residual;
+  res.max_rim_angle_deg = rim_angle_deg(rec.min_cos_rim);
+  res.energy_tolerance = tol.energy_at(t_final);
+  res.constraint_tolerance = tol.constraint;
+}
+
 template <class Stepper>
 SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt, const SampleSink& sink,
                      Stepper& stepper, Workspace<double>& ws) {
@@ -261,16 +300,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
       break;
     }
     if (!physical) {
-      int first = -1;
-      double t_event = stepper.t();
-      for (int j = 0; j < kNumMargins; ++j) {
-        if (mg.value[j] > 0) continue;
-        auto g = [&](double t) { return margin_at(m, stepper.interpolate(t), j, probe); };
-        const double ga = margin_at(m, stepper.y_prev(), j, probe);
-        const double tj = ga > 0 ? root_past(g, stepper.t_prev(), stepper.t(), ga, mg.value[j], opt.event_time_tol)
-                                 : stepper.t_prev();
-        if (first < 0 || tj < t_event) { first = j; t_event = tj; }
-      }
+      const auto [first, t_event] = earliest_crossing(m, stepper, mg, opt.event_time_tol, probe);
       Vec y_event = stepper.interpolate(t_event);
       y_event.segment<4>(StateIndex::quat).normalize();
       evaluate_state(m, y_event, probe);
@@ -296,19 +326,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
   if (res.status == Status::held && sampling && t_final > static_cast<double>(next_sample - 1) * opt.dt_out)
     sink(t_final, y_final);  // the end, when it is not on the sample grid
 
-  const Observables of = observe(m, y_final, probe);
-  res.t_end = t_final;
-  res.final_state = y_final;
-  res.energy_initial = rec.energy_initial;
-  res.energy_final = of.energy;
-  res.dissipated = y_final[StateIndex::dissipated] - rec.dissipated0;
-  res.energy_identity_error = std::abs(of.energy - res.energy_initial + res.dissipated);
-  res.max_energy_identity_error = rec.max_identity;
-  res.max_energy_increase = rec.max_increase;
-  res.max_constraint_residual = rec.max_residual;
-  res.max_rim_angle_deg = rim_angle_deg(rec.min_cos_rim);
-  res.energy_tolerance = tol.energy_at(t_final);
-  res.constraint_tolerance = tol.constraint;
+  summarise(m, t_final, y_final, rec, tol, probe, res);
   res.steps = stepper.accepted();
   res.rejected_steps = stepper.rejected();
   res.rhs_evaluations = stepper.evaluations();

@@ -1,7 +1,7 @@
 // The Hopf point of the spin mode in c_φ (analysis/hopf.hpp): the affine Jacobian, the located
 // point against direct linearisations and against simulations on both sides of it, and the
 // two-parameter curve c_φ*(k) along a stiffness branch and where it reaches 0. (Its files:
-// app/test_hopf_files.cpp; `softpinch stability --hopf`: cli/test_hopf_cli.cpp.)
+// app/test_hopf_curve_files.cpp; `softpinch stability --hopf`: cli/test_hopf_cli.cpp.)
 #include <algorithm>
 #include <cmath>
 #include <string>

@@ -114,6 +114,92 @@ Pencil make_pencil(const Model& m, const Configuration<double>& X, const Damping
   return pencil;
 }
 
+// The bracket [a, b] of c_φ* and the Newton start c: a = 0 (growing); b from the Newton
+// estimate at 0, grown tenfold until the spin decays there. False when H is finished (no
+// bracket: its status and message say why).
+bool bracket_crossing(const Pencil& pencil, const SpinOfPencil& s0, const HopfOptions& opt, DampingHopf& h, double& a,
+                      double& b, double& c) {
+  a = 0;
+  b = 0;
+  c = s0.derivative.real() < 0 ? -s0.eigenvalue.real() / s0.derivative.real() : 0;
+  if (!(c > 0) || !std::isfinite(c)) c = 1e-12 * opt.c_max;
+  c = std::min(c, opt.c_max);
+  double trial = std::min(2 * c, opt.c_max);
+  for (;;) {
+    throw_if_stop_requested();  // locate_damping_hopf reports it as a failure; the caller sees the request
+    const SpinOfPencil sc = pencil.spin(trial);
+    ++h.iterations;
+    if (!sc.found) {
+      h.message = "lost the spin mode at c_phi = " + text(trial);
+      return false;
+    }
+    if (sc.eigenvalue.real() < 0) {
+      b = trial;
+      break;
+    }
+    a = trial;
+    if (trial >= opt.c_max) {
+      h.status = HopfStatus::no_crossing_found;
+      h.bracket_low = a;
+      h.message = "the spin mode still grows at c_phi = c_max = " + text(opt.c_max);
+      return false;
+    }
+    trial = std::min(10 * trial, opt.c_max);
+  }
+  if (!(c > a && c < b)) c = 0.5 * (a + b);
+  return true;
+}
+
+// Newton on Re λ(c) = 0 from c, kept inside [a, b]; fills H's crossing and its precision.
+void newton_in_bracket(const Pencil& pencil, const HopfOptions& opt, DampingHopf& h, double a, double b, double c) {
+  SpinOfPencil sc;
+  double last_step = INFINITY;
+  bool converged = false;
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    throw_if_stop_requested();
+    sc = pencil.spin(c);
+    ++h.iterations;
+    if (!sc.found) {
+      h.message = "lost the spin mode at c_phi = " + text(c);
+      return;
+    }
+    const double f = sc.eigenvalue.real();
+    if (f > 0) a = c;
+    else if (f < 0) b = c;
+    double next = f == 0 ? c : c - f / sc.derivative.real();
+    if (!(next > a && next < b)) next = 0.5 * (a + b);
+    last_step = std::abs(next - c);
+    if (f == 0 || last_step <= opt.relative_tolerance * c || (b - a) <= opt.relative_tolerance * c) {
+      converged = true;
+      last_step = std::min(last_step, b - a);
+      break;
+    }
+    c = next;
+  }
+  h.c_star = c;
+  h.eigenvalue = sc.eigenvalue;
+  h.frequency_hz = sc.eigenvalue.imag() / (2 * std::numbers::pi);
+  h.re_derivative = sc.derivative.real();
+  h.spin_share = sc.share;
+  h.relative_precision = last_step / c;
+  h.rounding_floor =
+      std::numeric_limits<double>::epsilon() * sc.entrywise_sensitivity / std::abs(c * sc.derivative.real());
+  h.bracket_low = a;
+  h.bracket_high = b;
+  if (!converged) {
+    h.message = "no convergence in " + std::to_string(opt.max_iterations) + " steps (last |dc|/c = " +
+                text(h.relative_precision) + ")";
+    return;
+  }
+  if (!(sc.eigenvalue.imag() > 0)) {  // a real eigenvalue through 0 is no Hopf point
+    h.message = "the spin mode is real where Re lambda = 0 (c_phi = " + text(c) + "): no Hopf crossing";
+    return;
+  }
+  h.status = HopfStatus::located;
+  h.message = "located: Re lambda_spin = 0 at c_phi = " + text(c) + " after " +
+              std::to_string(h.iterations) + " eigenvalue problems";
+}
+
 DampingHopf locate(const Model& m, const Configuration<double>& X, const HopfOptions& opt) {
   DampingHopf h;
   if (!(opt.reference_c > 0) || !(opt.c_max > 0) || !(opt.relative_tolerance > 0)) {
@@ -150,84 +236,8 @@ DampingHopf locate(const Model& m, const Configuration<double>& X, const HopfOpt
                 " 1/s): no crossing for c_phi >= 0";
     return h;
   }
-
-  // The bracket: a = 0 (growing); b from the Newton estimate at 0, grown tenfold until the
-  // spin decays there.
-  double a = 0, b = 0;
-  double c = s0.derivative.real() < 0 ? -s0.eigenvalue.real() / s0.derivative.real() : 0;
-  if (!(c > 0) || !std::isfinite(c)) c = 1e-12 * opt.c_max;
-  c = std::min(c, opt.c_max);
-  SpinOfPencil sc;
-  double trial = std::min(2 * c, opt.c_max);
-  for (;;) {
-    throw_if_stop_requested();  // locate_damping_hopf reports it as a failure; the caller sees the request
-    sc = pencil.spin(trial);
-    ++h.iterations;
-    if (!sc.found) {
-      h.message = "lost the spin mode at c_phi = " + text(trial);
-      return h;
-    }
-    if (sc.eigenvalue.real() < 0) {
-      b = trial;
-      break;
-    }
-    a = trial;
-    if (trial >= opt.c_max) {
-      h.status = HopfStatus::no_crossing_found;
-      h.bracket_low = a;
-      h.message = "the spin mode still grows at c_phi = c_max = " + text(opt.c_max);
-      return h;
-    }
-    trial = std::min(10 * trial, opt.c_max);
-  }
-  if (!(c > a && c < b)) c = 0.5 * (a + b);
-
-  // Newton on Re λ(c) = 0, kept inside [a, b].
-  double last_step = INFINITY;
-  bool converged = false;
-  for (int it = 0; it < opt.max_iterations; ++it) {
-    throw_if_stop_requested();
-    sc = pencil.spin(c);
-    ++h.iterations;
-    if (!sc.found) {
-      h.message = "lost the spin mode at c_phi = " + text(c);
-      return h;
-    }
-    const double f = sc.eigenvalue.real();
-    if (f > 0) a = c;
-    else if (f < 0) b = c;
-    double next = f == 0 ? c : c - f / sc.derivative.real();
-    if (!(next > a && next < b)) next = 0.5 * (a + b);
-    last_step = std::abs(next - c);
-    if (f == 0 || last_step <= opt.relative_tolerance * c || (b - a) <= opt.relative_tolerance * c) {
-      converged = true;
-      last_step = std::min(last_step, b - a);
-      break;
-    }
-    c = next;
-  }
-  h.c_star = c;
-  h.eigenvalue = sc.eigenvalue;
-  h.frequency_hz = sc.eigenvalue.imag() / (2 * std::numbers::pi);
-  h.re_derivative = sc.derivative.real();
-  h.spin_share = sc.share;
-  h.relative_precision = last_step / c;
-  h.rounding_floor =
-      std::numeric_limits<double>::epsilon() * sc.entrywise_sensitivity / std::abs(c * sc.derivative.real());
-  h.bracket_low = a;
-  h.bracket_high = b;
-  if (!converged) {
-    h.message = "no convergence in " + std::to_string(opt.max_iterations) + " steps (last |dc|/c = " +
-                text(h.relative_precision) + ")";
-    return h;
-  }
-  if (!(sc.eigenvalue.imag() > 0)) {  // a real eigenvalue through 0 is no Hopf point
-    h.message = "the spin mode is real where Re lambda = 0 (c_phi = " + text(c) + "): no Hopf crossing";
-    return h;
-  }
-  h.status = HopfStatus::located;
-  h.message = "located: Re lambda_spin = 0 at c_phi = " + text(c) + " after " +
-              std::to_string(h.iterations) + " eigenvalue problems";
+  double a = 0, b = 0, c = 0;
+  if (bracket_crossing(pencil, s0, opt, h, a, b, c)) newton_in_bracket(pencil, opt, h, a, b, c);
   return h;
 }
 

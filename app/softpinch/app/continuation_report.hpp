@@ -1,6 +1,6 @@
 // `softpinch continuation` as a library call: the request checked from the options as
 // typed, the branch run (continuation.hpp), its files and picture (continuation_files.hpp)
-// and, when asked, the two-parameter curve c_φ*(setting) (hopf_files.hpp), all committed
+// and, when asked, the two-parameter curve c_φ*(setting) (hopf_curve_files.hpp), all committed
 // together into DIR.
 #pragma once
 
@@ -12,7 +12,7 @@
 #include "softpinch/analysis/hopf.hpp"
 #include "softpinch/app/continuation.hpp"
 #include "softpinch/app/continuation_files.hpp"
-#include "softpinch/app/hopf_files.hpp"
+#include "softpinch/app/hopf_curve_files.hpp"
 #include "softpinch/io/gnuplot.hpp"
 
 namespace softpinch::app {

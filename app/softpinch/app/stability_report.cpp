@@ -11,7 +11,6 @@
 #include "softpinch/observables.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/analysis/equilibrium_branch.hpp"
-#include "softpinch/app/hopf_files.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
@@ -24,6 +23,8 @@
 namespace softpinch::app {
 
 namespace {
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // Settings whose Hopf point --hopf locates: the closed loop is affine in each, and the spin
 // mode's crossing is what is asked for.
@@ -361,6 +362,25 @@ std::vector<analysis::StabilityReport> sweep_reports(const Model& model, const C
     reports.push_back(analysis::analyse_stability(m, X));
   }
   return reports;
+}
+
+nlohmann::json hopf_json(const analysis::DampingHopf& h) {
+  const bool located = h.status == analysis::HopfStatus::located;
+  return {{"parameter", "c_phi"},
+          {"status", std::string(analysis::hopf_status_name(h.status))},
+          {"c_phi_star", located ? number_or_null(h.c_star) : nlohmann::json(nullptr)},
+          {"eigenvalue", {number_or_null(h.eigenvalue.real()), number_or_null(h.eigenvalue.imag())}},
+          {"frequency_hz", number_or_null(h.frequency_hz)},
+          {"dre_dc", number_or_null(h.re_derivative)},
+          {"re_at_zero", number_or_null(h.re_at_zero)},
+          {"im_at_zero", number_or_null(h.im_at_zero)},
+          {"spin_share", number_or_null(h.spin_share)},
+          {"relative_precision", number_or_null(h.relative_precision)},
+          {"rounding_floor", number_or_null(h.rounding_floor)},
+          {"bracket", {number_or_null(h.bracket_low), number_or_null(h.bracket_high)}},
+          {"affinity_error", number_or_null(h.affinity_error)},
+          {"iterations", h.iterations},
+          {"message", h.message}};
 }
 
 }  // namespace softpinch::app

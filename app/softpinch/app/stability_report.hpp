@@ -44,6 +44,10 @@ Sweep parse_sweep(const std::string& spec, const io::Scenario& s);
 // The settings whose Hopf point is located (--hopf NAME): c_phi. Throws ScenarioError.
 void check_hopf_parameter(const std::string& name);
 
+// The "hopf" block of stability.json: every field of H, null where it does not apply (c_φ*
+// of a spin that is stable without damping).
+nlohmann::json hopf_json(const analysis::DampingHopf& h);
+
 // A stored equilibrium: q, x, quaternion at the top (equilibrium.json), under "final" (a
 // simulation's summary.json), or a branch.json's start ("start"."state"); PATH#K is the K-th
 // special point of a branch.json. Throws ScenarioError naming --at and the file.

@@ -131,40 +131,44 @@ Interval percentile_interval(std::vector<double> values, double confidence) {
   return r;
 }
 
-std::vector<SobolOutputIndices> sobol_indices(std::span<const SobolOutputValues> outputs, int d,
-                                              const BootstrapOptions& bootstrap) {
-  if (d < 1) throw std::invalid_argument("sobol_indices: at least one input");
-  if (outputs.empty()) return {};
-  const size_t N = outputs.front().f_A.size();
-  for (const SobolOutputValues& o : outputs)
-    if (o.f_A.size() != N || o.f_B.size() != N || o.f_AB.size() != N * static_cast<size_t>(d))
-      throw std::invalid_argument("sobol_indices: every output needs N values of A and B and d N of AB");
-  if (N > static_cast<size_t>(INT32_MAX)) throw std::invalid_argument("sobol_indices: more than 2^31 base rows");
+namespace {
 
-  // Which rows each output uses, and its centre c.
-  const size_t O = outputs.size();
-  std::vector<std::uint8_t> used(O * N);
-  std::vector<double> centre(O);
-  for (size_t o = 0; o < O; ++o) {
-    const SobolOutputValues& v = outputs[o];
-    double c = 0;
-    std::int64_t n = 0;
-    for (size_t j = 0; j < N; ++j) {
-      bool ok = std::isfinite(v.f_A[j]) && std::isfinite(v.f_B[j]);
-      for (int i = 0; i < d && ok; ++i) ok = std::isfinite(v.f_AB[static_cast<size_t>(i) * N + j]);
-      used[o * N + j] = ok;
-      if (ok) {
-        c += v.f_A[j] + v.f_B[j];
-        ++n;
+// The rows' terms of every output side by side (terms_per_output each): which rows an
+// output uses (all its values finite) and the centre c subtracted from its values.
+struct SobolTerms {
+  std::span<const SobolOutputValues> outputs;
+  int d = 0, Ko = 0, K = 0;
+  size_t N = 0, O = 0;
+  std::vector<std::uint8_t> used;  // O × N
+  std::vector<double> centre;      // O
+
+  SobolTerms(std::span<const SobolOutputValues> out, int inputs)
+      : outputs(out), d(inputs), Ko(terms_per_output(inputs)), K(Ko * static_cast<int>(out.size())),
+        N(out.front().f_A.size()), O(out.size()), used(O * N), centre(O) {
+    for (size_t o = 0; o < O; ++o) {
+      const SobolOutputValues& v = outputs[o];
+      double c = 0;
+      std::int64_t n = 0;
+      for (size_t j = 0; j < N; ++j) {
+        bool ok = std::isfinite(v.f_A[j]) && std::isfinite(v.f_B[j]);
+        for (int i = 0; i < d && ok; ++i) ok = std::isfinite(v.f_AB[static_cast<size_t>(i) * N + j]);
+        used[o * N + j] = ok;
+        if (ok) {
+          c += v.f_A[j] + v.f_B[j];
+          ++n;
+        }
       }
+      centre[o] = n > 0 ? c / (2.0 * static_cast<double>(n)) : 0.0;
     }
-    centre[o] = n > 0 ? c / (2.0 * static_cast<double>(n)) : 0.0;
+  }
+
+  // Rows in blocks whose terms (some 200 KB) stay in cache while the resamples pass over them.
+  size_t block_rows() const {
+    return std::max<size_t>(16, (192 * 1024) / (static_cast<size_t>(K) * sizeof(double)) / 4 * 4);
   }
 
   // The terms of rows [j0, j1), row-major into T ((j1 − j0) × K).
-  const int Ko = terms_per_output(d);
-  const int K = Ko * static_cast<int>(O);
-  auto fill_terms = [&](size_t j0, size_t j1, double* T) {
+  void fill(size_t j0, size_t j1, double* T) const {
     for (size_t j = j0; j < j1; ++j)
       for (size_t o = 0; o < O; ++o) {
         double* t = T + (j - j0) * static_cast<size_t>(K) + o * static_cast<size_t>(Ko);
@@ -184,33 +188,30 @@ std::vector<SobolOutputIndices> sobol_indices(std::span<const SobolOutputValues>
           t[kFixedTerms + 2 * i + 1] = (v.f_A[j] - ab) * (v.f_A[j] - ab);
         }
       }
-  };
-  // Rows in blocks whose terms (some 200 KB) stay in cache while the resamples pass over them.
-  const size_t block_rows =
-      std::max<size_t>(16, (192 * 1024) / (static_cast<size_t>(K) * sizeof(double)) / 4 * 4);
+  }
 
   // The sample's own sums (every weight 1), over the rows in increasing order.
-  std::vector<double> sums(static_cast<size_t>(K), 0.0);
-  {
-    std::vector<double> T(block_rows * static_cast<size_t>(K));
-    for (size_t j0 = 0; j0 < N; j0 += block_rows) {
-      const size_t j1 = std::min(N, j0 + block_rows);
-      fill_terms(j0, j1, T.data());
+  std::vector<double> sums() const {
+    std::vector<double> out(static_cast<size_t>(K), 0.0);
+    const size_t rows = block_rows();
+    std::vector<double> T(rows * static_cast<size_t>(K));
+    for (size_t j0 = 0; j0 < N; j0 += rows) {
+      const size_t j1 = std::min(N, j0 + rows);
+      fill(j0, j1, T.data());
       for (size_t j = 0; j < j1 - j0; ++j)
-        for (int k = 0; k < K; ++k) sums[static_cast<size_t>(k)] += T[j * static_cast<size_t>(K) + static_cast<size_t>(k)];
+        for (int k = 0; k < K; ++k) out[static_cast<size_t>(k)] += T[j * static_cast<size_t>(K) + static_cast<size_t>(k)];
     }
+    return out;
   }
-  std::vector<SobolOutputIndices> result;
-  for (size_t o = 0; o < O; ++o) {
-    result.push_back(indices_from_sums(sums.data() + o * static_cast<size_t>(Ko), d));
-    result.back().n_used = static_cast<std::int64_t>(sums[o * static_cast<size_t>(Ko) + 3]);
-  }
-  const std::int64_t B = bootstrap.resamples;
-  if (B <= 0) return result;
+};
 
-  // The resamples' sums. A task holds a range of resamples and passes over every row block
-  // once; each resample's sums run over the rows in increasing order whatever the tasks, so
-  // the bits do not depend on the threads. About four tasks a thread, 64 resamples or more.
+// The resamples' sums (B × K). A task holds a range of resamples and passes over every row
+// block once; each resample's sums run over the rows in increasing order whatever the tasks,
+// so the bits do not depend on the threads. About four tasks a thread, 64 resamples or more.
+std::vector<double> bootstrap_sums(const SobolTerms& terms, const BootstrapOptions& bootstrap) {
+  const std::int64_t B = bootstrap.resamples;
+  const int K = terms.K;
+  const size_t N = terms.N, block_rows = terms.block_rows();
   std::vector<double> acc(static_cast<size_t>(B) * static_cast<size_t>(K), 0.0);
   const Weights weights{bootstrap_key(bootstrap.seed)};
   const int threads = std::max(1, bootstrap.threads);
@@ -222,7 +223,7 @@ std::vector<SobolOutputIndices> sobol_indices(std::span<const SobolOutputValues>
     const std::int64_t b_end = std::min(B, (task + 1) * per_task);
     for (size_t j0 = 0; j0 < N; j0 += block_rows) {
       const size_t j1 = std::min(N, j0 + block_rows);
-      fill_terms(j0, j1, T.data());
+      terms.fill(j0, j1, T.data());
       for (std::int64_t b = task * per_task; b < b_end; ++b) {
         int count = 0;
         for (size_t j4 = j0; j4 < j1; j4 += 4) {
@@ -238,8 +239,34 @@ std::vector<SobolOutputIndices> sobol_indices(std::span<const SobolOutputValues>
       }
     }
   });
+  return acc;
+}
 
-  for (size_t o = 0; o < O; ++o) {
+}  // namespace
+
+std::vector<SobolOutputIndices> sobol_indices(std::span<const SobolOutputValues> outputs, int d,
+                                              const BootstrapOptions& bootstrap) {
+  if (d < 1) throw std::invalid_argument("sobol_indices: at least one input");
+  if (outputs.empty()) return {};
+  const size_t N = outputs.front().f_A.size();
+  for (const SobolOutputValues& o : outputs)
+    if (o.f_A.size() != N || o.f_B.size() != N || o.f_AB.size() != N * static_cast<size_t>(d))
+      throw std::invalid_argument("sobol_indices: every output needs N values of A and B and d N of AB");
+  if (N > static_cast<size_t>(INT32_MAX)) throw std::invalid_argument("sobol_indices: more than 2^31 base rows");
+
+  const SobolTerms terms(outputs, d);
+  const int Ko = terms.Ko, K = terms.K;
+  const std::vector<double> sums = terms.sums();
+  std::vector<SobolOutputIndices> result;
+  for (size_t o = 0; o < terms.O; ++o) {
+    result.push_back(indices_from_sums(sums.data() + o * static_cast<size_t>(Ko), d));
+    result.back().n_used = static_cast<std::int64_t>(sums[o * static_cast<size_t>(Ko) + 3]);
+  }
+  const std::int64_t B = bootstrap.resamples;
+  if (B <= 0) return result;
+
+  const std::vector<double> acc = bootstrap_sums(terms, bootstrap);
+  for (size_t o = 0; o < terms.O; ++o) {
     if (!(result[o].variance > 0)) continue;
     std::vector<std::vector<double>> s1(static_cast<size_t>(d)), st(static_cast<size_t>(d));
     for (std::int64_t b = 0; b < B; ++b) {

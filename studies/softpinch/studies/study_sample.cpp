@@ -90,6 +90,55 @@ SpinMetrics spin_metrics(const std::vector<double>& t, const std::vector<double>
 
 namespace {
 
+// The sample's equilibrium from its run (settled first where its motion has not died down)
+// or from its pose; nullopt when it was not found (R says why).
+std::optional<analysis::Equilibrium> sample_equilibrium(const StudyDesign& d, const io::Scenario& s,
+                                                        const io::InitialState& init, const SimulationResult& run,
+                                                        SampleResult& r) {
+  const Model& model = init.model;
+  analysis::EquilibriumOptions eq_opt;
+  analysis::Equilibrium eq;
+  if (d.evaluate.equilibrium == EquilibriumSource::simulation) {
+    const bool joints_at_rest =
+        run.final_state.segment<3>(StateIndex::nu).cwiseAbs().maxCoeff() < d.evaluate.settled_joint_rate;
+    Configuration<double> X = configuration_of(run.final_state);
+    r.equilibrium_source = "own_run";
+    if (!(r.spin.settled() && joints_at_rest)) {
+      Parameters settle = s.params;
+      settle.c_phi = d.evaluate.settle_c_phi;
+      const Model settle_model(settle, model.q0);  // the same controller reference q(0)
+      SimulationOptions so = s.sim;
+      so.t_end = d.evaluate.settle_time;
+      so.dt_out = 0;
+      const SimulationResult cont = simulate(settle_model, run.final_state, so);
+      if (cont.status != Status::held) {
+        fail(r, SampleFailure::equilibrium_not_converged,
+             "the settling run (c_phi = " + std::to_string(d.evaluate.settle_c_phi) + ") ended with " +
+                 std::string(status_name(cont.status)) + " at t = " + std::to_string(cont.t_end) + " s");
+        return std::nullopt;
+      }
+      X = configuration_of(cont.final_state);
+      r.equilibrium_source = "settled";
+    }
+    eq = analysis::polish_equilibrium(model, X, eq_opt);
+  } else {
+    eq_opt.solver = d.evaluate.equilibrium == EquilibriumSource::ipopt ? analysis::EquilibriumSolver::ipopt
+                                                                        : analysis::EquilibriumSolver::nlopt;
+    eq = analysis::find_equilibrium(model, init.pose.X, eq_opt);
+    r.equilibrium_source = std::string(equilibrium_source_name(d.evaluate.equilibrium));
+  }
+  r.balance_residual = eq.balance_residual;
+  if (!eq.converged) {
+    const std::string how =
+        eq.status == analysis::EquilibriumStatus::failed
+            ? "equilibrium failed (" + std::string(analysis::equilibrium_failure_name(eq.failure)) + "): "
+            : "equilibrium not converged: ";
+    fail(r, SampleFailure::equilibrium_not_converged, how + eq.message);
+    return std::nullopt;
+  }
+  return eq;
+}
+
 SampleResult evaluate(const StudyDesign& d, std::int64_t i, SampleWorkspace& w, const SampleObserver& observer) {
   SampleResult r;
   try {
@@ -144,47 +193,9 @@ SampleResult evaluate(const StudyDesign& d, std::int64_t i, SampleWorkspace& w, 
       return r;
 
     // The equilibrium (study_design.hpp, EquilibriumSource) and its linearisation.
-    analysis::EquilibriumOptions eq_opt;
-    analysis::Equilibrium eq;
-    if (d.evaluate.equilibrium == EquilibriumSource::simulation) {
-      const bool joints_at_rest =
-          run.final_state.segment<3>(StateIndex::nu).cwiseAbs().maxCoeff() < d.evaluate.settled_joint_rate;
-      Configuration<double> X = configuration_of(run.final_state);
-      r.equilibrium_source = "own_run";
-      if (!(r.spin.settled() && joints_at_rest)) {
-        Parameters settle = s.params;
-        settle.c_phi = d.evaluate.settle_c_phi;
-        const Model settle_model(settle, model.q0);  // the same controller reference q(0)
-        SimulationOptions so = s.sim;
-        so.t_end = d.evaluate.settle_time;
-        so.dt_out = 0;
-        const SimulationResult cont = simulate(settle_model, run.final_state, so);
-        if (cont.status != Status::held) {
-          fail(r, SampleFailure::equilibrium_not_converged,
-               "the settling run (c_phi = " + std::to_string(d.evaluate.settle_c_phi) + ") ended with " +
-                   std::string(status_name(cont.status)) + " at t = " + std::to_string(cont.t_end) + " s");
-          return r;
-        }
-        X = configuration_of(cont.final_state);
-        r.equilibrium_source = "settled";
-      }
-      eq = analysis::polish_equilibrium(model, X, eq_opt);
-    } else {
-      eq_opt.solver = d.evaluate.equilibrium == EquilibriumSource::ipopt ? analysis::EquilibriumSolver::ipopt
-                                                                          : analysis::EquilibriumSolver::nlopt;
-      eq = analysis::find_equilibrium(model, init->pose.X, eq_opt);
-      r.equilibrium_source = std::string(equilibrium_source_name(d.evaluate.equilibrium));
-    }
-    r.balance_residual = eq.balance_residual;
-    if (!eq.converged) {
-      const std::string how =
-          eq.status == analysis::EquilibriumStatus::failed
-              ? "equilibrium failed (" + std::string(analysis::equilibrium_failure_name(eq.failure)) + "): "
-              : "equilibrium not converged: ";
-      fail(r, SampleFailure::equilibrium_not_converged, how + eq.message);
-      return r;
-    }
-    const analysis::StabilityReport rep = analysis::analyse_stability(model, eq.X);
+    const std::optional<analysis::Equilibrium> eq = sample_equilibrium(d, s, *init, run, r);
+    if (!eq) return r;
+    const analysis::StabilityReport rep = analysis::analyse_stability(model, eq->X);
     r.has_stability = true;
     r.verdict = rep.verdict;
     r.spectral_abscissa = rep.spectral_abscissa;

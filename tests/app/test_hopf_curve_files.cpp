@@ -1,6 +1,6 @@
-// The Hopf curve's files (app/hopf_files.hpp): the curve and its zeros as CSV (and a picture
-// with gnuplot), the curve over a stiffness–damping study's map, and the refusal of a study
-// over other axes.
+// The Hopf curve's files (app/hopf_curve_files.hpp): the curve and its zeros as CSV (and a picture
+// with gnuplot), the curve over a stiffness–damping study's map (study_map_grid.hpp reads it),
+// and the refusal of a study over other axes.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -13,7 +13,7 @@
 #include "hopf_fixture.hpp"
 #include "study_files.hpp"
 #include "test_files.hpp"
-#include "softpinch/app/hopf_files.hpp"
+#include "softpinch/app/hopf_curve_files.hpp"
 #include "softpinch/app/study_maps.hpp"
 #include "softpinch/studies/study_design.hpp"
 #include "softpinch/studies/study_run.hpp"

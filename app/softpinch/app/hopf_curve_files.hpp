@@ -1,6 +1,6 @@
-// Outputs of the Hopf point in c_φ (analysis/hopf.hpp; docs/stability.md, docs/outputs.md):
-// its JSON block, and the two-parameter curve c_φ*(k) along a branch of equilibria as a CSV
-// and pictures, drawn over a stiffness_damping_map study's heat map when one is given.
+// The two-parameter curve c_φ*(k) of the Hopf point in c_φ along a branch of equilibria
+// (analysis/hopf.hpp; docs/stability.md, docs/outputs.md) as CSVs and pictures, drawn over a
+// stiffness_damping_map study's heat map (study_map_grid.hpp) when one is given.
 #pragma once
 
 #include <filesystem>
@@ -8,37 +8,11 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "softpinch/analysis/hopf.hpp"
+#include "softpinch/app/study_map_grid.hpp"
 #include "softpinch/io/output_file.hpp"
 
 namespace softpinch::app {
-
-// The "hopf" block of stability.json: every field of H, null where it does not apply (c_φ*
-// of a spin that is stable without damping).
-nlohmann::json hopf_json(const analysis::DampingHopf& h);
-
-// The grid of a finished two-axis study over a stiffness and c_φ, as its maps left it:
-// DIR/design.json for the axes and DIR/map.csv for the cells (study_maps.hpp).
-struct StudyMapGrid {
-  std::string study;                // the design's name
-  std::string metric;               // the map's metric (map.csv's column METRIC_mean)
-  std::vector<double> stiffness;    // the stiffness axis's values, as sampled
-  std::vector<double> damping;      // the c_phi axis's values
-  struct Cell {
-    double stiffness = 0, damping = 0;
-    double value = 0;               // the metric's mean over the cell; NaN when none
-    long failed = 0, unstable = 0;  // samples not held, linearisations unstable
-  };
-  std::vector<Cell> cells;          // one per grid point, in map.csv's order
-};
-
-// PARAMETER names the curve's branch parameter: "k" (k1 = k2 together), "k1" or "k2". The
-// study must have exactly two axes: one over c_phi, the other over that stiffness (an axis
-// "k1" tied to "k2" is "k"). Throws StudyError (one line: the folder, what it has, what is
-// allowed) when design.json or map.csv is missing or unreadable or the axes do not fit.
-StudyMapGrid read_stiffness_damping_map(const std::filesystem::path& dir, const std::string& parameter);
 
 struct HopfCurveFiles {
   std::vector<std::filesystem::path> written;  // CSVs and scripts

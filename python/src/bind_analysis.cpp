@@ -190,9 +190,7 @@ std::string save_branch(const Branch& b, const fs::path& dir, bool plot, bool ho
   return dir.string();
 }
 
-}  // namespace
-
-void bind_analysis(py::module_& m) {
+void bind_equilibrium(py::module_& m) {
   py::class_<Equilibrium>(m, "Equilibrium", R"(X_d, the rest point the closed loop reaches (softpinch.equilibrium).
 
 q, x, quaternion: the joint angles [rad], the object's centre [m] and its orientation (w, x, y, z).
@@ -244,7 +242,9 @@ claims: the paper's claims at X_d; as_dict(): equilibrium.json; save(dir) writes
 
 solver: "ipopt" or "nlopt". A search that does not converge returns with its status; it does
 not raise. Raises InputError for bad input and KeyboardInterrupt on Ctrl-C.)");
+}
 
+void bind_stability(py::module_& m) {
   py::class_<Stability>(m, "Stability", R"(The linearised closed loop at an equilibrium (softpinch.stability).
 
 eigenvalues (complex, by descending real part), eigenvectors (columns), verdict,
@@ -290,7 +290,9 @@ is, e.g. c_phi): a dict of arrays, stability_sweep.csv's columns.)")
 
 at: a scenario's name or .toml path (its X_d is found), an Equilibrium, or a stored
 equilibrium's .json (equilibrium.json or a simulation's summary.json, polished; as --at).)");
+}
 
+void bind_continuation(py::module_& m) {
   py::class_<Branch>(m, "Branch", R"(An equilibrium branch along one setting (softpinch.continuation).
 
 status, message, end; points: branch.csv's columns as arrays; special_points: folds and Hopf
@@ -319,6 +321,14 @@ points as dicts (special_points.csv's rows); save(dir): the files of `softpinch 
         R"(Follows X_d along setting PARAM from START to STOP (`softpinch continuation`), with the
 linearisation at every point, folds and Hopf points. A branch that does not reach its end
 returns with its status; it does not raise.)");
+}
+
+}  // namespace
+
+void bind_analysis(py::module_& m) {
+  bind_equilibrium(m);
+  bind_stability(m);
+  bind_continuation(m);
 }
 
 }  // namespace softpinch::python

@@ -209,9 +209,20 @@ std::pair<int, double> earliest_crossing(const Model& m, Stepper& stepper, const
   return {first, t_event};
 }
 
-// The summary's energies, residuals and tolerances at the run's end (T_FINAL, Y_FINAL).
+// The state at an event time T (on the last step's dense output, the quaternion normalised),
+// evaluated into PROBE.
+template <class Stepper>
+Vec state_at_event(const Model& m, Stepper& stepper, double t, Workspace<double>& probe) {
+  Vec y = stepper.interpolate(t);
+  y.segment<4>(StateIndex::quat).normalize();
+  evaluate_state(m, y, probe);
+  return y;
+}
+
+// The summary's energies, residuals, tolerances and counts at the run's end (T_FINAL, Y_FINAL).
+template <class Stepper>
 void summarise(const Model& m, double t_final, const Vec& y_final, const RunRecord& rec, const CheckTolerances& tol,
-               Workspace<double>& probe, SimulationResult& res) {
+               const Stepper& stepper, Workspace<double>& probe, SimulationResult& res) {
   const Observables of = observe(m, y_final, probe);
   res.t_end = t_final;
   res.final_state = y_final;
@@ -225,6 +236,9 @@ void summarise(const Model& m, double t_final, const Vec& y_final, const RunReco
   res.max_rim_angle_deg = rim_angle_deg(rec.min_cos_rim);
   res.energy_tolerance = tol.energy_at(t_final);
   res.constraint_tolerance = tol.constraint;
+  res.steps = stepper.accepted();
+  res.rejected_steps = stepper.rejected();
+  res.rhs_evaluations = stepper.evaluations();
 }
 
 template <class Stepper>
@@ -301,9 +315,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
     }
     if (!physical) {
       const auto [first, t_event] = earliest_crossing(m, stepper, mg, opt.event_time_tol, probe);
-      Vec y_event = stepper.interpolate(t_event);
-      y_event.segment<4>(StateIndex::quat).normalize();
-      evaluate_state(m, y_event, probe);
+      const Vec y_event = state_at_event(m, stepper, t_event, probe);
       const StateCheck se = state_check(m, y_event, probe, rec.dissipated0);
       const Check ce = first_failed_check(se, rec.energy_initial, rec.energy_min, tol.energy_at(t_event), tol.constraint, true);
       rec.add(se, probe.geo);
@@ -326,10 +338,7 @@ SimulationResult run(const Model& m, const Vec& y0, const SimulationOptions& opt
   if (res.status == Status::held && sampling && t_final > static_cast<double>(next_sample - 1) * opt.dt_out)
     sink(t_final, y_final);  // the end, when it is not on the sample grid
 
-  summarise(m, t_final, y_final, rec, tol, probe, res);
-  res.steps = stepper.accepted();
-  res.rejected_steps = stepper.rejected();
-  res.rhs_evaluations = stepper.evaluations();
+  summarise(m, t_final, y_final, rec, tol, stepper, probe, res);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

@@ -7,7 +7,8 @@ softpinch_add_library(app SOURCES
   softpinch/app/study_map_grid.cpp softpinch/app/study_maps.cpp softpinch/app/view.cpp softpinch/app/simulate.cpp
   softpinch/app/equilibrium_report.cpp softpinch/app/stability_report.cpp
   softpinch/app/continuation_report.cpp softpinch/app/study_replay.cpp
-  softpinch/app/sensitivity_pictures.cpp softpinch/app/track.cpp softpinch/app/track_files.cpp)
+  softpinch/app/sensitivity_pictures.cpp softpinch/app/track.cpp softpinch/app/track_files.cpp
+  softpinch/app/study.cpp)
 target_link_libraries(softpinch_app PUBLIC softpinch::studies softpinch::analysis softpinch::io)
 # The 3-D run viewer's page template (viewer/viewer.cmake: option SOFTPINCH_BUILD_VIEWER).
 include(${PROJECT_SOURCE_DIR}/viewer/viewer.cmake)

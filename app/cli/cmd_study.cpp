@@ -1,220 +1,66 @@
 // softpinch study: a parameter study (grid, Monte Carlo, Latin hypercube, Sobol) run in
 // parallel and resumably into DIR, with its statistics and maps (docs/studies.md). The
-// command only parses, calls the studies library and prints.
+// command only parses, calls app/study.hpp and prints.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 
 #include <unistd.h>
 
 #include "commands.hpp"
 #include "study_printing.hpp"
+#include "softpinch/app/study.hpp"
 #include "softpinch/io/exit_codes.hpp"
-#include "softpinch/io/interrupt.hpp"
-#include "softpinch/io/output_file.hpp"
-#include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/number_format.hpp"
-#include "softpinch/io/run_limits.hpp"
-#include "softpinch/app/view.hpp"
-#include "softpinch/studies/study_checks.hpp"
-#include "softpinch/app/study_maps.hpp"
-#include "softpinch/app/study_replay.hpp"
 #include "softpinch/studies/study_mpi.hpp"
-#include "softpinch/studies/study_run.hpp"
-#include "softpinch/studies/study_sample.hpp"
 
 namespace softpinch::cli {
 
 namespace {
 
-struct StudyArgs {
-  std::string file;
-  std::vector<std::string> sets;
-  std::string out;
-  std::string threads, sample, master_threads;  // whole numbers, checked by parse_whole_option
-  std::string max_samples, max_steps;           // the limits of study_checks.hpp, raised
-  bool fresh = false, dry_run = false, quiet = false, plot_only = false, no_plot = false, view = false;
-  std::string shard;  // --shard I/N
-  bool shard_given = false;
-};
-
-// The options, checked together: a combination in which one would be accepted and ignored
-// is refused, naming both.
-struct StudyChoice {
-  int threads = 0, master_threads = -1;
-  long long sample = -1;
-  studies::StudyShard shard;
-  studies::StudyLimits limits;
-};
-
-StudyChoice check_study_options(const StudyArgs& a) {
-  StudyChoice c;
-  if (!a.threads.empty()) c.threads = static_cast<int>(io::parse_whole_option("--threads", a.threads, 1, 4096));
-  if (!a.master_threads.empty())
-    c.master_threads = static_cast<int>(io::parse_whole_option("--master-threads", a.master_threads, 0, 4096));
-  if (!a.sample.empty()) c.sample = io::parse_whole_option("--sample", a.sample, 0, 999999999);
-  if (a.shard_given) c.shard = studies::parse_shard(a.shard);
-  if (!a.max_samples.empty()) c.limits.max_samples = io::parse_limit("--max-samples", a.max_samples);
-  if (!a.max_steps.empty()) c.limits.max_steps = io::parse_limit("--max-steps", a.max_steps);
-  const bool sample = c.sample >= 0;
-  auto refuse = [](const std::string& what, const std::string& why) {
-    throw studies::StudyError(what + ": " + why + " (softpinch study --help)");
-  };
-  if (a.view && !sample) refuse("--view", "it views a replayed sample; it needs --sample I");
-  if (sample) {
-    for (const auto& [given, flag] : {std::pair{a.fresh, "--fresh"}, {a.plot_only, "--plot-only"},
-                                      {a.shard_given, "--shard"}, {!a.threads.empty(), "--threads"},
-                                      {!a.master_threads.empty(), "--master-threads"}})
-      if (given) refuse(std::string("--sample ") + a.sample + " with " + flag, "a replay is one simulate run; remove " + std::string(flag));
-  }
-  if (a.plot_only) {
-    for (const auto& [given, flag] : {std::pair{a.fresh, "--fresh"}, {a.no_plot, "--no-plot"},
-                                      {!a.threads.empty(), "--threads"}, {!a.master_threads.empty(), "--master-threads"}})
-      if (given) refuse(std::string("--plot-only with ") + flag, "redrawing runs no sample; remove " + std::string(flag));
-    if (!c.shard.whole())
-      refuse("--plot-only --shard " + a.shard, "a shard has no maps; merge the shards (softpinch study merge) and draw those");
-  }
-  return c;
-}
-
-std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
-  std::string s;
-  for (const auto& [k, v] : counts) s += (s.empty() ? "" : ", ") + k + " " + std::to_string(v);
-  return s;
-}
-
-int run_replay(const studies::StudyDesign& d, const StudyArgs& a, long long sample, const std::filesystem::path& dir) {
-  const app::SampleReplay replay = app::replay_sample(d, sample, dir, {!a.no_plot, a.view, a.quiet});
-  const studies::SampleResult& r = replay.sample;
+int print_replay(const app::StudyReport& r, bool view, bool quiet) {
+  const app::SampleReplay& replay = *r.replay;
+  const studies::SampleResult& s = replay.sample;
+  const long long sample = r.choice.sample;
   if (!replay.run) {
-    std::fprintf(stderr, "softpinch: error: sample %lld has no run to replay: %s\n", sample, r.error.c_str());
-    return r.failure == studies::SampleFailure::integration_failed ? io::kExitIntegrationFailed : io::kExitBadInput;
+    std::fprintf(stderr, "softpinch: error: sample %lld has no run to replay: %s\n", sample, s.error.c_str());
+    return s.failure == studies::SampleFailure::integration_failed ? io::kExitIntegrationFailed : io::kExitBadInput;
   }
-  if (!a.quiet || !replay.run->failure.empty()) {
-    std::printf("softpinch study %s  sample %lld\n", d.name.c_str(), sample);
-    const auto names = d.input_names();
-    for (size_t k = 0; k < names.size(); ++k) std::printf("  %-13s %.17g\n", names[k].c_str(), r.inputs.values[k]);
+  if (!quiet || !replay.run->failure.empty()) {
+    std::printf("softpinch study %s  sample %lld\n", r.design.name.c_str(), sample);
+    const auto names = r.design.input_names();
+    for (size_t k = 0; k < names.size(); ++k) std::printf("  %-13s %.17g\n", names[k].c_str(), s.inputs.values[k]);
     std::printf("  row           %s", replay.row.c_str());
   }
-  return finish_simulate_run(replay.scenario, *replay.run, a.view, a.quiet);
+  return finish_simulate_run(replay.scenario, *replay.run, view, quiet);
 }
 
-// What the real run would do, its refusals included (they throw as the run's would).
-int run_dry(const studies::StudyDesign& d, const StudyArgs& a, const StudyChoice& c, const std::filesystem::path& dir) {
-  std::string plan;
-  if (c.sample >= 0) {
-    if (c.sample >= d.sample_count())
-      throw studies::StudyError("--sample " + a.sample + ": allowed is 0 to " + std::to_string(d.sample_count() - 1));
-    studies::check_study_folder(d, dir, false);
-    const std::filesystem::path replay = dir / ("sample_" + std::to_string(c.sample));
-    if (const auto why = io::output_folder_refusal(replay)) throw io::OutputError(*why);
-    plan = "would replay sample " + a.sample + " into " + replay.string();
-  } else if (a.plot_only) {
-    studies::check_study_folder(d, dir, true);
-    if (const auto why = io::output_folder_refusal(dir)) throw io::OutputError(*why);
-    plan = "would redraw the maps from " + (dir / "samples.csv").string();
-  } else {
-    studies::check_study_cost(d, c.limits);
-    studies::StudyRunOptions opt;
-    opt.dir = dir;
-    opt.fresh = a.fresh;
-    opt.shard = c.shard;
-    const studies::StudyFolderState st = studies::check_study_directory(d, opt);
-    const std::string n = std::to_string(st.total) + " sample" + (st.total == 1 ? "" : "s");
-    const std::string part = c.shard.whole() ? "" : " (shard " + c.shard.text() + ")";
-    if (a.fresh && std::filesystem::exists(dir / "design.json"))
-      plan = "would discard the earlier results in " + dir.string() + " and evaluate " + n + part;
-    else if (!st.started)
-      plan = "would evaluate " + n + part + " into " + (dir / "samples.csv").string();
-    else if (st.finished == st.total)
-      plan = "would find all " + n + part + " finished in " + (dir / "samples.csv").string() +
-             " and write the results again";
-    else
-      plan = "would continue " + (dir / "samples.csv").string() + ": " + std::to_string(st.finished) + " of " + n +
-             part + " finished, " + std::to_string(st.total - st.finished) + " to evaluate";
-  }
-  std::printf("%s  %s\n", studies::describe_design(d).c_str(), plan.c_str());
-  return io::kExitDone;
-}
-
-int run_study_command(const StudyArgs& a) {
-  if (a.file.empty())
-    throw studies::StudyError("a study is required: softpinch study FILE [options], or softpinch study merge DIR_1 ... "
-                              "DIR_N --out DIR (softpinch study --help)");
-  const StudyChoice c = check_study_options(a);
-  const studies::MpiLaunch launch = studies::mpi_launch_from_environment();
-  // Under mpirun, only rank 0 prints a dry run, replays or redraws.
-  if (launch.rank > 0 && (a.dry_run || c.sample >= 0 || a.plot_only)) return io::kExitDone;
-  const studies::StudyDesign d = studies::load_study(a.file, a.sets);
-  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / d.name : std::filesystem::path(a.out);
-  for (const auto& w : d.warnings) std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str());
-  if (a.dry_run) return run_dry(d, a, c, dir);
-  if (c.sample >= 0) return run_replay(d, a, c.sample, dir);
-  const studies::StudyShard& shard = c.shard;
-  if (a.plot_only) {
-    const app::StudyMaps maps = app::write_study_maps(d, dir, true);
-    if (a.quiet) return io::kExitDone;
-    std::printf("softpinch study %s  maps redrawn from %s\n", d.name.c_str(), (dir / "samples.csv").string().c_str());
-    print_maps(maps);
-    return io::kExitDone;
-  }
-
-  studies::StudyRunOptions opt;
-  opt.dir = dir;
-  opt.threads = c.threads;
-  opt.fresh = a.fresh;
-  opt.shard = shard;
-  opt.sets = a.sets;
-  opt.master_threads = c.master_threads;
-  opt.limits = c.limits;
-  const bool tty = isatty(fileno(stderr));
-  if (!a.quiet) {
-    opt.progress_seconds = tty ? 0.5 : 10.0;
-    opt.progress = [tty](const studies::StudyProgress& p) {
-      const double left = p.rate > 0 ? static_cast<double>(p.total - p.done) / p.rate : 0;
-      std::fprintf(stderr, "%s  study  %lld / %lld samples, %.1f/s, ETA %.0f s  [%s]%s", tty ? "\r" : "",
-                   static_cast<long long>(p.done), static_cast<long long>(p.total), p.rate, left,
-                   status_counts(p.counts).c_str(), tty ? "\033[K" : "\n");
-    };
-  }
-#ifdef SOFTPINCH_WITH_MPI
-  const studies::StudyRunSummary sum = launch.launched ? studies::run_study_mpi(d, opt) : studies::run_study(d, opt);
-#else
-  if (launch.ranks > 1)
-    throw studies::StudyError("this softpinch is built without MPI, so each of the " + std::to_string(launch.ranks) +
-                              " ranks would run the whole study into " + dir.string() +
-                              ": refused; rebuild with MPI (docs/studies.md) or run one process");
-  const studies::StudyRunSummary sum = studies::run_study(d, opt);
-#endif
-  if (sum.worker)  // an MPI rank other than 0: rank 0 reports
-    return sum.outcome == studies::StudyOutcome::completed     ? io::kExitDone
-           : sum.outcome == studies::StudyOutcome::interrupted ? io::kExitInterrupted
-                                                               : io::kExitBadInput;
-  if (tty && !a.quiet) std::fprintf(stderr, "\n");
+// A run that did not complete: what is kept, and the exit code.
+int print_unfinished(const studies::StudyRunSummary& sum, const std::filesystem::path& dir) {
+  const long long kept = static_cast<long long>(sum.resumed + sum.evaluated), total = static_cast<long long>(sum.total);
+  const std::string samples = (dir / "samples.csv").string();
   if (sum.outcome == studies::StudyOutcome::failed) {
     std::fprintf(stderr,
                  "softpinch: error: %s; %lld of %lld samples are finished and kept in %s; run the same command again "
                  "to continue\n",
-                 sum.message.c_str(), static_cast<long long>(sum.resumed + sum.evaluated),
-                 static_cast<long long>(sum.total), (dir / "samples.csv").string().c_str());
+                 sum.message.c_str(), kept, total, samples.c_str());
     return io::kExitBadInput;
   }
-  if (sum.outcome == studies::StudyOutcome::interrupted) {
-    std::fprintf(stderr,
-                 "softpinch: interrupted: %lld of %lld samples are finished and kept in %s; run the same command "
-                 "again to continue\n",
-                 static_cast<long long>(sum.resumed + sum.evaluated), static_cast<long long>(sum.total),
-                 (dir / "samples.csv").string().c_str());
-    if (sum.abandoned) {  // MPI: a rank is gone (mpirun is ending the job); what is kept is synced
-      std::fflush(nullptr);
-      _exit(io::kExitInterrupted);
-    }
-    return io::kExitInterrupted;
+  std::fprintf(stderr,
+               "softpinch: interrupted: %lld of %lld samples are finished and kept in %s; run the same command again "
+               "to continue\n",
+               kept, total, samples.c_str());
+  if (sum.abandoned) {  // MPI: a rank is gone (mpirun is ending the job); what is kept is synced
+    std::fflush(nullptr);
+    _exit(io::kExitInterrupted);
   }
-  if (a.quiet) {  // nothing printed on success; the maps are still drawn
-    if (shard.whole() && !a.no_plot) app::write_study_maps(d, dir, true);
-    return io::kExitDone;
-  }
+  return io::kExitInterrupted;
+}
+
+void print_run(const app::StudyReport& r) {
+  const studies::StudyDesign& d = r.design;
+  const studies::StudyRunSummary& sum = r.summary;
+  const studies::StudyShard& shard = r.choice.shard;
   const auto& st = sum.statistics;
   std::printf("softpinch study %s  (%s), design %s%s\n", d.name.c_str(), d.source.string().c_str(),
               studies::design_hash(d).c_str(), shard.whole() ? "" : (", shard " + shard.text()).c_str());
@@ -225,27 +71,67 @@ int run_study_command(const StudyArgs& a) {
               sum.evaluated > 0 ? static_cast<double>(sum.evaluated) / sum.wall_seconds : 0.0);
   print_status_counts(st);
   if (!shard.whole()) {
-    print_written(dir);
+    print_written(r.dir);
     std::printf("  next          softpinch study merge DIR_1 ... DIR_%lld --out DIR, once every shard is finished\n",
                 static_cast<long long>(shard.count));
-    return io::kExitDone;
+    return;
   }
   print_fraction("held", st["basin_stability"]["held"]);
   if (st["basin_stability"].contains("held_and_stable"))
     print_fraction("held & stable", st["basin_stability"]["held_and_stable"]);
-  print_written(dir);
-  print_sensitivity(d, dir, st);
-  if (!a.no_plot) print_maps(app::write_study_maps(d, dir, true));
+  print_written(r.dir);
+  print_sensitivity(d, r.dir, st);
+  if (r.maps) print_maps(*r.maps);
+}
+
+// run_study, or under mpirun the MPI runner (refused where this build has none).
+studies::StudyRunSummary run_here_or_across_ranks(const studies::StudyDesign& d, const studies::StudyRunOptions& opt) {
+  const studies::MpiLaunch launch = studies::mpi_launch_from_environment();
+#ifdef SOFTPINCH_WITH_MPI
+  return launch.launched ? studies::run_study_mpi(d, opt) : studies::run_study(d, opt);
+#else
+  if (launch.ranks > 1)
+    throw studies::StudyError("this softpinch is built without MPI, so each of the " + std::to_string(launch.ranks) +
+                              " ranks would run the whole study into " + opt.dir.string() +
+                              ": refused; rebuild with MPI (docs/studies.md) or run one process");
+  return studies::run_study(d, opt);
+#endif
+}
+
+int run_study_command(app::StudyRequest req) {
+  req.warning = [](const std::string& w) { std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str()); };
+  const app::StudyReport r = app::study(req, run_here_or_across_ranks);
+  switch (r.action) {
+    case app::StudyAction::skipped: return io::kExitDone;
+    case app::StudyAction::dry_run:
+      std::printf("%s  %s\n", studies::describe_design(r.design).c_str(), r.plan.c_str());
+      return io::kExitDone;
+    case app::StudyAction::replay: return print_replay(r, req.view, req.quiet);
+    case app::StudyAction::redraw:
+      if (req.quiet) return io::kExitDone;
+      std::printf("softpinch study %s  maps redrawn from %s\n", r.design.name.c_str(),
+                  (r.dir / "samples.csv").string().c_str());
+      print_maps(*r.maps);
+      return io::kExitDone;
+    case app::StudyAction::run: break;
+  }
+  const studies::StudyRunSummary& sum = r.summary;
+  if (sum.worker)  // an MPI rank other than 0: rank 0 reports
+    return sum.outcome == studies::StudyOutcome::completed     ? io::kExitDone
+           : sum.outcome == studies::StudyOutcome::interrupted ? io::kExitInterrupted
+                                                               : io::kExitBadInput;
+  if (sum.outcome != studies::StudyOutcome::completed) return print_unfinished(sum, r.dir);
+  if (!req.quiet) print_run(r);  // nothing printed on success with --quiet; the maps are drawn
   return io::kExitDone;
 }
 
 }  // namespace
 
 Command add_study_command(CLI::App& app) {
-  const auto [sub, args] = add_subcommand<StudyArgs>(app,
+  const auto [sub, args] = add_subcommand<app::StudyRequest>(app,
       "study", "a parameter study over a grid and/or random inputs, in parallel and resumable; writes "
                "DIR/samples.csv, DIR/study.json and maps (docs/studies.md)");
-  sub->add_option("study", args->file, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path");
+  sub->add_option("study", args->study, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path");
   sub->add_option("--set", args->sets, "override one setting of the base scenario, NAME=VALUE (repeatable)")
       ->type_name("NAME=VALUE")
       ->allow_extra_args(false);
@@ -259,7 +145,7 @@ Command add_study_command(CLI::App& app) {
       ->type_name("I");
   sub->add_flag("--view", args->view, "with --sample: also write the replay's view.html (the run in 3-D)");
   sub->add_flag("--plot-only", args->plot_only, "redraw the maps from DIR's finished results");
-  sub->add_flag("--no-plot", args->no_plot, "do not draw the maps");
+  sub->add_flag_function("--no-plot", [args](std::int64_t) { args->plot = false; }, "do not draw the maps");
   sub->add_flag("--quiet", args->quiet, "no progress lines, and nothing printed on success");
   sub->add_option("--shard", args->shard, "run shard I of N only: the samples i with i mod N = I-1 (job arrays)")
       ->type_name("I/N")

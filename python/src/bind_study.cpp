@@ -12,11 +12,10 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "interruptible.hpp"
-#include "softpinch/app/study_maps.hpp"
+#include "softpinch/app/study.hpp"
 #include "softpinch/app/study_replay.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
-#include "softpinch/studies/study_run.hpp"
 
 namespace softpinch::python {
 
@@ -41,29 +40,24 @@ std::string read_text(const fs::path& file) {
 
 Study study(const std::string& file, const py::object& set, std::optional<int> threads, std::optional<fs::path> out,
             bool fresh, bool plot, bool progress) {
-  if (threads && *threads < 1)
-    throw io::ScenarioError("threads = " + std::to_string(*threads) + ": allowed is 1 to 4096 (None: every core)");
-  const std::vector<std::string> sets = set_assignments(set);
+  app::StudyRequest req;
+  req.study = file;
+  req.sets = set_assignments(set);
+  if (threads) req.threads = std::to_string(*threads);  // checked by the app: 1 to 4096
+  if (out) req.out = out->string();
+  req.fresh = fresh;
+  req.plot = plot;
+  req.quiet = !progress;
+  req.warning = [](const std::string& w) { std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str()); };
   Study st;
-  st.design = studies::load_study(file, sets);
-  st.dir = out ? *out : fs::path("out") / st.design.name;
-  studies::StudyRunOptions opt;
-  opt.dir = st.dir;
-  opt.threads = threads.value_or(0);
-  opt.fresh = fresh;
-  opt.sets = sets;
-  if (progress) {
-    opt.progress_seconds = 10;
-    opt.progress = [](const studies::StudyProgress& p) {
-      std::fprintf(stderr, "softpinch: study %lld / %lld samples, %.1f/s\n", static_cast<long long>(p.done),
-                   static_cast<long long>(p.total), p.rate);
-    };
-  }
   interruptible([&] {
-    st.run = studies::run_study(st.design, opt);
-    if (st.run.outcome == studies::StudyOutcome::interrupted) throw Interrupted();  // the folder is resumable
-    if (st.run.outcome == studies::StudyOutcome::failed) throw std::runtime_error(st.run.message);
-    if (plot) st.maps = app::write_study_maps(st.design, st.dir, true);
+    app::StudyReport r = app::study(req);
+    if (r.summary.outcome == studies::StudyOutcome::interrupted) throw Interrupted();  // the folder is resumable
+    if (r.summary.outcome == studies::StudyOutcome::failed) throw std::runtime_error(r.summary.message);
+    st.design = std::move(r.design);
+    st.dir = std::move(r.dir);
+    st.run = std::move(r.summary);
+    if (r.maps) st.maps = std::move(*r.maps);
   });
   return st;
 }

@@ -114,7 +114,7 @@ TEST(StudyCli, InterruptedStudyExits130AndSaysHowToContinue) {
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find(std::to_string(kept) + " found finished"), std::string::npos) << again.out;
   // The progress line counts the whole study, the samples found finished included.
-  const size_t line = again.out.find("study  160 / 160 samples");
+  const size_t line = again.out.find(" 160 / 160 samples");
   ASSERT_NE(line, std::string::npos) << again.out;
   const std::string counts = again.out.substr(again.out.find('[', line) + 1,
                                               again.out.find(']', line) - again.out.find('[', line) - 1);

@@ -37,4 +37,27 @@ TEST(Progress, PeriodicLinesOffATerminalAndNothingWhenQuiet) {
   EXPECT_EQ(Progress::line_interval_seconds(), 10);  // the default: short runs print nothing
 }
 
+// A detail in brackets, and a forced line (a run's last) inside the interval.
+TEST(Progress, DetailAndAForcedLastLine) {
+  setenv("SOFTPINCH_PROGRESS_SECONDS", "1000", 1);
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    Progress p("study spin_map", 0, "samples", Progress::Style::periodic_lines, f);
+    p.set_total(12);
+    p.update(3, "held 3");           // within the interval: nothing
+    p.update(12, "held 11, off_face 1", true);
+  }
+  std::rewind(f);
+  std::string text;
+  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
+  std::fclose(f);
+  unsetenv("SOFTPINCH_PROGRESS_SECONDS");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_EQ(text.find("3 / 12"), std::string::npos) << text;
+  EXPECT_NE(text.find("softpinch: study spin_map 12 / 12 samples (100%), 0 s elapsed  [held 11, off_face 1]"),
+            std::string::npos)
+      << text;
+}
+
 }  // namespace

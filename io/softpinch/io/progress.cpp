@@ -37,25 +37,26 @@ Progress::Progress(std::string what, double total, std::string unit, Style style
 
 Progress::~Progress() { finish(); }
 
-void Progress::update(double done) {
+void Progress::update(double done, const std::string& detail, bool force) {
   if (style_ == Style::quiet) return;
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   // The first periodic line waits a whole interval, so short runs stay silent.
   const double since = elapsed - (last_print_ < 0 ? 0 : last_print_);
-  if (interval_ > 0 && since < interval_) return;
-  print(done, elapsed);
+  if (!force && interval_ > 0 && since < interval_) return;
+  print(done, elapsed, detail);
   last_print_ = elapsed;
 }
 
-void Progress::print(double done, double elapsed) {
+void Progress::print(double done, double elapsed, const std::string& detail) {
   const double percent = total_ > 0 ? 100 * done / total_ : 0;
+  const std::string tail = detail.empty() ? std::string() : "  [" + detail + "]";
   if (style_ == Style::live_line) {
-    std::fprintf(stream_, "\r  %s %.4g / %.4g %s (%.0f%%)\033[K", what_.c_str(), done, total_, unit_.c_str(),
-                 percent);
+    std::fprintf(stream_, "\r  %s %.4g / %.4g %s (%.0f%%)%s\033[K", what_.c_str(), done, total_, unit_.c_str(),
+                 percent, tail.c_str());
     live_shown_ = true;
   } else {
-    std::fprintf(stream_, "softpinch: %s %.6g / %.6g %s (%.0f%%), %.0f s elapsed\n", what_.c_str(), done, total_,
-                 unit_.c_str(), percent, elapsed);
+    std::fprintf(stream_, "softpinch: %s %.6g / %.6g %s (%.0f%%), %.0f s elapsed%s\n", what_.c_str(), done, total_,
+                 unit_.c_str(), percent, elapsed, tail.c_str());
   }
   std::fflush(stream_);
 }

@@ -27,13 +27,16 @@ class Progress {
   Progress& operator=(const Progress&) = delete;
   ~Progress();  // finish()
 
-  // DONE of TOTAL reached; prints when a line is due. Cheap when none is.
-  void update(double done);
+  // DONE of TOTAL reached; prints when a line is due (or FORCE: the last line of a run), with
+  // DETAIL appended in brackets when given ("held 12, contact_lost 1"). Cheap when none is due.
+  void update(double done, const std::string& detail = {}, bool force = false);
+  // The size of the work, when it is known only once the run has started.
+  void set_total(double total) { total_ = total; }
   // Clears the live line (a terminal); periodic lines stay as they are.
   void finish();
 
  private:
-  void print(double done, double elapsed);
+  void print(double done, double elapsed, const std::string& detail);
   std::string what_, unit_;
   double total_;
   Style style_;

@@ -1,6 +1,7 @@
 softpinch_add_library(core SOURCES
   softpinch/parameters.cpp
   softpinch/model.cpp
+  softpinch/number_text.cpp
   softpinch/pose.cpp
   softpinch/observables.cpp
   softpinch/simulator.cpp

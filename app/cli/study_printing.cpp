@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "softpinch/io/number_format.hpp"
+
 namespace softpinch::cli {
 
 void print_maps(const app::StudyMaps& maps) {
@@ -34,9 +36,7 @@ namespace {
 
 std::string short_number(const nlohmann::json& v) {
   if (!v.is_number()) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2g", v.get<double>());
-  return buf;
+  return io::format_digits(v.get<double>(), 2);
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
 #include "softpinch/parameters.hpp"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "softpinch/enum_names.hpp"
+#include "softpinch/number_text.hpp"
 
 namespace softpinch {
 
@@ -55,11 +55,6 @@ const std::array kTable = {
     ParameterInfo{"N_hat02_0", "controller", "N", "initial estimate of N02", &P::N_hat02_0, Bound::Any},
 };
 
-std::string format_value(double v) {
-  char buf[32];  // shortest text that reads back as v
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 }  // namespace
 
 std::span<const ParameterInfo> parameter_table() { return kTable; }
@@ -78,11 +73,11 @@ void validate(const Parameters& p) {
     const double v = p.*info.member;
     const bool ok = std::isfinite(v) && (info.bound == Bound::Any ||
                                          (info.bound == Bound::Positive ? v > 0 : v >= 0));
-    if (!ok) throw InvalidValue(std::string(info.name), format_value(v), std::string(bound_text(info.bound)));
+    if (!ok) throw InvalidValue(std::string(info.name), format_number(v), std::string(bound_text(info.bound)));
   }
   // The rim and face geometry need compressions below the tip radius and faces apart.
   if (p.l1 + p.l2 + p.r1 + p.r2 >= p.L + p.l11 + p.l21)
-    throw InvalidValue("L", format_value(p.L),
+    throw InvalidValue("L", format_number(p.L),
                        "L + l11 + l21 > l1 + l2 + r1 + r2 (the fingers must reach around the object)");
 }
 

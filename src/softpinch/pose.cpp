@@ -1,13 +1,12 @@
 #include "softpinch/pose.hpp"
 
-#include <sstream>
-
 #include <Eigen/LU>
 
 #include "softpinch/constraints.hpp"
 #include "softpinch/contact.hpp"
 #include "softpinch/desired_compression.hpp"
 #include "softpinch/dual.hpp"
+#include "softpinch/number_text.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/rotation.hpp"
 
@@ -29,14 +28,6 @@ Eigen::Matrix<S, 6, 1> pose_residual(const Parameters& p, const PoseSpec& spec, 
 template Eigen::Matrix<double, 6, 1> pose_residual(const Parameters&, const PoseSpec&, const Vec4<double>&,
                                                    const Vec3<double>&, const Vec3<double>&);
 
-namespace {
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-}  // namespace
 
 Pose build_initial_pose(const Parameters& p, const PoseSpec& input) {
   PoseSpec spec = input;
@@ -44,9 +35,9 @@ Pose build_initial_pose(const Parameters& p, const PoseSpec& input) {
   if (std::isnan(spec.dx1)) spec.dx1 = dxd.dx1;
   if (std::isnan(spec.dx2)) spec.dx2 = dxd.dx2;
   if (!(spec.dx1 > 0 && spec.dx1 < p.r1))
-    throw InvalidValue("dx1_0", fmt(spec.dx1), "0 < dx1_0 < r1 = " + fmt(p.r1) + " (or \"desired\")");
+    throw InvalidValue("dx1_0", format_digits(spec.dx1, 6), "0 < dx1_0 < r1 = " + format_digits(p.r1, 6) + " (or \"desired\")");
   if (!(spec.dx2 > 0 && spec.dx2 < p.r2))
-    throw InvalidValue("dx2_0", fmt(spec.dx2), "0 < dx2_0 < r2 = " + fmt(p.r2) + " (or \"desired\")");
+    throw InvalidValue("dx2_0", format_digits(spec.dx2, 6), "0 < dx2_0 < r2 = " + format_digits(p.r2, 6) + " (or \"desired\")");
   const Vec4<double> quat = quaternion_exp(spec.rot0);
 
   // Starting guess: object midway between the roots, fingers leaning in to reach its faces.
@@ -85,7 +76,7 @@ Pose build_initial_pose(const Parameters& p, const PoseSpec& input) {
   }
   res = r.cwiseAbs().maxCoeff();
   if (!(res <= 1e-12)) {
-    throw PoseError("pose builder (Newton, MODEL.md section 15) did not converge: residual " + fmt(res) +
+    throw PoseError("pose builder (Newton, MODEL.md section 15) did not converge: residual " + format_digits(res, 6) +
                     " m after " + std::to_string(it) + " iterations; check dx1_0, dx2_0, dY0, dZ0, mean_Y0, "
                     "mean_Z0 and rot0 (the fingers may not reach such a pose)");
   }
@@ -98,14 +89,14 @@ Pose build_initial_pose(const Parameters& p, const PoseSpec& input) {
   compute_contact_geometry(p, k, pose.X, c);
   auto fail = [&](const std::string& what) { throw PoseError("initial pose is not physical: " + what); };
   if (!(std::abs(c.Y1) < 0.5 * p.h && std::abs(c.Y2) < 0.5 * p.h))
-    fail("contacts at Y1 = " + fmt(c.Y1) + ", Y2 = " + fmt(c.Y2) + " m; allowed is |Y_i| < h/2 = " + fmt(0.5 * p.h) +
+    fail("contacts at Y1 = " + format_digits(c.Y1, 6) + ", Y2 = " + format_digits(c.Y2, 6) + " m; allowed is |Y_i| < h/2 = " + format_digits(0.5 * p.h, 6) +
          " (set by mean_Y0 and dY0)");
   if (!(std::abs(c.Z1) < 0.5 * p.d && std::abs(c.Z2) < 0.5 * p.d))
-    fail("contacts at Z1 = " + fmt(c.Z1) + ", Z2 = " + fmt(c.Z2) + " m; allowed is |Z_i| < d/2 = " + fmt(0.5 * p.d) +
+    fail("contacts at Z1 = " + format_digits(c.Z1, 6) + ", Z2 = " + format_digits(c.Z2, 6) + " m; allowed is |Z_i| < d/2 = " + format_digits(0.5 * p.d, 6) +
          " (set by mean_Z0 and dZ0)");
   if (!(c.cos_rim1 > 0 && c.cos_rim2 > 0))
-    fail("contact past the rim of a tip (angles " + fmt(rim_angle_deg(c.cos_rim1)) + " and " +
-         fmt(rim_angle_deg(c.cos_rim2)) + " deg from the link axes; allowed is < 90)");
+    fail("contact past the rim of a tip (angles " + format_digits(rim_angle_deg(c.cos_rim1), 6) + " and " +
+         format_digits(rim_angle_deg(c.cos_rim2), 6) + " deg from the link axes; allowed is < 90)");
   return pose;
 }
 
@@ -124,8 +115,8 @@ Vec5<double> initial_free_velocity(const Parameters& p, const Configuration<doub
   const double s0 = frame_spin(nu);
   const double a = frame_spin(Vec5<double>::Unit(4));
   if (!(std::abs(a) >= 1e-3))
-    throw PoseError("spin_rate0 = " + fmt(spec.spin_rate) + ": the object's spin omega_X turns it about the frame "
-                    "x-axis at only " + fmt(a) + " rad/s per rad/s in this pose (rot0 tilts the faces' normal too far "
+    throw PoseError("spin_rate0 = " + format_digits(spec.spin_rate, 6) + ": the object's spin omega_X turns it about the frame "
+                    "x-axis at only " + format_digits(a, 6) + " rad/s per rad/s in this pose (rot0 tilts the faces' normal too far "
                     "from x); allowed is spin_rate0 = 0 there");
   nu[4] = (spec.spin_rate - s0) / a;
   return nu;

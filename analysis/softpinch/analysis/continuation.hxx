@@ -14,6 +14,7 @@
 
 #include "softpinch/analysis/continuation.hpp"
 #include "softpinch/bracketed_root.hpp"
+#include "softpinch/number_text.hpp"
 
 namespace softpinch::analysis {
 
@@ -91,13 +92,6 @@ ChartDerivatives chart_derivatives(const P& problem, const typename P::Point& ba
 }
 
 namespace detail {
-
-// A number in a diagnostic message, 6 significant digits.
-inline std::string number_text(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
 
 // The family's zeros and the rest of a spectrum.
 struct SpectrumSplit {
@@ -357,7 +351,7 @@ auto ContinuationEngine<P>::start(const Point& X0, const OnPoint& on_point, Bran
     out.corrector_solves = solves_;
     if (!s.ok) {
       out.end = BranchEnd::invalid_input;
-      out.end_detail = "the start point is not an equilibrium at p = " + number_text(p_start_) + ": " + s.detail;
+      out.end_detail = "the start point is not an equilibrium at p = " + format_digits(p_start_, 6) + ": " + s.detail;
       return std::nullopt;
     }
     X = s.X;
@@ -429,7 +423,7 @@ bool ContinuationEngine<P>::advance(Node& k, double& ds, const OnPoint& on_point
   while (outcome == SegmentOutcome::retry) {
     if (ds < o.ds_min) {
       out.end = turned ? BranchEnd::step_too_small : BranchEnd::corrector_failed;
-      out.end_detail = "at p = " + number_text(k.point.p) + ", step below ds_min: " + last_failure;
+      out.end_detail = "at p = " + format_digits(k.point.p, 6) + ", step below ds_min: " + last_failure;
       return false;
     }
     const Eigen::VectorXd predictor = ds * k.point.tangent;
@@ -457,7 +451,7 @@ bool ContinuationEngine<P>::advance(Node& k, double& ds, const OnPoint& on_point
     Node e = evaluate(c.X, c.p, &k.point.tangent, c.iterations, ds);
     const double angle = std::acos(std::clamp(e.point.tangent.dot(k.point.tangent), -1.0, 1.0));
     if (angle > o.max_tangent_angle) {
-      retry("the tangent turned by " + number_text(angle) + " rad");
+      retry("the tangent turned by " + format_digits(angle, 6) + " rad");
       turned = true;
       continue;
     }

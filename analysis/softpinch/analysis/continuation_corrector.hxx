@@ -116,7 +116,7 @@ auto ContinuationEngine<P>::newton(const Node& k, const Eigen::MatrixXd& T, cons
         return out;
       }
     } else if (it >= 2 && update > previous_update) {
-      out.detail = "corrector stopped contracting (update " + number_text(update) + ")";
+      out.detail = "corrector stopped contracting (update " + format_digits(update, 6) + ")";
       return out;
     }
     previous_update = update;

@@ -9,6 +9,7 @@
 
 #include "softpinch/analysis/equilibrium_internal.hpp"
 #include "softpinch/analysis/stability.hpp"
+#include "softpinch/number_text.hpp"
 #include "softpinch/simulator.hpp"
 
 namespace softpinch::analysis {
@@ -19,12 +20,6 @@ std::string allowed_names() {
   std::string s = "k (k1 = k2)";
   for (const ParameterInfo& info : parameter_table()) s += ", " + std::string(info.name);
   return s;
-}
-
-std::string shortest(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 }  // namespace
@@ -45,7 +40,7 @@ double parameter_value(const Model& m, const BranchParameter& param) {
       if (n == f) v = x;
     });
     if (!first && v != value)
-      throw InvalidValue(param.name, param.fields.front() + " = " + shortest(value) + ", " + f + " = " + shortest(v),
+      throw InvalidValue(param.name, param.fields.front() + " = " + format_digits(value, 17) + ", " + f + " = " + format_digits(v, 17),
                          "equal values (" + param.name + " sets them together)");
     value = v;
     first = false;

@@ -11,6 +11,7 @@
 
 #include "softpinch/bracketed_root.hpp"
 #include "softpinch/enum_names.hpp"
+#include "softpinch/number_text.hpp"
 #include "softpinch/stop_request.hpp"
 #include "softpinch/analysis/chart.hpp"
 
@@ -27,12 +28,6 @@ using ComplexVector = Eigen::Matrix<Complex, kNz, 1>;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // A number in a message.
-std::string text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
 std::complex<double> to_double(Complex z) {
   return {static_cast<double>(z.real()), static_cast<double>(z.imag())};
 }
@@ -130,7 +125,7 @@ bool bracket_crossing(const Pencil& pencil, const SpinOfPencil& s0, const HopfOp
     const SpinOfPencil sc = pencil.spin(trial);
     ++h.iterations;
     if (!sc.found) {
-      h.message = "lost the spin mode at c_phi = " + text(trial);
+      h.message = "lost the spin mode at c_phi = " + format_digits(trial, 10);
       return false;
     }
     if (sc.eigenvalue.real() < 0) {
@@ -141,7 +136,7 @@ bool bracket_crossing(const Pencil& pencil, const SpinOfPencil& s0, const HopfOp
     if (trial >= opt.c_max) {
       h.status = HopfStatus::no_crossing_found;
       h.bracket_low = a;
-      h.message = "the spin mode still grows at c_phi = c_max = " + text(opt.c_max);
+      h.message = "the spin mode still grows at c_phi = c_max = " + format_digits(opt.c_max, 10);
       return false;
     }
     trial = std::min(10 * trial, opt.c_max);
@@ -160,7 +155,7 @@ void newton_in_bracket(const Pencil& pencil, const HopfOptions& opt, DampingHopf
     sc = pencil.spin(c);
     ++h.iterations;
     if (!sc.found) {
-      h.message = "lost the spin mode at c_phi = " + text(c);
+      h.message = "lost the spin mode at c_phi = " + format_digits(c, 10);
       return;
     }
     const double f = sc.eigenvalue.real();
@@ -188,15 +183,15 @@ void newton_in_bracket(const Pencil& pencil, const HopfOptions& opt, DampingHopf
   h.bracket_high = b;
   if (!converged) {
     h.message = "no convergence in " + std::to_string(opt.max_iterations) + " steps (last |dc|/c = " +
-                text(h.relative_precision) + ")";
+                format_digits(h.relative_precision, 10) + ")";
     return;
   }
   if (!(sc.eigenvalue.imag() > 0)) {  // a real eigenvalue through 0 is no Hopf point
-    h.message = "the spin mode is real where Re lambda = 0 (c_phi = " + text(c) + "): no Hopf crossing";
+    h.message = "the spin mode is real where Re lambda = 0 (c_phi = " + format_digits(c, 10) + "): no Hopf crossing";
     return;
   }
   h.status = HopfStatus::located;
-  h.message = "located: Re lambda_spin = 0 at c_phi = " + text(c) + " after " +
+  h.message = "located: Re lambda_spin = 0 at c_phi = " + format_digits(c, 10) + " after " +
               std::to_string(h.iterations) + " eigenvalue problems";
 }
 
@@ -232,7 +227,7 @@ DampingHopf locate(const Model& m, const Configuration<double>& X, const HopfOpt
     h.spin_share = s0.share;
     h.re_derivative = s0.derivative.real();
     h.frequency_hz = s0.eigenvalue.imag() / (2 * std::numbers::pi);
-    h.message = "the spin mode is stable at c_phi = 0 (Re lambda = " + text(s0.eigenvalue.real()) +
+    h.message = "the spin mode is stable at c_phi = 0 (Re lambda = " + format_digits(s0.eigenvalue.real(), 10) +
                 " 1/s): no crossing for c_phi >= 0";
     return h;
   }
@@ -333,7 +328,7 @@ void refine_curve_zero(HopfCurveZero& z, double k0, double f0, double k1, double
   z.re_low = b.s < c.s ? b.g : c.g;
   z.re_high = b.s < c.s ? c.g : b.g;
   if (failed)
-    z.message = "point_at gave no branch point with a spin mode at " + text(failed_at) +
+    z.message = "point_at gave no branch point with a spin mode at " + format_digits(failed_at, 10) +
                 "; secant estimate of the last bracket";
   else if (z.refined)
     z.message = "refined (Brent): Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) + " branch points";

@@ -10,6 +10,7 @@
 
 #include "softpinch/app/sensitivity_pictures.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/output_folder.hpp"
 #include "softpinch/io/gnuplot.hpp"
@@ -41,9 +42,8 @@ std::string tics(const studies::GridAxis& ax) {
   std::string out = "(";
   for (size_t k = 0; k < n; ++k) {
     if (k % every != 0 && k + 1 != n) continue;
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%.3g", ax.values[k]);
-    out += (out.size() > 1 ? ", " : "") + io::gnuplot_quoted(buf) + " " + std::to_string(k);
+    out += (out.size() > 1 ? ", " : "") + io::gnuplot_quoted(io::format_digits(ax.values[k], 3)) + " " +
+           std::to_string(k);
   }
   return out + ")";
 }

@@ -145,11 +145,6 @@ constexpr std::array<MarginInfo, kNumMargins> kMargins = {{{"Δx1", 1},
                                                             {"cos θ1", 1},
                                                             {"cos θ2", 2}}};
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
 
 struct Failure {
   int margin = -1;       // index into contact_margins; -1 when none is named
@@ -163,7 +158,7 @@ Failure name_failure(const ViewRun& run, const ContactGeometry<double>& c) {
   const std::string& st = run.status;
   if (st == "held") return f;
   const double t = std::isfinite(run.t_stop) ? run.t_stop : run.samples.back().t;
-  const std::string at = st + " at t = " + fmt("%.6g", t) + " s: ";
+  const std::string at = st + " at t = " + format_digits(t, 6) + " s: ";
   Status status;
   if (st == "contact_lost") status = Status::contact_lost;
   else if (st == "tip_crushed") status = Status::tip_crushed;
@@ -180,27 +175,27 @@ Failure name_failure(const ViewRun& run, const ContactGeometry<double>& c) {
   f.contact = i;
   const Parameters& p = run.params;
   const std::string is = std::to_string(i);
-  const std::string margin = " (margin " + std::string(kMargins[f.margin].name) + " = " + fmt("%.3g", g[f.margin]) + ")";
+  const std::string margin = " (margin " + std::string(kMargins[f.margin].name) + " = " + format_digits(g[f.margin], 3) + ")";
   switch (status) {
     case Status::contact_lost:
       f.text = at + "contact " + is + " lost: tip " + is + "'s compression Δx" + is + " fell to 0" + margin;
       break;
     case Status::tip_crushed:
       f.text = at + "tip " + is + " crushed: Δx" + is + " reached r" + is + " = " +
-               fmt("%.4g", 1e3 * (i == 1 ? p.r1 : p.r2)) + " mm" + margin;
+               format_digits(1e3 * (i == 1 ? p.r1 : p.r2), 4) + " mm" + margin;
       break;
     case Status::off_face: {
       const bool y = f.margin < 8;
       const bool plus = (f.margin % 2) == 0;
       const double half = 0.5 * (y ? p.h : p.d);
       f.text = at + "contact " + is + " ran off its face at the edge " + (y ? "Y" : "Z") + is + " = " +
-               (plus ? "+" : "−") + (y ? "h/2" : "d/2") + " = " + (plus ? "+" : "−") + fmt("%.4g", 1e3 * half) +
+               (plus ? "+" : "−") + (y ? "h/2" : "d/2") + " = " + (plus ? "+" : "−") + format_digits(1e3 * half, 4) +
                " mm" + margin;
       break;
     }
     default:
       f.text = at + "contact " + is + " reached the rim of tip " + is + ": θ" + is + " = " +
-               fmt("%.2f", rim_angle_deg(i == 1 ? c.cos_rim1 : c.cos_rim2)) + "°" + margin;
+               format_fixed(rim_angle_deg(i == 1 ? c.cos_rim1 : c.cos_rim2), 2) + "°" + margin;
       break;
   }
   return f;

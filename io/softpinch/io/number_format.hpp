@@ -1,21 +1,17 @@
-// Numbers as text: the one formatter behind every CSV and JSON file and every message that
-// shows a value. Non-finite numbers are written nan, inf and -inf everywhere (what CSV
-// readers read back; printf alone may write -nan).
+// The writers of numbers in output files, on core's one formatter (number_text.hpp), which
+// this header also brings into io (io::format_number, ...).
 #pragma once
 
 #include <string>
 
+#include "softpinch/number_text.hpp"
+
 namespace softpinch::io {
 
-// The shortest text that reads back as V (std::to_chars).
-std::string format_number(double v);
-
-// V with DIGITS significant digits (printf's %.DIGITSg).
-std::string format_digits(double v, int digits);
-
-// format_digits(V, DIGITS) appended to OUT, for writers of many numbers (no temporary).
-// Returns whether V is finite.
-bool append_digits(std::string& out, double v, int digits);
+using softpinch::append_digits;
+using softpinch::count_text;
+using softpinch::format_digits;
+using softpinch::format_number;
 
 // The numbers of one output file: shortest round-trip text (digits = 0) or DIGITS
 // significant digits, with the non-finite ones counted so the command can flag them.

@@ -4,16 +4,12 @@
 #include <cstdio>
 
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/number_format.hpp"
 #include "softpinch/io/scenario.hpp"
 
 namespace softpinch::io {
 
 namespace {
-std::string count_text(double n) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, n < 1e7 ? "%.0f" : "%.3g", n);
-  return buf;
-}
 std::string bytes_text(double b) {
   char buf[32];
   if (b >= 1e12) std::snprintf(buf, sizeof buf, "%.3g TB", b / 1e12);

@@ -8,6 +8,7 @@
 #include <regex>
 #include <set>
 
+#include "softpinch/number_text.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/sample_columns.hpp"
@@ -164,11 +165,6 @@ std::pair<double, double> design_range(const StudyDesign& d, const std::string& 
   return {lo, hi};
 }
 
-std::string count_text(double n) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, n < 1e7 ? "%.0f" : "%.3g", n);
-  return buf;
-}
 
 }  // namespace
 

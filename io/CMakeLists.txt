@@ -7,7 +7,7 @@ softpinch_add_library(io SOURCES
   softpinch/io/json_output.cpp softpinch/io/trajectory_csv.cpp softpinch/io/scenario.cpp
   softpinch/io/toml_text.cpp softpinch/io/initial_state.cpp softpinch/io/gnuplot.cpp
   softpinch/io/progress.cpp softpinch/io/interrupt.cpp softpinch/io/run_limits.cpp
-  softpinch/io/output_folder.cpp)
+  softpinch/io/output_folder.cpp softpinch/io/csv.cpp)
 # toml++ is public: the study file's reader (studies) shows values as io's toml_text does.
 target_link_libraries(softpinch_io PUBLIC softpinch::core nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 target_compile_definitions(softpinch_io PRIVATE

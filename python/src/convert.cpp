@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/scenario.hpp"
@@ -70,30 +71,7 @@ py::dict column_arrays(const std::vector<std::string>& names, const std::vector<
 
 namespace {
 
-struct CsvTable {
-  std::vector<std::string> names;
-  std::vector<std::vector<std::string>> rows;
-};
-
-CsvTable read_csv(std::string_view text) {
-  CsvTable t;
-  bool header = true;
-  while (!text.empty()) {
-    const std::size_t end = text.find('\n');
-    const std::string_view line = text.substr(0, end);
-    text = end == std::string_view::npos ? std::string_view{} : text.substr(end + 1);
-    if (line.empty()) continue;
-    std::vector<std::string> fields = studies::split_csv_line(line);
-    if (header) {
-      t.names = std::move(fields);
-      header = false;
-    } else {
-      fields.resize(t.names.size());
-      t.rows.push_back(std::move(fields));
-    }
-  }
-  return t;
-}
+using io::CsvTable;
 
 bool read_double(const std::string& s, double& v) {
   if (s.empty()) {
@@ -130,7 +108,7 @@ py::object column(const CsvTable& t, std::size_t c, bool integer) {
 }  // namespace
 
 py::dict csv_columns(std::string_view text, const std::set<std::string>& integer) {
-  const CsvTable t = read_csv(text);
+  const CsvTable t = io::parse_csv(text);
   py::dict out;
   for (std::size_t c = 0; c < t.names.size(); ++c) out[py::str(t.names[c])] = column(t, c, integer.count(t.names[c]) > 0);
   return out;
@@ -139,7 +117,7 @@ py::dict csv_columns(std::string_view text, const std::set<std::string>& integer
 py::list csv_rows(std::string_view text, const std::set<std::string>& integer) {
   const py::dict columns = csv_columns(text, integer);
   py::list rows;
-  const std::size_t n = read_csv(text).rows.size();
+  const std::size_t n = io::parse_csv(text).rows.size();
   for (std::size_t r = 0; r < n; ++r) {
     py::dict row;
     for (const auto& [name, values] : columns) row[name] = values.cast<py::array>().attr("__getitem__")(r).attr("item")();

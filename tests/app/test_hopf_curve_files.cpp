@@ -13,6 +13,7 @@
 #include "hopf_fixture.hpp"
 #include "study_files.hpp"
 #include "test_files.hpp"
+#include "softpinch/io/csv.hpp"
 #include "softpinch/app/hopf_curve_files.hpp"
 #include "softpinch/app/study_maps.hpp"
 #include "softpinch/studies/study_design.hpp"
@@ -30,7 +31,7 @@ using namespace softpinch::test;
 std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   std::ifstream in(p);
   std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) rows.push_back(studies::split_csv_line(line));
+  for (std::string line; std::getline(in, line);) rows.push_back(io::split_csv_line(line));
   return rows;
 }
 

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 #include "softpinch/studies/study_design.hpp"
 #include "softpinch/studies/study_run.hpp"
@@ -85,8 +86,8 @@ TEST(SampleColumns, TheHeaderIsTheTableWithAndWithoutStabilityAndSensitivity) {
     std::string line = samples_csv_row(d, r);
     ASSERT_EQ(line.back(), '\n');
     line.pop_back();
-    const std::vector<std::string> fields = split_csv_line(line);
-    EXPECT_EQ(fields.size(), split_csv_line(expected).size());
+    const std::vector<std::string> fields = io::split_csv_line(line);
+    EXPECT_EQ(fields.size(), io::split_csv_line(expected).size());
     EXPECT_EQ(fields.back(), "a \"quoted\" error");
   }
 }

@@ -16,6 +16,7 @@
 #include "study_files.hpp"
 #include "test_files.hpp"
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 #include "softpinch/studies/sensitivity_results.hpp"
 #include "softpinch/studies/sensitivity_study.hpp"
@@ -83,10 +84,10 @@ std::vector<std::map<std::string, std::string>> read_rows(const fs::path& csv) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> header = split_csv_line(line);
+  const std::vector<std::string> header = io::split_csv_line(line);
   std::vector<std::map<std::string, std::string>> rows;
   while (std::getline(in, line)) {
-    const auto f = split_csv_line(line);
+    const auto f = io::split_csv_line(line);
     std::map<std::string, std::string> row;
     for (size_t k = 0; k < header.size(); ++k) row[header[k]] = f[k];
     rows.push_back(row);

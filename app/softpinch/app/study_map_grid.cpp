@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/studies/study_design.hpp"
 #include "softpinch/studies/study_run.hpp"
@@ -80,7 +81,7 @@ StudyMapGrid read_stiffness_damping_map(const fs::path& dir, const std::string& 
   std::string line;
   if (!m || !std::getline(m, line))
     throw studies::StudyError(map.string() + ": missing; draw the study's maps first (softpinch study FILE --plot-only)");
-  const std::vector<std::string> header = studies::split_csv_line(line);
+  const std::vector<std::string> header = io::split_csv_line(line);
   auto column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
@@ -94,7 +95,7 @@ StudyMapGrid read_stiffness_damping_map(const fs::path& dir, const std::string& 
   g.metric = header[c_metric].substr(0, header[c_metric].size() - 5);
   const size_t expected = g.stiffness.size() * g.damping.size();
   while (std::getline(m, line)) {
-    const std::vector<std::string> f = studies::split_csv_line(line);
+    const std::vector<std::string> f = io::split_csv_line(line);
     if (f.size() != header.size()) throw studies::StudyError(map.string() + ": a row of " + std::to_string(f.size()) +
                                                     " fields under a header of " + std::to_string(header.size()));
     StudyMapGrid::Cell cell;

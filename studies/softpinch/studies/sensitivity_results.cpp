@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/sensitivity_indices.hpp"
@@ -39,7 +40,7 @@ std::vector<std::vector<double>> read_outputs(const StudyDesign& d, const fs::pa
   std::int64_t rows = 0;
   std::string line;
   while (std::getline(in, line)) {
-    const std::vector<std::string> f = split_csv_line(line);
+    const std::vector<std::string> f = io::split_csv_line(line);
     if (f.size() != header.size()) continue;  // a row cut short
     const std::int64_t i = samples_csv_index(line);
     if (i < 0 || i >= d.sample_count() || seen[static_cast<size_t>(i)]) continue;

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "softpinch/number_text.hpp"
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/studies/sample_columns.hpp"
@@ -225,7 +226,7 @@ std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const 
   if (i < 0 || i >= n)
     throw StudyError(at + "not a row of this design (sample " + (i < 0 ? std::string("?") : std::to_string(i)) +
                      " of 0.." + std::to_string(n - 1) + "); " + remedy);
-  const std::vector<std::string> f = split_csv_line(row);
+  const std::vector<std::string> f = io::split_csv_line(row);
   if (f.size() != header_fields(d))
     throw StudyError(at + "sample " + std::to_string(i) + " has " + std::to_string(f.size()) + " fields, the header " +
                      std::to_string(header_fields(d)) + "; " + remedy);

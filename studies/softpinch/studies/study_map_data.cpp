@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/studies/statistics.hpp"
 #include "softpinch/studies/study_checks.hpp"
@@ -34,7 +35,7 @@ std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem:
   long rows = 0;
   for (long lineno = 2; std::getline(in, line); ++lineno) {
     const std::int64_t i = check_sample_row(d, line, samples, lineno, "run the study again (--fresh starts over)");
-    const std::vector<std::string> f = split_csv_line(line);
+    const std::vector<std::string> f = io::split_csv_line(line);
     MapCell& c = cells[static_cast<size_t>(i / d.replicates)];
     ++rows;
     ++c.samples;

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <vector>
 
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
@@ -141,7 +142,7 @@ std::int64_t read_finished(const StudyDesign& d, const fs::path& samples, const 
                        " is not of shard " + shard.text() + "; " + kFreshRemedy);
     if (!done[static_cast<size_t>(i)]) {
       ++count;
-      ++by_status[split_csv_line(line)[status_field]];
+      ++by_status[io::split_csv_line(line)[status_field]];
     }
     done[static_cast<size_t>(i)] = 1;
   }
@@ -192,35 +193,10 @@ nlohmann::json proportion_json(const Proportion& p) {
 
 }  // namespace
 
-std::vector<std::string> split_csv_line(std::string_view line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (size_t k = 0; k < line.size(); ++k) {
-    const char c = line[k];
-    if (quoted) {
-      if (c == '"' && k + 1 < line.size() && line[k + 1] == '"') {
-        out.back() += '"';
-        ++k;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        out.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
-    } else {
-      out.back() += c;
-    }
-  }
-  return out;
-}
-
 std::vector<std::string> read_samples_header(std::istream& in, const StudyDesign& d) {
   std::string line;
   if (!std::getline(in, line) || line != samples_csv_header(d)) return {};
-  return split_csv_line(line);
+  return io::split_csv_line(line);
 }
 
 int column_index(const std::vector<std::string>& header, std::string_view name) {
@@ -240,7 +216,7 @@ nlohmann::json study_statistics(const StudyDesign& d, const fs::path& samples_cs
   std::map<std::string, std::int64_t> by_status, by_failure, by_verdict;
   std::int64_t rows = 0;
   while (std::getline(in, line)) {
-    const std::vector<std::string> f = split_csv_line(line);
+    const std::vector<std::string> f = io::split_csv_line(line);
     if (static_cast<int>(f.size()) != static_cast<int>(header.size()))
       throw StudyError(samples_csv.string() + ": row " + std::to_string(rows + 1) + " has " + std::to_string(f.size()) +
                        " fields, the header " + std::to_string(header.size()));

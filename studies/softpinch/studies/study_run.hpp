@@ -194,7 +194,4 @@ std::vector<std::string> read_samples_header(std::istream& in, const StudyDesign
 // The index of NAME among HEADER's columns; HEADER's size when it has none of that name.
 int column_index(const std::vector<std::string>& header, std::string_view name);
 
-// The fields of one samples.csv line (quoted fields unquoted).
-std::vector<std::string> split_csv_line(std::string_view line);
-
 }  // namespace softpinch::studies

@@ -39,9 +39,9 @@ TEST_F(StopRequest, EndsASimulationWithinASecondFromAnotherThread) {
     request_stop(2);
   });
   EXPECT_THROW(simulate(sc.model, sc.y0, opt), Interrupted);
-  const double after = std::chrono::duration<double>(Clock::now() - requested).count();
-  stopper.join();
-  EXPECT_LT(after, 0.5);
+  const Clock::time_point ended = Clock::now();
+  stopper.join();  // `requested` is read only after the thread that wrote it has ended
+  EXPECT_LT(std::chrono::duration<double>(ended - requested).count(), 0.5);
   EXPECT_EQ(stop_reason(), 2);
 }
 
@@ -73,10 +73,14 @@ TEST_F(StopRequest, EndsTheContinuationAndTheHopfCurve) {
   const auto branch = continue_branch(problem, eq.X, k0, 2 * k0);
   EXPECT_EQ(branch.end, BranchEnd::interrupted) << branch.end_detail;
   EXPECT_TRUE(damping_hopf_curve({{k0, sc.model, eq.X}}).empty());
+  // The location ends on the request itself, not on some other failure.
   const DampingHopf h = locate_damping_hopf(sc.model, eq.X);
-  EXPECT_NE(h.status, HopfStatus::located) << h.message;
+  EXPECT_EQ(h.status, HopfStatus::failed) << h.message;
+  EXPECT_EQ(h.message, "failed: interrupted");
+  // Without the request the same calls finish (the request is what ended them).
   clear_stop_request();
   EXPECT_EQ(locate_damping_hopf(sc.model, eq.X).status, HopfStatus::located);
+  EXPECT_EQ(damping_hopf_curve({{k0, sc.model, eq.X}}).size(), 1u);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // `softpinch study` as a user meets it: the dry run, bad files, an unwritable folder, a study
 // killed (SIGKILL) or interrupted (SIGINT) mid-run and run again, and replaying one sample.
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -51,13 +53,20 @@ TEST(StudyCli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   const fs::path dir = fresh_path("bad");
   const fs::path f = dir.parent_path() / "bad.toml";
   std::ofstream(f) << "[[axis]]\nname = \"c_phi\"\nfrom = 0.0\nto = 1e-2\nn = 5\nscale = \"log\"\n";
-  for (const std::string& args : {"study " + f.string() + " --out " + dir.string(),
-                                  "study nosuch --out " + dir.string(),
-                                  "study spin_map --threads 0 --out " + dir.string(),
-                                  "study spin_map --set k1=-1 --out " + dir.string()}) {
+  // Each refusal is one line naming the key or flag, the value and what is allowed.
+  const std::pair<std::string, std::string> cases[] = {
+      {"study " + f.string() + " --out " + dir.string(),
+       "softpinch: error: bad.toml: [[axis]] c_phi from = 0, to = 0.01: a log scale needs from > 0 and to > 0"},
+      {"study nosuch --out " + dir.string(), "softpinch: error: study 'nosuch' not found; allowed are "},
+      {"study spin_map --threads 0 --out " + dir.string(),
+       "softpinch: error: --threads 0: allowed is a whole number from 1 to 4096\n"},
+      {"study spin_map --set k1=-1 --out " + dir.string(),
+       "softpinch: error: --set k1 = -1: allowed is a finite number > 0\n"}};
+  for (const auto& [args, message] : cases) {
     const CommandResult r = run(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out;
-    EXPECT_NE(r.out.find("error"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.rfind(message, 0), 0u) << args << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
     EXPECT_FALSE(fs::exists(dir)) << args;
   }
   // An output path that cannot be a folder is refused before any work.

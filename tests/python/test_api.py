@@ -50,8 +50,14 @@ def test_desired_compression_equals_the_commands(tmp_path):
 
 
 def test_a_scenario_file_by_path():
+    # contact_lost.toml extends paper with f_d = 0.02: the file is read, not the default; the
+    # initial compressions start at the desired ones, which f_d sets.
     p = softpinch.parameters(f"{TEST_SCENARIOS}/contact_lost.toml")
-    assert isinstance(p, dict) and np.isfinite(p["k1"])
+    paper = softpinch.parameters("paper")
+    assert p["f_d"] == 0.02 and paper["f_d"] != 0.02
+    assert p["dx1_0"] < paper["dx1_0"]
+    same = {k for k in paper if k not in ("f_d", "dx1_0", "dx2_0")}
+    assert {k: p[k] for k in same} == {k: paper[k] for k in same}
 
 
 def test_bad_input_raises_input_error_with_the_commands_line():

@@ -2,6 +2,7 @@
 the unrounded values of the file's numbers, statuses returned rather than raised."""
 
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -53,10 +54,14 @@ def test_a_failed_grasp_is_a_status_not_an_error():
 def test_the_picture_and_the_view(tmp_path):
     run = softpinch.simulate("paper", t_end=0.2)
     run.save(tmp_path, plot=True, view=True)
-    assert (tmp_path / "transients.png").stat().st_size > 1000
-    assert (tmp_path / "view.html").stat().st_size > 10000
+    if shutil.which("gnuplot"):
+        assert (tmp_path / "transients.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The page carries this run: its data block holds the run's own end time.
+    page = (tmp_path / "view.html").read_text()
+    data = page.split('<script id="softpinch-data" type="application/json">', 1)[1].split("</script>", 1)[0]
+    assert '"t_end":0.2' in data
     out = softpinch.view(tmp_path, out=tmp_path / "again.html")
-    assert out.endswith("again.html") and (tmp_path / "again.html").stat().st_size > 10000
+    assert out.endswith("again.html") and (tmp_path / "again.html").read_text() == page
 
 
 def test_options_are_checked_as_the_command_checks_them(tmp_path):
@@ -66,8 +71,9 @@ def test_options_are_checked_as_the_command_checks_them(tmp_path):
         softpinch.simulate(method="euler")
     with pytest.raises(softpinch.InputError, match="max-steps"):
         softpinch.simulate(t_end=1e6, dt_out=1e3, max_steps=10)
+    (tmp_path / "a_file").write_text("x")
+    run = softpinch.simulate(t_end=0.01)
     with pytest.raises(OSError):
-        (tmp_path / "a_file").write_text("x")
-        softpinch.simulate(t_end=0.01).save(tmp_path / "a_file", plot=False)
+        run.save(tmp_path / "a_file", plot=False)
     with pytest.raises(softpinch.InputError):
         softpinch.view(tmp_path / "no_such_run")

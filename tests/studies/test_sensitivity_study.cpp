@@ -2,6 +2,7 @@
 // sensitivity_results.hpp): the file and its refusals, the inputs and places of the samples,
 // and a small pinch study end to end: the same rows and indices for any thread count, after
 // a resume, and from shards merged; a missing value leaving out its base row.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -324,7 +325,22 @@ TEST(SensitivityStudy, AMorrisPinchStudyRanksThePoseFirstForHolding) {
   EXPECT_EQ(j["method"], "morris");
   EXPECT_EQ(j["levels"], 4);
   const auto& rms = j["outputs"]["spin_rms_final"];
-  EXPECT_LE(rms["n_used"].get<int>(), 8);
+  // n_used: the trajectories whose every run has the output (a failed sample has none).
+  const io::CsvTable rows = io::parse_csv(read_text(dir / "samples.csv"));
+  const auto col = [&](const char* name) {
+    return static_cast<size_t>(std::find(rows.names.begin(), rows.names.end(), name) - rows.names.begin());
+  };
+  const size_t c_traj = col("morris_trajectory"), c_rms = col("spin_rms_final");
+  ASSERT_LT(c_rms, rows.names.size());
+  std::map<std::string, bool> complete;
+  for (const auto& r : rows.rows) {
+    const bool has = !r[c_rms].empty() && std::isfinite(std::stod(r[c_rms]));
+    complete.try_emplace(r[c_traj], true).first->second &= has;
+  }
+  ASSERT_EQ(complete.size(), 8u);
+  const auto used = std::count_if(complete.begin(), complete.end(), [](const auto& t) { return t.second; });
+  EXPECT_EQ(rms["n_used"].get<int>(), used);
+  EXPECT_GT(used, 0);
   EXPECT_GT(j["outputs"]["held"]["inputs"]["rot0_z"]["mu_star"].get<double>(),
             j["outputs"]["held"]["inputs"]["f_d"]["mu_star"].get<double>());
   EXPECT_EQ(rms["inputs"]["noise"]["mu_star"].get<double>(), 0.0);

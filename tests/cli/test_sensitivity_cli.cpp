@@ -98,11 +98,7 @@ TEST(SensitivityCli, AKilledSensitivityStudyResumesToTheSameIndices) {
                                       "' --threads 1 --quiet --no-plot --out '" + killed.string() + "'",
                                   killed.parent_path() / "sens_killed.log");
   ASSERT_GT(pid, 0);
-  for (int k = 0; k < 1000 && data_rows(killed / "samples.csv") < 1; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int status = signal_once_rows_written(pid, killed / "samples.csv", SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the study ended before it could be killed; make it longer";
   EXPECT_FALSE(fs::exists(killed / "sensitivity.json"));
   const long rows_at_kill = data_rows(killed / "samples.csv");

@@ -86,12 +86,7 @@ TEST(StudyCli, KilledStudyResumesToTheUninterruptedResult) {
   const pid_t pid = start({"study", f.string(), "--threads", "1", "--quiet", "--no-plot", "--out", killed.string()},
                           killed.parent_path() / "killed.log");
   ASSERT_GT(pid, 0);
-  // Kill it once some rows are on disk.
-  for (int k = 0; k < 1000 && data_rows(killed / "samples.csv") < 1; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int status = signal_once_rows_written(pid, killed / "samples.csv", SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the study ended before it could be killed; make it longer";
   const long rows_at_kill = data_rows(killed / "samples.csv");
   EXPECT_GT(rows_at_kill, 0);
@@ -109,11 +104,7 @@ TEST(StudyCli, InterruptedStudyExits130AndSaysHowToContinue) {
   const fs::path dir = fresh_path("sigint");
   const fs::path log = dir.parent_path() / "sigint.log";
   const pid_t pid = start({"study", f.string(), "--threads", "1", "--no-plot", "--out", dir.string()}, log);
-  for (int k = 0; k < 1000 && data_rows(dir / "samples.csv") < 1; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int status = signal_once_rows_written(pid, dir / "samples.csv", SIGINT);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130) << read_file(log);
   EXPECT_NE(read_file(log).find("run the same command again to continue"), std::string::npos) << read_file(log);

@@ -12,6 +12,15 @@ namespace {
 
 using namespace softpinch::io;
 
+// Everything written to F, which is then closed.
+std::string text_of(std::FILE* f) {
+  std::rewind(f);
+  std::string text;
+  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
+  std::fclose(f);
+  return text;
+}
+
 TEST(Progress, PeriodicLinesOffATerminalAndNothingWhenQuiet) {
   setenv("SOFTPINCH_PROGRESS_SECONDS", "0", 1);  // a line at every update
   std::FILE* f = std::tmpfile();
@@ -26,10 +35,7 @@ TEST(Progress, PeriodicLinesOffATerminalAndNothingWhenQuiet) {
     Progress p("simulate paper t =", 6, "s", Progress::style_for(true, f), f);
     p.update(3.0);
   }
-  std::rewind(f);
-  std::string text;
-  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
-  std::fclose(f);
+  const std::string text = text_of(f);
   unsetenv("SOFTPINCH_PROGRESS_SECONDS");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << text;
   EXPECT_NE(text.find("softpinch: simulate paper t = 3 / 6 s (50%)"), std::string::npos) << text;
@@ -48,10 +54,7 @@ TEST(Progress, DetailAndAForcedLastLine) {
     p.update(3, "held 3");           // within the interval: nothing
     p.update(12, "held 11, off_face 1", true);
   }
-  std::rewind(f);
-  std::string text;
-  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
-  std::fclose(f);
+  const std::string text = text_of(f);
   unsetenv("SOFTPINCH_PROGRESS_SECONDS");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
   EXPECT_EQ(text.find("3 / 12"), std::string::npos) << text;

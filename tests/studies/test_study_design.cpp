@@ -15,11 +15,10 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-using namespace softpinch::test;
-using namespace softpinch;
 using namespace softpinch::studies;
-using namespace softpinch::io;
+using softpinch::io::Scenario;
+using softpinch::test::kSmallStudy;
+using softpinch::test::write_study;
 
 TEST(StudyDesign, RandomInputsArePureFunctionsOfTheIndex) {
   const StudyDesign d = load_study(write_study("small", kSmallStudy).string());

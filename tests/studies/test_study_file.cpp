@@ -13,14 +13,12 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-using namespace softpinch::test;
-using namespace softpinch;
+using softpinch::io::Scenario;
+using softpinch::test::write_study;
 using namespace softpinch::studies;
-using namespace softpinch::io;
 
 TEST(StudyFile, ResolvesAxesTiesAndSampleCount) {
-  const fs::path f = write_study("axes", R"(
+  const std::filesystem::path f = write_study("axes", R"(
 scenario = "paper"
 [[axis]]
 name = "k1"
@@ -102,7 +100,7 @@ TEST(StudyFile, BadFilesNameTheKeyTheValueAndWhatIsAllowed) {
   };
   int k = 0;
   for (const Case& c : cases) {
-    const fs::path f = write_study("bad" + std::to_string(k++), c.text);
+    const std::filesystem::path f = write_study("bad" + std::to_string(k++), c.text);
     try {
       load_study(f.string());
       ADD_FAILURE() << "accepted:\n" << c.text;

@@ -148,17 +148,8 @@ TEST(StudyRun, ResumesAfterACutRowAndRefusesAnotherDesign) {
 
 // The paper's finding as a map: with c_phi = 0 the spin goes on; with 1e-3 it dies down.
 TEST(StudyPhysics, SpinKeepsGoingWithoutDampingAndSettlesWithIt) {
-  const StudyDesign d = load_study(write_study("spin", R"(
-scenario = "paper"
-[set]
-t_end = 10.0
-[[axis]]
-name = "c_phi"
-values = [0.0, 1e-3]
-[[axis]]
-name = "spin_rate0"
-values = [0.0, 10.0]
-)").string());
+  const std::string spin_axis = "[[axis]]\nname = \"spin_rate0\"\nvalues = [0.0, 10.0]\n";
+  const StudyDesign d = load_study(write_study("spin", damping_study("10.0", spin_axis)).string());
   SampleWorkspace w;
   for (std::int64_t i = 0; i < d.sample_count(); ++i) {
     const SampleResult r = evaluate_sample(d, i, w);
@@ -177,17 +168,8 @@ values = [0.0, 10.0]
 // Each sample's own equilibrium and its linearisation; at c_phi = 0 the run never settles,
 // so the equilibrium comes from the stated settling continuation.
 TEST(StudyPhysics, StabilityAtEachSamplesOwnEquilibrium) {
-  const StudyDesign d = load_study(write_study("stab", R"(
-scenario = "paper"
-[set]
-t_end = 6.0
-[[axis]]
-name = "c_phi"
-values = [0.0, 1e-3]
-[evaluate]
-stability = true
-settle_time = 30.0
-)").string());
+  const std::string evaluate = "[evaluate]\nstability = true\nsettle_time = 30.0\n";
+  const StudyDesign d = load_study(write_study("stab", damping_study("6.0", evaluate)).string());
   SampleWorkspace w;
   const SampleResult r0 = evaluate_sample(d, 0, w);
   const SampleResult r1 = evaluate_sample(d, 1, w);

@@ -3,9 +3,14 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
@@ -33,6 +38,16 @@ inline long data_rows(const std::filesystem::path& csv) {
   long n = -1;
   while (std::getline(in, line)) ++n;
   return std::max(n, 0L);
+}
+
+// Sends SIGNAL to the running command PID once CSV holds a data row (or after 10 s), and
+// returns its wait status.
+inline int signal_once_rows_written(pid_t pid, const std::filesystem::path& csv, int signal) {
+  for (int k = 0; k < 1000 && data_rows(csv) < 1; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, signal);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
 }
 
 }  // namespace softpinch::test

@@ -21,16 +21,16 @@ inline std::filesystem::path write_study(const std::string& name, const std::str
   return p;
 }
 
+// A study of the paper scenario over c_phi ∈ {0, 1e-3}, T_END s runs, and then REST (more
+// axes, [random], [evaluate], ...).
+inline std::string damping_study(const std::string& t_end, const std::string& rest = "") {
+  return "scenario = \"paper\"\n[set]\nt_end = " + t_end + "\n[[axis]]\nname = \"c_phi\"\nvalues = [0.0, 1e-3]\n" +
+         rest;
+}
+
 // A small map: c_phi ∈ {0, 1e-3} × spin_rate0 ∈ {0, 5}, 1.5 s runs, plus 3 random samples per
 // cell of the contacts' mean position.
-inline constexpr const char* kSmallStudy = R"(# a small test study
-scenario = "paper"
-[set]
-t_end = 1.5
-[[axis]]
-name = "c_phi"
-values = [0.0, 1e-3]
-[[axis]]
+inline const std::string kSmallStudy = "# a small test study\n" + damping_study("1.5", R"([[axis]]
 name = "spin_rate0"
 values = [0.0, 5.0]
 [random]
@@ -42,7 +42,7 @@ name = "mean_Z0"
 distribution = "uniform"
 low = -6e-3
 high = -4e-3
-)";
+)");
 
 // A grid of KICKS initial spin rates spin_rate0 from 0 to 15 rad/s, times SAMPLES random
 // contact positions mean_Z0 ∈ [−6, −4] mm each (METHOD, SEED), T_END s runs at C_PHI.

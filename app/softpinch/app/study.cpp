@@ -35,11 +35,8 @@ std::string dry_run_plan(const studies::StudyDesign& d, const StudyRequest& req,
     return "would redraw the maps from " + (dir / "samples.csv").string();
   }
   studies::check_study_cost(d, c.limits);
-  studies::StudyRunOptions opt;
-  opt.dir = dir;
-  opt.fresh = req.fresh;
-  opt.shard = c.shard;
-  const studies::StudyFolderState st = studies::check_study_directory(d, opt);
+  const studies::StudyFolderState st =
+      studies::check_study_directory(d, {.dir = dir, .fresh = req.fresh, .shard = c.shard});
   const std::string n = std::to_string(st.total) + " sample" + (st.total == 1 ? "" : "s");
   const std::string part = c.shard.whole() ? "" : " (shard " + c.shard.text() + ")";
   if (req.fresh && fs::exists(dir / "design.json"))
@@ -60,14 +57,13 @@ std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
 
 studies::StudyRunSummary run(const studies::StudyDesign& d, const StudyRequest& req, const StudyChoice& c,
                              const fs::path& dir, const StudyRunner& runner) {
-  studies::StudyRunOptions opt;
-  opt.dir = dir;
-  opt.threads = c.threads;
-  opt.fresh = req.fresh;
-  opt.shard = c.shard;
-  opt.sets = req.sets;
-  opt.master_threads = c.master_threads;
-  opt.limits = c.limits;
+  studies::StudyRunOptions opt{.dir = dir,
+                               .threads = c.threads,
+                               .master_threads = c.master_threads,
+                               .fresh = req.fresh,
+                               .shard = c.shard,
+                               .sets = req.sets,
+                               .limits = c.limits};
   std::unique_ptr<io::Progress> progress;
   if (!req.quiet) {
     progress = std::make_unique<io::Progress>("study " + d.name, 0, "samples", io::Progress::style_for(false));

@@ -15,6 +15,7 @@ softpinch_add_library(studies SOURCES
   softpinch/studies/study_run.cpp
   softpinch/studies/study_merge.cpp
   softpinch/studies/study_checks.cpp
+  softpinch/studies/study_folder.cpp
   softpinch/studies/sampling.cpp
   softpinch/studies/statistics.cpp
   softpinch/studies/sensitivity_design.cpp

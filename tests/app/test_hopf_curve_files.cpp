@@ -18,6 +18,7 @@
 #include "softpinch/app/study_maps.hpp"
 #include "softpinch/studies/study_design.hpp"
 #include "softpinch/studies/study_run.hpp"
+#include "softpinch/studies/study_folder.hpp"
 
 namespace {
 

@@ -7,6 +7,7 @@
 #include "softpinch/io/progress.hpp"
 #include "softpinch/io/run_limits.hpp"
 #include "softpinch/studies/study_mpi.hpp"
+#include "softpinch/studies/study_folder.hpp"
 
 namespace softpinch::app {
 

@@ -14,6 +14,7 @@
 #include "softpinch/app/study_replay.hpp"
 #include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_design.hpp"
+#include "softpinch/studies/study_folder.hpp"
 #include "softpinch/studies/study_run.hpp"
 
 namespace softpinch::app {

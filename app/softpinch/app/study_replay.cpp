@@ -4,6 +4,7 @@
 
 #include "softpinch/stop_request.hpp"
 #include "softpinch/studies/study_checks.hpp"
+#include "softpinch/studies/study_folder.hpp"
 
 namespace softpinch::app {
 

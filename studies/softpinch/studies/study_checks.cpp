@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <regex>
 #include <set>
 
 #include "softpinch/number_text.hpp"
@@ -196,27 +195,6 @@ void check_study_cost(const StudyDesign& d, const StudyLimits& limits) {
              steps);
 }
 
-void check_study_folder(const StudyDesign& d, const fs::path& dir, bool required) {
-  const fs::path file = dir / "design.json";
-  std::ifstream in(file);
-  if (!in) {
-    if (!required) return;
-    throw StudyError(dir.string() + " holds no design.json: not the folder of a run of this study; run the study "
-                     "first (softpinch study FILE --out " + dir.string() + ")");
-  }
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw StudyError(file.string() + " is not readable JSON; --fresh starts the study over");
-  }
-  const std::string remedy = "give the folder of this study's run (--out), or run it there again with --fresh";
-  check_design_record(j, d, file, remedy);
-  if (j.contains("shard") && j["shard"].is_object())
-    throw StudyError(dir.string() + " holds one shard of this study, not the whole study: merge the shards (softpinch "
-                     "study merge) and use the merged folder");
-}
-
 std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const fs::path& file, long lineno,
                               const std::string& remedy) {
   if (!row.empty() && row.back() == '\n') row.remove_suffix(1);
@@ -242,33 +220,6 @@ std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const 
                        ": a row of another design; " + remedy);
   }
   return i;
-}
-
-const std::vector<std::string>& study_folder_files() {
-  static const std::vector<std::string> names = {
-      "design.json", "samples.csv", "study.json",  "basin.csv",        "map.csv",          "map.gp",
-      "map.png",     "basin.gp",    "basin.png",   "scatter.gp",       "scatter.png",      "sensitivity.json",
-      "sensitivity.csv", "sensitivity.gp", "sensitivity.png"};
-  return names;
-}
-
-void remove_study_files(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return;
-  auto remove = [](const fs::path& p, bool all) {
-    std::error_code e;
-    if (all) fs::remove_all(p, e);
-    else fs::remove(p, e);
-    if (e) throw io::OutputError("cannot remove " + p.string() + ": " + e.message());
-  };
-  for (const std::string& name : study_folder_files()) {
-    remove(dir / name, false);
-    remove(dir / (name + ".partial"), false);
-  }
-  // Replays of the earlier design's samples (study --sample I).
-  static const std::regex replay("sample_[0-9]+");
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.is_directory() && std::regex_match(entry.path().filename().string(), replay)) remove(entry.path(), true);
 }
 
 }  // namespace softpinch::studies

@@ -44,23 +44,10 @@ struct StudyLimits {
 // the limit.
 void check_study_cost(const StudyDesign& d, const StudyLimits& limits);
 
-// DIR's design.json against D (check_design_record), for what reads a study's folder
-// without running it (its maps, --plot-only, --sample I). REQUIRED: a folder without one is
-// refused (the maps need a run); otherwise it is fine (a replay into a new folder). Throws
-// StudyError.
-void check_study_folder(const StudyDesign& d, const std::filesystem::path& dir, bool required);
-
 // A samples.csv row against the design: its index is one of the design's samples, it has the
 // header's fields, and its inputs are exactly those the design gives that index (as the run
 // writes them). Throws StudyError naming FILE:LINENO; returns the index.
 std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const std::filesystem::path& file,
                               long lineno, const std::string& remedy);
-
-// The files a study writes into its folder (the run's, the maps' and their scripts).
-const std::vector<std::string>& study_folder_files();
-
-// Removes every file of study_folder_files() from DIR, their .partial leftovers, and the
-// replays' sample_I folders. Throws OutputError.
-void remove_study_files(const std::filesystem::path& dir);
 
 }  // namespace softpinch::studies

@@ -11,6 +11,7 @@
 #include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
+#include "softpinch/studies/study_folder.hpp"
 
 namespace softpinch::studies {
 

@@ -17,6 +17,7 @@
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/sensitivity_results.hpp"
 #include "softpinch/studies/study_checks.hpp"
+#include "softpinch/studies/study_folder.hpp"
 #include "softpinch/studies/study_sample.hpp"
 #include "softpinch/stopwatch.hpp"
 
@@ -28,103 +29,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 std::int64_t leading_index(std::string_view line) { return samples_csv_index(line); }
-
-std::string shard_phrase(const StudyShard& s) { return s.whole() ? std::string("the whole study") : "shard " + s.text(); }
-
-// The shard a design.json names (1/1 when none).
-StudyShard recorded_shard(const nlohmann::json& j) {
-  StudyShard s;
-  if (j.contains("shard") && j["shard"].is_object()) {
-    s.index = j["shard"].value("index", std::int64_t{1});
-    s.count = j["shard"].value("count", std::int64_t{1});
-  }
-  return s;
-}
-
-constexpr const char* kFreshRemedy = "--fresh starts over";
-constexpr const char* kOtherOutRemedy = "use another --out, or --fresh to discard them";
-
-// DIR/design.json, which exists, against the design and the shard.
-void check_recorded_design(const StudyDesign& d, const StudyRunOptions& opt) {
-  const fs::path design = opt.dir / "design.json";
-  std::ifstream in(design);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw StudyError(design.string() + " is not readable JSON; --fresh starts the study over");
-  }
-  check_design_record(j, d, design, kOtherOutRemedy);
-  const StudyShard held = recorded_shard(j);
-  if (!(held == opt.shard))
-    throw StudyError(opt.dir.string() + " holds " + shard_phrase(held) + " of this design, not " +
-                     shard_phrase(opt.shard) + ": " + kOtherOutRemedy);
-}
-
-void refuse_samples_without_design(const fs::path& dir) {
-  const fs::path samples = dir / "samples.csv";
-  if (fs::exists(samples))
-    throw StudyError(samples.string() + " exists without design.json, so its design is unknown: use another --out, "
-                     "or --fresh to discard it");
-}
-
-}  // namespace
-
-StudyFolderState check_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
-  if (const auto why = io::output_folder_refusal(opt.dir)) throw io::OutputError(*why);
-  StudyFolderState st;
-  st.total = opt.shard.size(d.sample_count());
-  if (opt.fresh) return st;
-  if (!fs::exists(opt.dir / "design.json")) {
-    refuse_samples_without_design(opt.dir);
-    return st;
-  }
-  check_recorded_design(d, opt);
-  st.started = true;
-  const fs::path samples = opt.dir / "samples.csv";
-  std::ifstream in(samples, std::ios::binary);
-  std::string line;
-  if (!in || !std::getline(in, line)) return st;
-  if (line != samples_csv_header(d))
-    throw StudyError(samples.string() + " starts with '" + io::shown(line) + "', not this design's header; " +
-                     kFreshRemedy);
-  std::vector<std::uint8_t> seen(static_cast<size_t>(d.sample_count()), 0);
-  for (long lineno = 2; std::getline(in, line); ++lineno) {
-    if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
-    const std::int64_t i = check_sample_row(d, line, samples, lineno, kFreshRemedy);
-    if (!opt.shard.contains(i))
-      throw StudyError(samples.string() + ":" + std::to_string(lineno) + ": sample " + std::to_string(i) +
-                       " is not of shard " + opt.shard.text() + "; " + kFreshRemedy);
-    st.finished += seen[static_cast<size_t>(i)] ? 0 : 1;
-    seen[static_cast<size_t>(i)] = 1;
-  }
-  return st;
-}
-
-void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
-  const fs::path& dir = opt.dir;
-  const fs::path design = dir / "design.json";
-  const std::string hash = design_hash(d);
-  if (opt.fresh) remove_study_files(dir);
-  if (fs::exists(design)) {
-    check_recorded_design(d, opt);
-    return;
-  }
-  refuse_samples_without_design(dir);
-  nlohmann::json j = design_json(d);
-  j["design_hash"] = hash;
-  j["version"] = toolkit_version();
-  std::error_code ec;
-  const fs::path source = fs::absolute(d.source, ec);
-  j["study_file"] = (ec ? d.source : source).lexically_normal().string();
-  j["sets"] = opt.sets;
-  if (!opt.shard.whole()) j["shard"] = {{"index", opt.shard.index}, {"count", opt.shard.count}};
-  io::write_file_atomically(design, j.dump(2) + "\n");
-}
-
-namespace {
 
 // Marks the samples already in samples.csv, each row checked against the design, and counts
 // them by status (the progress line counts the whole study).
@@ -334,7 +239,7 @@ std::int64_t StudyJournal::add_rows(std::string_view rows) {
     rows.remove_prefix(end + 1);
     const std::int64_t i = samples_csv_index(line);
     if (i < 0 || i >= n || !shard_.contains(i))
-      throw StudyError("not a row of " + shard_phrase(shard_) + ": '" + std::string(line.substr(0, 40)) + "'");
+      throw StudyError("not a row of " + shard_.phrase() + ": '" + std::string(line.substr(0, 40)) + "'");
     // The status: the field after the sample and the inputs (numbers, never quoted).
     size_t pos = 0;
     for (int c = 0; c < status_column_ && pos != std::string_view::npos; ++c) {

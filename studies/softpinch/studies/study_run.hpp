@@ -55,6 +55,7 @@ struct StudyShard {
   std::int64_t sample(std::int64_t k) const { return k * count + index - 1; }
   std::int64_t size(std::int64_t samples) const { return samples >= index ? (samples - index) / count + 1 : 0; }
   std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
+  std::string phrase() const { return whole() ? std::string("the whole study") : "shard " + text(); }  // in messages
   bool operator==(const StudyShard&) const = default;
 };
 // "I/N" with 1 <= I <= N <= 1e6. Throws StudyError naming the text.
@@ -149,23 +150,6 @@ class StudyJournal {
   std::chrono::steady_clock::time_point t0_, last_sync_, last_progress_;
   StudyProgress progress_;
 };
-
-// What a run into opt.dir would find, checked as the run checks it, writing nothing (for
-// --dry-run): whether the folder is in use, design.json against the design and the shard,
-// every row of samples.csv against the design. With opt.fresh the earlier results would be
-// discarded, so only the folder is checked. Throws StudyError and OutputError as the run would.
-struct StudyFolderState {
-  bool started = false;        // the folder holds this design's (unfinished or finished) run
-  std::int64_t finished = 0;   // of its samples, found in samples.csv
-  std::int64_t total = 0;      // the shard's samples
-};
-StudyFolderState check_study_directory(const StudyDesign& d, const StudyRunOptions& opt);
-
-// Checks DIR/design.json against the design and opt.shard, or writes it for a new study (the
-// design, its hash, the version, the shard, the study file's path and opt.sets); opt.fresh
-// first removes every file of an earlier run (remove_study_files). Throws StudyError and
-// OutputError.
-void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt);
 
 // The end of a complete run (all of the shard's samples in samples.csv): sorts samples.csv,
 // then writes study.json (with SUM's counts and times, and EXTRA's fields) and, for a whole

@@ -120,7 +120,12 @@ py::list csv_rows(std::string_view text, const std::set<std::string>& integer) {
   const std::size_t n = io::parse_csv(text).rows.size();
   for (std::size_t r = 0; r < n; ++r) {
     py::dict row;
-    for (const auto& [name, values] : columns) row[name] = values.cast<py::array>().attr("__getitem__")(r).attr("item")();
+    for (const auto& [name, values] : columns) {
+      // A number column's element is a numpy scalar (.item() gives the Python number); a text
+      // column's is already a str.
+      py::object v = values.cast<py::array>().attr("__getitem__")(r);
+      row[name] = py::hasattr(v, "item") ? v.attr("item")() : v;
+    }
     rows.append(row);
   }
   return rows;

@@ -1,5 +1,7 @@
 """equilibrium, stability and continuation against the commands: the same numbers."""
 
+import csv
+
 import numpy as np
 import pytest
 
@@ -45,8 +47,6 @@ def test_the_stability_and_the_hopf_point_equal_the_commands(tmp_path):
     hopf = st.hopf("c_phi")
     assert hopf == j["hopf"]
     # The sweep: stability_sweep.csv's numbers.
-    import csv
-
     with open(tmp_path / "stability_sweep.csv") as f:
         rows = list(csv.DictReader(f))
     values = [float(r["c_phi"]) for r in rows]
@@ -81,6 +81,25 @@ def test_the_branch_equals_the_commands(tmp_path):
     b.save(tmp_path / "py", plot=False)
     for name in ("branch.csv", "special_points.csv", "branch_eigenvalues.csv"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
-    assert isinstance(b.special_points, list)
+    assert b.special_points == []  # no fold or Hopf point on this stretch
     with pytest.raises(softpinch.InputError, match="param"):
         softpinch.continuation(param="no_such", start=1.0, stop=2.0)
+
+
+def test_special_points_of_a_branch_with_a_hopf_point(tmp_path):
+    # README's undamped branch: the spin mode crosses the imaginary axis near k = 3.5e4.
+    args = dict(param="k", start=3e5, stop=1.5e4, set={"c_phi": 0}, ds_max=0.02)
+    b = softpinch.continuation("paper", **args)
+    cli("continuation", "paper", "--set", "c_phi=0", "--param", "k=3e5:1.5e4", "--ds-max", "0.02", "--no-plot",
+        "--out", tmp_path)
+    with open(tmp_path / "special_points.csv") as f:
+        rows = list(csv.DictReader(f))
+    sp = b.special_points
+    assert len(sp) == len(rows) >= 1
+    assert sp[0]["type"] == "hopf" and isinstance(sp[0]["type"], str)
+    assert isinstance(sp[0]["k"], float) and isinstance(sp[0]["iterations"], int)
+    for got, want in zip(sp, rows):
+        assert set(got) == set(want)
+        for key, text in want.items():
+            value = got[key]
+            assert (str(value) == text) if isinstance(value, str) else value == float(text), key

@@ -52,3 +52,10 @@ def test_the_replay_ends_where_the_row_ends(tmp_path, small_study):
     assert run.summary["final"]["dx"][0] == row["dx1"]
     with pytest.raises(softpinch.InputError, match="sample 4"):
         st.replay(4)
+
+
+def test_threads_beyond_the_commands_bound_are_refused_before_any_work(small_study, tmp_path):
+    out = tmp_path / "huge"
+    with pytest.raises(softpinch.InputError, match="4096"):
+        softpinch.study(str(small_study), threads=10**6, out=out, plot=False)
+    assert not out.exists()

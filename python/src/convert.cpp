@@ -137,12 +137,18 @@ std::vector<std::string> set_assignments(const py::object& set) {
   std::vector<std::string> out;
   if (set.is_none()) return out;
   if (py::isinstance<py::dict>(set)) {
-    for (const auto& [key, value] : set.cast<py::dict>()) {
+    for (const auto& [key, item] : set.cast<py::dict>()) {
       const std::string name = py::str(key);
+      const py::object value = py::reinterpret_borrow<py::object>(item);
+      // Python's and numpy's scalars alike (np.int64, np.float32, np.bool_): by the number
+      // ABCs, and a numpy bool by its dtype's kind.
+      const py::module_ numbers = py::module_::import("numbers");
+      const bool numpy_bool = py::hasattr(value, "dtype") && py::hasattr(value, "item") &&
+                              py::str(value.attr("dtype").attr("kind")).cast<std::string>() == "b";
       std::string text;
-      if (py::isinstance<py::bool_>(value)) text = value.cast<bool>() ? "true" : "false";
-      else if (py::isinstance<py::int_>(value)) text = py::str(value);
-      else if (py::isinstance<py::float_>(value)) text = number_text(value.cast<double>());
+      if (py::isinstance<py::bool_>(value) || numpy_bool) text = py::bool_(value).cast<bool>() ? "true" : "false";
+      else if (py::isinstance(value, numbers.attr("Integral"))) text = py::str(py::int_(value));
+      else if (py::isinstance(value, numbers.attr("Real"))) text = number_text(py::float_(value).cast<double>());
       else if (py::isinstance<py::str>(value)) text = value.cast<std::string>();
       else
         throw io::ScenarioError("set[" + name + "] = " + std::string(py::str(py::repr(value))) +
@@ -151,9 +157,9 @@ std::vector<std::string> set_assignments(const py::object& set) {
     }
     return out;
   }
-  if (py::isinstance<py::str>(set))
-    throw io::ScenarioError("set = '" + set.cast<std::string>() +
-                            "': allowed is a dict {NAME: VALUE} or a list of \"NAME=VALUE\" strings");
+  if (py::isinstance<py::str>(set) || !py::isinstance<py::iterable>(set))
+    throw io::ScenarioError("set = " + std::string(py::str(py::repr(set))) +
+                            ": allowed is a dict {NAME: VALUE} or a list of \"NAME=VALUE\" strings");
   for (const auto& item : set) {
     if (!py::isinstance<py::str>(item))
       throw io::ScenarioError("set: the item " + std::string(py::str(py::repr(item))) +

@@ -73,3 +73,16 @@ def test_bad_input_raises_input_error_with_the_commands_line():
             softpinch.parameters("paper", set=bad)
     with pytest.raises(softpinch.InputError, match="k1"):
         softpinch.simulate(set={"k1": -1.0})
+
+
+def test_numpy_scalars_in_set_are_numbers_and_bools():
+    plain = softpinch.parameters("paper", set={"k1": 200000, "c_phi": 0.25})
+    numpy = softpinch.parameters("paper", set={"k1": np.int64(200000), "c_phi": np.float64(0.25)})
+    assert numpy == plain
+    p32 = softpinch.parameters("paper", set={"c_phi": np.float32(0.25)})
+    assert p32["c_phi"] == 0.25  # exact in float32
+    assert softpinch.parameters("paper", set={"gravity_compensation": np.bool_(True)})["gravity_compensation"] is True
+    with pytest.raises(softpinch.InputError, match=r"set = 3: allowed is a dict"):
+        softpinch.parameters("paper", set=3)
+    with pytest.raises(softpinch.InputError, match="allowed is a number, a bool or a str"):
+        softpinch.parameters("paper", set={"k1": [1, 2]})

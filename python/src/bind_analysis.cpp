@@ -37,7 +37,8 @@ struct Equilibrium {
   app::EquilibriumReport report;
 };
 
-Equilibrium equilibrium(const std::string& scenario, const py::object& set, const std::string& solver) {
+Equilibrium equilibrium(const py::object& scenario_arg, const py::object& set, const std::string& solver) {
+  const std::string scenario = name_or_path(scenario_arg, "scenario");
   app::EquilibriumRequest req;
   req.scenario = app::resolve_scenario(scenario, set_assignments(set));
   req.options.solver = solver_of(solver);
@@ -155,11 +156,11 @@ struct Branch {
 const std::set<std::string> kBranchIntegers = {"index", "stable", "zeros_ok", "newton_iterations",
                                                "refined", "iterations", "after_point"};
 
-Branch continuation(const std::string& scenario, const std::string& param, double start, double stop,
+Branch continuation(const py::object& scenario_arg, const std::string& param, double start, double stop,
                     const py::object& set, const std::string& phase, const std::string& phase_at,
                     std::optional<double> ds, std::optional<double> ds_max, std::optional<long long> max_steps,
                     const std::string& solver) {
-  const io::Scenario s = app::resolve_scenario(scenario, set_assignments(set));
+  const io::Scenario s = app::resolve_scenario(name_or_path(scenario_arg, "scenario"), set_assignments(set));
   app::ContinuationOptionsText text;
   text.param = param + "=" + number_text(start) + ":" + number_text(stop);
   if (ds) text.ds = number_text(*ds);

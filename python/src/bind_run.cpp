@@ -19,7 +19,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-py::dict parameters(const std::string& scenario, const py::object& set) {
+py::dict parameters(const py::object& scenario_arg, const py::object& set) {
+  const std::string scenario = name_or_path(scenario_arg, "scenario");
   const io::Scenario s = app::resolve_scenario(scenario, set_assignments(set));
   return to_python(io::parameters_json(s)).cast<py::dict>();
 }
@@ -51,7 +52,8 @@ py::dict parameter_info() {
   return out;
 }
 
-py::dict desired_compression(const std::string& scenario, const py::object& set) {
+py::dict desired_compression(const py::object& scenario_arg, const py::object& set) {
+  const std::string scenario = name_or_path(scenario_arg, "scenario");
   const io::Scenario s = app::resolve_scenario(scenario, set_assignments(set));
   const DesiredCompression d = softpinch::desired_compression(s.params);
   py::dict out;
@@ -63,8 +65,9 @@ py::dict desired_compression(const std::string& scenario, const py::object& set)
 
 std::string text_or_empty(const std::optional<double>& v) { return v ? number_text(*v) : ""; }
 
-Run simulate(const std::string& scenario, const py::object& set, std::optional<double> t_end,
+Run simulate(const py::object& scenario_arg, const py::object& set, std::optional<double> t_end,
              std::optional<double> dt_out, std::optional<std::string> method, std::optional<double> max_steps) {
+  const std::string scenario = name_or_path(scenario_arg, "scenario");
   std::vector<std::string> sets = set_assignments(set);
   if (method) sets.push_back("method=" + *method);
   io::RunLimits limits;

@@ -38,10 +38,10 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
-Study study(const std::string& file, const py::object& set, std::optional<int> threads, std::optional<fs::path> out,
+Study study(const py::object& study_arg, const py::object& set, std::optional<int> threads, std::optional<fs::path> out,
             bool fresh, bool plot, bool progress) {
   app::StudyRequest req;
-  req.study = file;
+  req.study = name_or_path(study_arg, "study");
   req.sets = set_assignments(set);
   if (threads) req.threads = std::to_string(*threads);  // checked by the app: 1 to 4096
   if (out) req.out = out->string();

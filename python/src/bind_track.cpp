@@ -18,11 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-py::dict track(const std::string& scenario, const py::object& set, std::optional<double> t_end,
+py::dict track(const py::object& scenario_arg, const py::object& set, std::optional<double> t_end,
                std::optional<double> window, std::optional<double> dt_out, bool envelope,
                std::optional<double> tolerance, const std::optional<fs::path>& out, bool plot) {
   app::TrackRequest req;
-  req.scenario = scenario;
+  req.scenario = name_or_path(scenario_arg, "scenario");
   req.sets = set_assignments(set);
   if (t_end) req.t_end = number_text(*t_end);
   if (window) req.window = number_text(*window);

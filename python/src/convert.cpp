@@ -169,4 +169,11 @@ std::vector<std::string> set_assignments(const py::object& set) {
   return out;
 }
 
+std::string name_or_path(const py::object& value, const char* arg) {
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::hasattr(value, "__fspath__")) return py::str(py::module_::import("os").attr("fspath")(value));
+  throw io::ScenarioError(std::string(arg) + " = " + std::string(py::str(py::repr(value))) +
+                          ": allowed is a name or a path (str or os.PathLike)");
+}
+
 }  // namespace softpinch::python

@@ -1,6 +1,8 @@
 """The module's surface: names, docstrings, parameters and the desired compressions, each
 against the command's own output."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -86,3 +88,14 @@ def test_numpy_scalars_in_set_are_numbers_and_bools():
         softpinch.parameters("paper", set=3)
     with pytest.raises(softpinch.InputError, match="allowed is a number, a bool or a str"):
         softpinch.parameters("paper", set={"k1": [1, 2]})
+
+
+def test_paths_are_accepted_wherever_a_scenario_or_study_is(tmp_path, small_study):
+    path = pathlib.Path(TEST_SCENARIOS) / "contact_lost.toml"
+    assert softpinch.parameters(path) == softpinch.parameters(str(path))
+    assert softpinch.desired_compression(path) == softpinch.desired_compression(str(path))
+    assert softpinch.simulate(path).status == "contact_lost"
+    st = softpinch.study(small_study, out=tmp_path / "s", plot=False)  # small_study is a Path
+    assert st.samples["sample"].size == 4  # 2 c_phi x 2 k
+    with pytest.raises(softpinch.InputError, match=r"scenario = 3: allowed is a name or a path"):
+        softpinch.parameters(3)

@@ -3,10 +3,10 @@
 # point and curve, the study pictures, the 3-D view). The command line (app/cli/) and the
 # Python module share it. Nothing here prints: diagnostics travel in the results.
 softpinch_add_library(app SOURCES
-  softpinch/app/continuation.cpp softpinch/app/continuation_files.cpp softpinch/app/hopf_curve_files.cpp
+  softpinch/app/continuation_branch.cpp softpinch/app/continuation_files.cpp softpinch/app/hopf_curve_files.cpp
   softpinch/app/study_map_grid.cpp softpinch/app/study_maps.cpp softpinch/app/view.cpp softpinch/app/simulate.cpp
-  softpinch/app/equilibrium_report.cpp softpinch/app/stability_report.cpp
-  softpinch/app/continuation_report.cpp softpinch/app/study_replay.cpp
+  softpinch/app/equilibrium.cpp softpinch/app/stability.cpp
+  softpinch/app/continuation.cpp softpinch/app/study_replay.cpp
   softpinch/app/sensitivity_pictures.cpp softpinch/app/track.cpp softpinch/app/track_files.cpp
   softpinch/app/study.cpp)
 target_link_libraries(softpinch_app PUBLIC softpinch::studies softpinch::analysis softpinch::io)

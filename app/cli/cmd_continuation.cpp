@@ -1,10 +1,10 @@
 // softpinch continuation: X_d followed along one setting, with its folds and Hopf points
-// (app/continuation_report.hpp; the method in analysis/continuation.hpp).
+// (app/continuation.hpp; the method in analysis/continuation.hpp).
 #include <cstdio>
 #include <memory>
 
 #include "commands.hpp"
-#include "softpinch/app/continuation_report.hpp"
+#include "softpinch/app/continuation.hpp"
 #include "softpinch/io/exit_codes.hpp"
 #include "softpinch/io/input_text.hpp"
 

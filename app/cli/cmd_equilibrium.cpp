@@ -1,10 +1,10 @@
 // softpinch equilibrium: X_d, the paper's claims there, and its distance from the end of a
-// simulation (app/equilibrium_report.hpp).
+// simulation (app/equilibrium.hpp).
 #include <cstdio>
 #include <memory>
 
 #include "commands.hpp"
-#include "softpinch/app/equilibrium_report.hpp"
+#include "softpinch/app/equilibrium.hpp"
 #include "softpinch/io/exit_codes.hpp"
 
 namespace softpinch::cli {

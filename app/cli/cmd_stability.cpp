@@ -1,10 +1,10 @@
 // softpinch stability: eigenvalues at an equilibrium, the spin mode, sweeps and the Hopf point
-// c_phi* (app/stability_report.hpp).
+// c_phi* (app/stability.hpp).
 #include <cstdio>
 #include <memory>
 
 #include "commands.hpp"
-#include "softpinch/app/stability_report.hpp"
+#include "softpinch/app/stability.hpp"
 #include "softpinch/io/exit_codes.hpp"
 
 namespace softpinch::cli {

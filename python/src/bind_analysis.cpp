@@ -10,9 +10,9 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "interruptible.hpp"
-#include "softpinch/app/continuation_report.hpp"
-#include "softpinch/app/equilibrium_report.hpp"
-#include "softpinch/app/stability_report.hpp"
+#include "softpinch/app/continuation.hpp"
+#include "softpinch/app/equilibrium.hpp"
+#include "softpinch/app/stability.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/interrupt.hpp"
 

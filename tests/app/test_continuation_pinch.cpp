@@ -1,4 +1,4 @@
-// Continuation of the pinch's X_d (studies/continuation_run.hpp on analysis/continuation.hpp
+// Continuation of the pinch's X_d (app/continuation_branch.hpp on analysis/continuation.hpp
 // and analysis/equilibrium_branch.hpp): branch points against independent polishes and the
 // starting solve, the family's four zero eigenvalues, the Hopf point of the undamped spin
 // along the stiffness against the linearisation, the c_φ*(k) curve and two simulations that
@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "softpinch/analysis/hopf.hpp"
-#include "softpinch/app/continuation.hpp"
+#include "softpinch/app/continuation_branch.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "spin_envelope.hpp"
 

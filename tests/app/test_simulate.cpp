@@ -1,5 +1,5 @@
 // `softpinch simulate` as a library call (app/simulate.hpp), and the stability command's
-// sweep option (app/stability_report.hpp), called directly, not through the executable:
+// sweep option (app/stability.hpp), called directly, not through the executable:
 // simulate_into's report is what summary.json says, and the scenario and sweep refusals name
 // the option and the rule.
 #include <filesystem>
@@ -12,7 +12,7 @@
 
 #include "test_files.hpp"
 #include "softpinch/app/simulate.hpp"
-#include "softpinch/app/stability_report.hpp"
+#include "softpinch/app/stability.hpp"
 #include "softpinch/io/run_limits.hpp"
 
 namespace {

@@ -1,194 +1,162 @@
 #include "softpinch/app/continuation.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <optional>
 
-#include "softpinch/enum_names.hpp"
-#include "softpinch/observables.hpp"
-#include "softpinch/app/stability_report.hpp"
-#include "softpinch/analysis/balance.hpp"
-#include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
-#include "softpinch/stopwatch.hpp"
+#include "softpinch/io/interrupt.hpp"
+#include "softpinch/io/output_file.hpp"
+#include "softpinch/io/output_folder.hpp"
+#include "softpinch/io/progress.hpp"
 
 namespace softpinch::app {
 
 namespace {
 
-// The scenario with the setting at VALUE (every field it sets).
-io::Scenario with_value(const io::Scenario& s, const analysis::BranchParameter& param, double value) {
-  io::Scenario t = s;
-  for (const std::string& f : param.fields) io::find_setting(f)->set(t, value);
-  return t;
+// A positive number of an option, in the toolkit's number grammar.
+double positive_option(const std::string& name, const std::string& text) {
+  const std::optional<double> v = io::parse_number(text);
+  if (!v || !std::isfinite(*v) || !(*v > 0))
+    throw io::ScenarioError(name + " = " + io::shown(text) + ": allowed is a finite number > 0");
+  return *v;
 }
 
-}  // namespace
+// --ds, --ds-max and --max-steps into OPTIONS.
+void step_options(const ContinuationOptionsText& a, analysis::ContinuationOptions& options) {
+  if (!a.ds_max.empty()) options.ds_max = positive_option("--ds-max", a.ds_max);
+  if (!a.ds.empty()) {
+    options.ds = positive_option("--ds", a.ds);
+    if (!a.ds_max.empty() && options.ds > options.ds_max)
+      throw io::ScenarioError("--ds = " + io::shown(a.ds) + ": allowed is at most --ds-max = " + io::shown(a.ds_max));
+    options.ds_max = std::max(options.ds_max, options.ds);
+  } else {
+    options.ds = std::min(options.ds, options.ds_max);
+  }
+  if (!a.max_steps.empty()) {
+    const std::optional<long long> n = io::parse_count(a.max_steps);
+    if (!n || *n < 1 || *n > 1000000)
+      throw io::ScenarioError("--max-steps = " + io::shown(a.max_steps) +
+                              ": allowed is a whole number from 1 to 1000000");
+    options.max_steps = static_cast<int>(*n);
+  }
+}
 
-constexpr Named<ContinuationStatus> kContinuationStatusNames[] = {
-    {ContinuationStatus::done, "done"}, {ContinuationStatus::start_not_converged, "start_not_converged"},
-    {ContinuationStatus::start_not_physical, "start_not_physical"},
-    {ContinuationStatus::setting_not_in_balance, "setting_not_in_balance"},
-    {ContinuationStatus::interrupted, "interrupted"}, {ContinuationStatus::failed, "failed"}};
-
-std::string_view continuation_status_name(ContinuationStatus s) { return name_in(kContinuationStatusNames, s); }
-
-namespace {
-// STOP as the --param text wrote it.
-std::string range_stop_text(const std::string& spec) { return spec.substr(spec.rfind(':') + 1); }
-}  // namespace
-
-void parse_parameter_range(const std::string& spec, const io::Scenario& s, ContinuationRequest& request) {
-  const std::string shown_spec = "--param " + io::shown(spec);
-  auto bad = [&](const std::string& why) {
-    return io::ScenarioError(shown_spec + ": " + why + "; allowed is NAME=START:STOP with START != STOP");
+// The branch point at p between two of RESULT's points: the continuation's own step from the
+// point before p (its arclength the original step's), which ends exactly at p with the
+// branch's phase conditions, as a branch ends at STOP.
+analysis::BranchPointAt branch_point_at(const analysis::EquilibriumBranchProblem& problem, const ContinuationRequest& req,
+                                        const ContinuationResult& result) {
+  return [&problem, &req, &result](double p) -> std::optional<analysis::CurveInput> {
+    const auto& pts = result.branch.points;
+    for (size_t k = 0; k + 1 < pts.size(); ++k) {
+      if (!(std::min(pts[k].p, pts[k + 1].p) <= p && p <= std::max(pts[k].p, pts[k + 1].p))) continue;
+      if (p == pts[k].p) return analysis::CurveInput{p, problem.model_at(p), pts[k].X};
+      analysis::ContinuationOptions o = req.options;
+      o.parameter_scale = result.branch.parameter_scale;
+      o.ds = o.ds_max = std::max(pts[k + 1].arclength - pts[k].arclength, o.ds_min);
+      o.max_steps = 8;
+      const auto br = analysis::continue_branch(problem, pts[k].X, pts[k].p, p, o,
+                                                [](const analysis::BranchPoint<Configuration<double>>&) {
+                                                  return !io::interrupted();
+                                                });
+      if (br.points.empty() || br.end != analysis::BranchEnd::reached_end || br.points.back().p != p) return std::nullopt;
+      return analysis::CurveInput{p, problem.model_at(p), br.points.back().X};
+    }
+    return std::nullopt;
   };
-  const auto eq = spec.find('=');
-  if (eq == std::string::npos) throw bad("no '='");
-  try {
-    request.parameter = analysis::parse_branch_parameter(spec.substr(0, eq));
-  } catch (const InvalidValue& e) {
-    throw io::ScenarioError(e.what());
-  }
-  // START replaces the scenario's value of the setting: an override of it would be ignored.
-  for (const std::string& o : s.overrides) {
-    const std::string name = o.substr(0, o.find('='));
-    if (std::find(request.parameter.fields.begin(), request.parameter.fields.end(), name) != request.parameter.fields.end())
-      throw io::ScenarioError("--set " + io::shown(o) + " beside " + shown_spec + ": the branch starts at " + name +
-                              " = START, which replaces it; remove the --set (or start the branch there)");
-  }
-  const std::string range = spec.substr(eq + 1);
-  const auto colon = range.find(':');
-  if (colon == std::string::npos || range.find(':', colon + 1) != std::string::npos)
-    throw bad("expected START:STOP after '='");
-  const std::optional<double> start = io::parse_number(range.substr(0, colon)), stop = io::parse_number(range.substr(colon + 1));
-  if (!start || !std::isfinite(*start)) throw bad("START '" + io::shown(range.substr(0, colon)) + "' is not a finite number");
-  if (!stop || !std::isfinite(*stop)) throw bad("STOP '" + io::shown(range.substr(colon + 1)) + "' is not a finite number");
-  if (*start == *stop) throw bad("START = STOP");
-  // Steps are scaled by |START|, and where a setting vanishes the rest point may be degenerate
-  // (at g = 0 the balance has a fifth zero eigenvalue): such a branch reported folds at
-  // g ~ 1e-30 that are not there. It may end at 0.
-  if (*start == 0) {
-    const std::string name = spec.substr(0, eq), small = io::format_digits(*stop / 1000, 2);
-    throw io::ScenarioError(shown_spec + ": START = 0: a branch does not start where its setting vanishes (steps are "
-                            "scaled by |START|, and the rest point may be degenerate there); start near 0 (" + name +
-                            "=" + small + ":" + range_stop_text(spec) + ") or end there (" + name + "=" +
-                            range_stop_text(spec) + ":0)");
-  }
-  // START builds the initial pose, so the whole scenario must hold there; along the branch
-  // and at STOP only the parameters' own ranges apply (the §4 conditions end the branch).
-  try {
-    io::validate_scenario(with_value(s, request.parameter, *start));
-  } catch (const io::ScenarioError& e) {
-    throw io::ScenarioError(shown_spec + ": START, " + e.what());
-  }
-  try {
-    validate(with_value(s, request.parameter, *stop).params);
-  } catch (const InvalidValue& e) {
-    throw io::ScenarioError(shown_spec + ": STOP, " + e.what());
-  }
-  request.start = *start;
-  request.stop = *stop;
 }
 
-void set_stored_start(const std::string& file, ContinuationRequest& req) {
-  const Configuration<double> X = read_configuration(file);
-  const io::Scenario s = with_value(req.scenario, req.parameter, req.start);
-  const io::InitialState init = io::initial_state(s);
-  const double residual = analysis::balance_residual(init.model, X);
-  if (!(residual <= kStoredStartResidual))
-    throw io::ScenarioError("--at " + io::shown(file, 200) + ": its point is not an equilibrium of the scenario at " +
-                            req.parameter.name + " = " + io::format_number(req.start) + ": balance residual " +
-                            io::format_digits(residual, 3) + ", allowed is at most " +
-                            io::format_number(kStoredStartResidual) +
-                            " (store it at these settings, or start the branch where it was found)");
-  req.at = X;
-  req.at_file = file;
-}
+}  // namespace
 
-BranchPointReport report_point(const analysis::EquilibriumBranchProblem& problem, const Configuration<double>& X,
-                               double p) {
-  BranchPointReport r;
-  const Model m = problem.model_at(p);
-  r.stability = analysis::analyse_stability(m, X);
-  r.balance_residual = analysis::balance_residual(m, X);
-  Workspace<double> ws;
-  const Observables o = observe(m, make_state(X, Vec5<double>(Vec5<double>::Zero())), ws);
-  r.q = X.q;
-  r.x = X.x;
-  r.quat = X.quat;
-  r.dx1 = o.dx1;
-  r.dx2 = o.dx2;
-  r.dY = o.Y1 - o.Y2;
-  r.dZ = o.Z1 - o.Z2;
-  r.M_hat_error = o.M_hat - m.p.M;
-  return r;
-}
-
-ContinuationResult run_continuation(
-    const ContinuationRequest& request,
-    const std::function<bool(const analysis::BranchPoint<Configuration<double>>&)>& on_point) noexcept {
-  const auto t0 = std::chrono::steady_clock::now();
-  ContinuationResult out;
-  try {
-    const io::Scenario s = with_value(request.scenario, request.parameter, request.start);
-    std::optional<io::InitialState> init;
-    try {
-      init.emplace(io::initial_state(s));
-    } catch (const std::exception& e) {
-      out.status = ContinuationStatus::start_not_physical;
-      out.message = std::string("the initial pose at ") + request.parameter.name + " = " +
-                    io::format_number(request.start) + ": " + e.what();
-      return out;
-    }
-    out.base_model = init->model;
-    out.start = request.at ? analysis::polish_equilibrium(init->model, *request.at, request.equilibrium)
-                           : analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
-    if (!out.start.converged) {
-      out.status = ContinuationStatus::start_not_converged;
-      out.message = "the equilibrium at " + request.parameter.name + " = " + io::format_number(request.start) + ": " +
-                    out.start.message;
-      out.wall_seconds = seconds_since(t0);
-      return out;
-    }
-    const analysis::EquilibriumBranchProblem problem(init->model, request.parameter, 0.01, request.phase);
-    if (!analysis::parameter_moves_equilibrium(problem, out.start.X, request.start)) {
-      out.status = ContinuationStatus::setting_not_in_balance;
-      out.message = request.parameter.name +
-                    " does not enter the balance N(X)^T grad V(X) = 0, so X_d does not move with it (a damping, an "
-                    "inertia or a face size); `softpinch stability --sweep` follows such a setting at a fixed X_d";
-      out.wall_seconds = seconds_since(t0);
-      return out;
-    }
-    bool stopped = false;
-    const auto t1 = std::chrono::steady_clock::now();
-    out.branch = analysis::continue_branch(problem, out.start.X, request.start, request.stop, request.options,
-                                           [&](const analysis::BranchPoint<Configuration<double>>& pt) {
-                                             if (on_point && !on_point(pt)) {
-                                               stopped = true;
-                                               return false;
-                                             }
-                                             return true;
-                                           });
-    out.branch_seconds = seconds_since(t1);
-    if (stopped || out.branch.end == analysis::BranchEnd::interrupted) {
-      out.status = ContinuationStatus::interrupted;
-      out.message = "stopped";
-      out.wall_seconds = seconds_since(t0);
-      return out;
-    }
-    for (const auto& pt : out.branch.points) out.reports.push_back(report_point(problem, pt.X, pt.p));
-    for (const auto& sp : out.branch.special) out.special_reports.push_back(report_point(problem, sp.X, sp.p));
-    out.status = ContinuationStatus::done;
-    out.message = std::string(analysis::branch_end_name(out.branch.end)) +
-                  (out.branch.end_detail.empty() ? "" : ": " + out.branch.end_detail);
-  } catch (const std::exception& e) {
-    out.status = ContinuationStatus::failed;
-    out.message = e.what();
+ContinuationRequest continuation_request(const io::Scenario& s, const ContinuationOptionsText& a,
+                                         ContinuationOutputOptions& outputs) {
+  ContinuationRequest req;
+  req.scenario = s;
+  if (a.param.empty()) throw io::ScenarioError("--param: missing; allowed is NAME=START:STOP, e.g. k=3e5:2e4");
+  parse_parameter_range(a.param, req.scenario, req);
+  step_options(a, req.options);
+  if (!a.at.empty()) set_stored_start(a.at, req);
+  req.equilibrium.solver = analysis::parse_solver(a.solver);
+  req.phase = analysis::parse_branch_phase(a.phase);
+  const std::optional<analysis::PhaseCondition> phase_at = analysis::parse_phase_condition(a.phase_at);
+  if (!phase_at)
+    throw io::ScenarioError("--phase-at = " + io::shown(a.phase_at) + ": allowed is midpoint or previous");
+  req.options.phase = *phase_at;
+  const auto& obs = branch_observables();
+  if (std::find(obs.begin(), obs.end(), a.observable) == obs.end()) {
+    std::string list;
+    for (const auto& o : obs) list += (list.empty() ? "" : ", ") + o;
+    throw io::ScenarioError("--observable = " + io::shown(a.observable) + ": allowed is one of " + list);
   }
-  out.wall_seconds = seconds_since(t0);
-  return out;
+  if (!a.hopf_curve.empty() && a.hopf_curve != "c_phi")
+    throw io::ScenarioError("--hopf-curve " + io::shown(a.hopf_curve) +
+                            ": no Hopf curve is located in it; allowed is c_phi");
+  if (!a.over.empty() && a.hopf_curve.empty())
+    throw io::ScenarioError("--over " + io::shown(a.over) + ": draws the Hopf curve over a study; it needs "
+                            "--hopf-curve c_phi");
+  // The study is read (and its axes checked) before anything runs.
+  if (!a.over.empty()) read_stiffness_damping_map(a.over, req.parameter.name);
+  outputs.observable = a.observable;
+  outputs.hopf_curve = !a.hopf_curve.empty();
+  outputs.over = a.over.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.over);
+  return req;
+}
+
+bool ContinuationReport::ended_early() const {
+  using analysis::BranchEnd;
+  const BranchEnd end = result.branch.end;
+  return end == BranchEnd::corrector_failed || end == BranchEnd::step_too_small || end == BranchEnd::error;
+}
+
+ContinuationReport continuation_into(const ContinuationRequest& req, const ContinuationOutputOptions& opt,
+                                     const std::filesystem::path& dir) {
+  const io::OutputFolder folder(dir);  // held through the writing (write_continuation shares it)
+  const double span = std::abs(req.stop - req.start);
+  io::Progress progress("continuation " + req.scenario.name + " along " + req.parameter.name, 100, "% of the range",
+                        io::Progress::style_for(opt.quiet));
+  ContinuationResult result = run_continuation(req, [&](const analysis::BranchPoint<Configuration<double>>& pt) {
+    progress.update(std::min(100.0, 100.0 * std::abs(pt.p - req.start) / span));
+    return true;
+  });
+  progress.finish();
+  io::throw_if_interrupted();
+  if (result.status != ContinuationStatus::done) {
+    ContinuationReport report;
+    report.dir = dir;
+    report.result = std::move(result);
+    return report;
+  }
+  return write_continuation(req, opt, std::move(result), dir);
+}
+
+ContinuationReport write_continuation(const ContinuationRequest& req, const ContinuationOutputOptions& opt,
+                                      ContinuationResult result, const std::filesystem::path& dir) {
+  const io::OutputFolder folder(dir);
+  ContinuationReport report;
+  report.dir = dir;
+  report.result = std::move(result);
+  io::OutputSet outputs;
+  report.files = write_continuation_files(outputs, dir, req, report.result);
+  if (opt.plot) report.plot = plot_bifurcation(outputs, report.files, dir, req, report.result, opt.observable);
+  else io::retire_picture(outputs, dir / "bifurcation.gp", dir / "bifurcation.png");
+  // The two-parameter curve c_φ*(p): the Hopf point in c_φ at every branch point (the
+  // branch does not depend on c_φ, which V does not contain).
+  if (opt.hopf_curve) {
+    const analysis::EquilibriumBranchProblem problem(report.result.base_model, req.parameter);
+    std::vector<analysis::CurveInput> inputs;
+    for (const auto& pt : report.result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
+    report.curve = analysis::damping_hopf_curve(inputs);
+    io::throw_if_interrupted();  // the curve ended early
+    report.zeros = analysis::hopf_curve_zeros(report.curve, branch_point_at(problem, req, report.result),
+                                              kHopfZeroTolerance);
+    report.curve_files = stage_hopf_curve(outputs, dir, req.parameter.name, report.curve, report.zeros, opt.over,
+                                          opt.plot,
+                                          "softpinch continuation " + req.scenario.name + ": c_phi*(" +
+                                              req.parameter.name + ")");
+  }
+  io::throw_if_interrupted();
+  outputs.commit();
+  return report;
 }
 
 }  // namespace softpinch::app

@@ -1,84 +1,71 @@
-// One continuation of X_d along a setting (`softpinch continuation`): the starting
-// equilibrium, the branch (analysis/continuation.hpp on analysis/equilibrium_branch.hpp),
-// and, at every branch point, the linearisation that says what the point is (the spin mode,
-// the verdict) — with no I/O, so the command, the tests and other studies share it.
-//
-// The start. The scenario with the setting at START gives the initial pose, the model
-// (whose controller references the pose's joint angles) and X_d by the minimising movement
-// (equilibrium.hpp); the branch follows that model with only the setting changed.
+// `softpinch continuation` as a library call: the request checked from the options as
+// typed, the branch run (continuation_branch.hpp), its files and picture (continuation_files.hpp)
+// and, when asked, the two-parameter curve c_φ*(setting) (hopf_curve_files.hpp), all committed
+// together into DIR.
 #pragma once
 
-#include <functional>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "softpinch/analysis/continuation.hpp"
-#include "softpinch/analysis/equilibrium.hpp"
-#include "softpinch/analysis/equilibrium_branch.hpp"
-#include "softpinch/analysis/stability.hpp"
-#include "softpinch/io/scenario.hpp"
+#include "softpinch/analysis/hopf.hpp"
+#include "softpinch/app/continuation_branch.hpp"
+#include "softpinch/app/continuation_files.hpp"
+#include "softpinch/app/hopf_curve_files.hpp"
+#include "softpinch/io/gnuplot.hpp"
 
 namespace softpinch::app {
 
-struct ContinuationRequest {
-  io::Scenario scenario;                  // checked, the setting not yet at START
-  analysis::BranchParameter parameter;
-  double start = 0, stop = 0;
-  analysis::BranchPhase phase = analysis::BranchPhase::rolling;
-  analysis::ContinuationOptions options;
-  analysis::EquilibriumOptions equilibrium;
-  // --at FILE: the branch starts at this stored equilibrium (polished at START) instead of
-  // the one the minimising movement reaches from the pose; at_file names it.
-  std::optional<Configuration<double>> at;
-  std::string at_file;
+// The continuation command's options as the user typed them ("" where not given).
+struct ContinuationOptionsText {
+  std::string param;                   // NAME=START:STOP (required)
+  std::string ds, ds_max, max_steps;
+  std::string solver = "ipopt", phase = "rolling", phase_at = "midpoint";
+  std::string observable = "dx1";      // a column of branch.csv, for the picture
+  std::string hopf_curve;              // "c_phi" or ""
+  std::string over;                    // a stiffness_damping_map study folder, or ""
+  std::string at;                      // a stored starting equilibrium (--at FILE), or ""
 };
 
-// The largest balance residual a stored starting point (--at) may have at START: it must be
-// an equilibrium of the scenario there, to rounding of its stored digits and a polish.
-inline constexpr double kStoredStartResidual = 1e-6;
+// c_φ*(p) = 0 is refined along the branch until its bracket is at most this times |p|.
+inline constexpr double kHopfZeroTolerance = 1e-8;
 
-// --at FILE for REQUEST (its scenario, parameter and START already set): reads the point
-// (stability_report.hpp's formats) and refuses one whose balance residual at START exceeds
-// kStoredStartResidual. Throws ScenarioError naming --at, the residual and the limit.
-void set_stored_start(const std::string& file, ContinuationRequest& request);
-
-// NAME=START:STOP on scenario S: the setting, its range (START ≠ STOP, both finite and
-// allowed for the setting on S). Throws ScenarioError naming --param, the text and the rule.
-void parse_parameter_range(const std::string& spec, const io::Scenario& s, ContinuationRequest& request);
-
-// What the linearisation says at one branch point.
-struct BranchPointReport {
-  analysis::StabilityReport stability;
-  double balance_residual = 0;
-  Vec3<double> q = Vec3<double>::Zero(), x = Vec3<double>::Zero();
-  Vec4<double> quat = Vec4<double>::UnitX();
-  double dx1 = 0, dx2 = 0, dY = 0, dZ = 0, M_hat_error = 0;  // Δx_i, Y1 − Y2, Z1 − Z2, M̂ − M
+// What the branch's outputs show, checked with the request.
+struct ContinuationOutputOptions {
+  std::string observable = "dx1";
+  bool hopf_curve = false;
+  std::optional<std::filesystem::path> over;  // the study the Hopf curve is drawn over
+  bool plot = true;
+  bool quiet = false;                  // no progress line on stderr
 };
 
-enum class ContinuationStatus { done, start_not_converged, start_not_physical, setting_not_in_balance, interrupted, failed };
-std::string_view continuation_status_name(ContinuationStatus s);
+// The request and output options from the texts, every one checked (the study of --over
+// read and its axes checked too), on the checked scenario S. Throws ScenarioError naming
+// the option, the text and what is allowed, and StudyError for --over.
+ContinuationRequest continuation_request(const io::Scenario& s, const ContinuationOptionsText& text,
+                                         ContinuationOutputOptions& outputs);
 
-struct ContinuationResult {
-  ContinuationStatus status = ContinuationStatus::failed;
-  std::string message;
-  Model base_model{Parameters{}};             // the scenario at START
-  analysis::Equilibrium start;               // X_d at START
-  analysis::Branch<Configuration<double>> branch;
-  std::vector<BranchPointReport> reports;    // one per branch point
-  std::vector<BranchPointReport> special_reports;  // one per special point
-  double wall_seconds = 0;                   // the whole run
-  double branch_seconds = 0;                 // continue_branch alone
+struct ContinuationReport {
+  std::filesystem::path dir;
+  ContinuationResult result;           // nothing is written unless result.status is done
+  ContinuationFiles files;
+  std::optional<io::PlotResult> plot;  // bifurcation.png, when asked for
+  std::vector<analysis::HopfCurvePoint> curve;  // c_φ* at every branch point (hopf_curve)
+  std::vector<analysis::HopfCurveZero> zeros;   // where c_φ*(p) reaches 0
+  std::optional<HopfCurveFiles> curve_files;
+  bool ended_early() const;            // the branch stopped before its end (corrector, step, error)
 };
 
-// The model at p and what its linearisation says at X.
-BranchPointReport report_point(const analysis::EquilibriumBranchProblem& problem, const Configuration<double>& X,
-                               double p);
+// Runs the branch with progress on stderr (unless quiet) and writes its outputs into DIR
+// (nothing unless the result's status is done). Throws OutputError, StudyError and
+// io::Interrupted (a stop request, stop_request.hpp).
+ContinuationReport continuation_into(const ContinuationRequest& request, const ContinuationOutputOptions& outputs,
+                                     const std::filesystem::path& dir);
 
-// Runs REQUEST; ON_POINT sees every accepted point (returning false stops the branch, as an
-// interrupt). No exception escapes.
-ContinuationResult run_continuation(const ContinuationRequest& request,
-                                    const std::function<bool(const analysis::BranchPoint<Configuration<double>>&)>&
-                                        on_point = {}) noexcept;
+// The outputs of a branch already run (run_continuation, status done) into DIR, as
+// continuation_into writes them. Throws as continuation_into.
+ContinuationReport write_continuation(const ContinuationRequest& request, const ContinuationOutputOptions& outputs,
+                                      ContinuationResult result, const std::filesystem::path& dir);
 
 }  // namespace softpinch::app

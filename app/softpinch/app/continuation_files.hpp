@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "softpinch/app/continuation.hpp"
+#include "softpinch/app/continuation_branch.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/gnuplot.hpp"
 

@@ -69,9 +69,13 @@ studies::StudyRunSummary run(const studies::StudyDesign& d, const StudyRequest& 
   if (!req.quiet) {
     progress = std::make_unique<io::Progress>("study " + d.name, 0, "samples", io::Progress::style_for(false));
     opt.progress_seconds = 0.1;  // io::Progress spaces the lines
-    opt.progress = [&progress](const studies::StudyProgress& p) {
+    opt.progress = [&progress, last_shown = false](const studies::StudyProgress& p) mutable {
       progress->set_total(static_cast<double>(p.total));
-      progress->update(static_cast<double>(p.done), status_counts(p.counts), p.done == p.total);
+      // The last line always, once: the run reports its end more than once.
+      const bool last = p.done == p.total && !last_shown;
+      last_shown = last_shown || last;
+      if (p.done == p.total && !last) return;
+      progress->update(static_cast<double>(p.done), status_counts(p.counts), last);
     };
   }
   studies::StudyRunSummary sum = runner ? runner(d, opt) : studies::run_study(d, opt);

@@ -1,4 +1,4 @@
-#include "softpinch/app/equilibrium_report.hpp"
+#include "softpinch/app/equilibrium.hpp"
 
 #include <algorithm>
 #include <cmath>

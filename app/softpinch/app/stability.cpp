@@ -1,4 +1,4 @@
-#include "softpinch/app/stability_report.hpp"
+#include "softpinch/app/stability.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -75,7 +75,14 @@ Run simulate(const py::object& scenario_arg, const py::object& set, std::optiona
   return run_scenario(app::simulate_scenario(scenario, sets, text_or_empty(t_end), text_or_empty(dt_out), limits));
 }
 
-py::dict trajectory(const Run& r) { return column_arrays(io::trajectory_columns(), r.recorded.trajectory); }
+py::dict trajectory(const Run& r) {
+  if (!r.trajectory_arrays) {
+    py::dict columns = column_arrays(io::trajectory_columns(), r.recorded.trajectory);
+    for (const auto& [name, array] : columns) array.attr("setflags")(py::arg("write") = false);
+    r.trajectory_arrays = std::move(columns);
+  }
+  return r.trajectory_arrays.cast<py::dict>();
+}
 
 std::string save(const Run& r, const fs::path& dir, bool plot, bool view) {
   app::SimulateOptions opt;

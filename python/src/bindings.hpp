@@ -17,6 +17,9 @@ namespace py = pybind11;
 struct Run {
   io::Scenario scenario;
   app::RecordedRun recorded;
+  // Run.trajectory, built on first use and kept (its arrays read-only, so the one copy stays
+  // what the run recorded).
+  mutable py::object trajectory_arrays;
 };
 
 // The closed-loop run of S (checked), the GIL released and Ctrl-C honoured.

@@ -77,3 +77,13 @@ def test_options_are_checked_as_the_command_checks_them(tmp_path):
         run.save(tmp_path / "a_file", plot=False)
     with pytest.raises(softpinch.InputError):
         softpinch.view(tmp_path / "no_such_run")
+
+
+def test_the_trajectory_is_built_once_and_read_only():
+    run = softpinch.simulate("paper", t_end=0.2)
+    first = run.trajectory
+    assert run.trajectory is first  # not rebuilt on every access
+    assert not first["dx1"].flags.writeable
+    with pytest.raises(ValueError):
+        first["dx1"][0] = 1.0
+    assert first["dx1"][-1] == run.summary["final"]["dx"][0]

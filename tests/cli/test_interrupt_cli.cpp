@@ -193,6 +193,16 @@ TEST(Interrupt, DuringTheSimulation) {
                      "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs);
 }
 
+// The family track, simulating and following the envelope (each prints a row's progress).
+TEST(Interrupt, DuringAFamilyTrack) {
+  const std::vector<std::string> outputs = {"family_track.csv", "track.json", "family_track.png"};
+  expect_interrupted("interrupt_track", {"track", "paper", "--set", "c_phi=0", "--t-end", "1e5", "--no-plot"},
+                     "softpinch: track paper t = ", SIGINT, outputs);
+  expect_interrupted("interrupt_track_envelope",
+                     {"track", "paper", "--set", "c_phi=0", "--t-end", "1e7", "--envelope", "--no-plot"},
+                     "softpinch: track paper t = ", SIGTERM, outputs);
+}
+
 // And in an equilibrium's simulation, which writes nothing of its own.
 TEST(Interrupt, DuringAnEquilibriumSimulation) {
   expect_interrupted("interrupt_equilibrium", {"equilibrium", "paper", "--from-simulation", "20000"},

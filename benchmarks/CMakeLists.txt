@@ -35,6 +35,9 @@ target_link_libraries(bench_study PRIVATE softpinch::studies)
 softpinch_add_benchmark(bench_sensitivity bench_sensitivity.cpp)
 target_link_libraries(bench_sensitivity PRIVATE softpinch::studies)
 
+softpinch_add_benchmark(bench_spin_fate bench_spin_fate.cpp)
+target_link_libraries(bench_spin_fate PRIVATE softpinch::analysis)
+
 # How far a change moves the simulated trajectories against the integrators' own error
 # (trajectory_agreement.cpp, reports/performance.md). A benchmark program: run it by hand.
 add_executable(trajectory_agreement trajectory_agreement.cpp)

@@ -309,6 +309,12 @@ points as dicts (special_points.csv's rows); save(dir): the files of `softpinch 
           "points",
           [](const Branch& b) { return csv_columns(app::branch_csv(b.request, b.result), kBranchIntegers); },
           "branch.csv's columns, as arrays.")
+      .def(
+          "to_pandas",
+          [](const Branch& b) {
+            return data_frame(csv_columns(app::branch_csv(b.request, b.result), kBranchIntegers));
+          },
+          "branch.csv as a pandas DataFrame, one row per branch point (pandas must be installed).")
       .def_property_readonly(
           "special_points",
           [](const Branch& b) { return csv_rows(app::special_points_csv(b.request, b.result), kBranchIntegers); },

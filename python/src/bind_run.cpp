@@ -155,6 +155,9 @@ save(dir): the files of `softpinch simulate --out dir`.)")
           "summary", [](const Run& r) { return file_json(r.recorded.summary); }, "summary.json of the run, as a dict.")
       .def_property_readonly("trajectory", &trajectory,
                              "trajectory.csv's columns, in order, as 1-D float64 arrays (unrounded).")
+      .def(
+          "to_pandas", [](const Run& r) { return data_frame(trajectory(r)); },
+          "The trajectory as a pandas DataFrame, one column per trajectory.csv column (pandas must be installed).")
       .def_property_readonly(
           "scenario", [](const Run& r) { return r.scenario.name; }, "The scenario's name.")
       .def("save", &save, py::arg("dir"), py::arg("plot") = true, py::arg("view") = false,

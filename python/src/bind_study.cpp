@@ -77,7 +77,7 @@ to_pandas(): the same as a pandas DataFrame; summary: study.json; replay(i): sam
       .def_property_readonly("name", [](const Study& s) { return s.design.name; }, "The study's name.")
       .def_property_readonly("samples", &samples, "samples.csv's columns, as arrays.")
       .def(
-          "to_pandas", [](const Study& s) { return py::module_::import("pandas").attr("DataFrame")(samples(s)); },
+          "to_pandas", [](const Study& s) { return data_frame(samples(s)); },
           "samples.csv as a pandas DataFrame (pandas must be installed).")
       .def_property_readonly(
           "summary", [](const Study& s) { return to_python(nlohmann::json::parse(read_text(s.dir / "study.json"))); },

@@ -176,4 +176,8 @@ std::string name_or_path(const py::object& value, const char* arg) {
                           ": allowed is a name or a path (str or os.PathLike)");
 }
 
+py::object data_frame(const py::dict& columns) {
+  return py::module_::import("pandas").attr("DataFrame")(columns, py::arg("copy") = true);
+}
+
 }  // namespace softpinch::python

@@ -51,6 +51,9 @@ py::list csv_rows(std::string_view text, const std::set<std::string>& integer = 
 // list of "NAME=VALUE" strings, as --set assignments in order. Throws io::ScenarioError.
 std::vector<std::string> set_assignments(const py::object& set);
 
+// pandas.DataFrame(COLUMNS) (a dict of equal-length arrays); raises ImportError without pandas.
+py::object data_frame(const py::dict& columns);
+
 // A scenario's or study's name, or a path to its file: a str or an os.PathLike; anything else
 // raises InputError naming ARG.
 std::string name_or_path(const py::object& value, const char* arg);

@@ -82,6 +82,9 @@ def test_the_branch_equals_the_commands(tmp_path):
     for name in ("branch.csv", "special_points.csv", "branch_eigenvalues.csv"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert b.special_points == []  # no fold or Hopf point on this stretch
+    df = b.to_pandas()
+    assert list(df.columns) == list(pts) and (df["k"].to_numpy() == pts["k"]).all()
+    assert df["index"].dtype == np.int64
     with pytest.raises(softpinch.InputError, match="param"):
         softpinch.continuation(param="no_such", start=1.0, stop=2.0)
 

@@ -87,3 +87,14 @@ def test_the_trajectory_is_built_once_and_read_only():
     with pytest.raises(ValueError):
         first["dx1"][0] = 1.0
     assert first["dx1"][-1] == run.summary["final"]["dx"][0]
+
+
+def test_the_trajectory_as_a_data_frame():
+    pd = pytest.importorskip("pandas")
+    run = softpinch.simulate("paper", t_end=0.2)
+    df = run.to_pandas()
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == list(run.trajectory) and len(df) == len(run.trajectory["t"])
+    assert (df["dx1"].to_numpy() == run.trajectory["dx1"]).all()
+    df.loc[0, "dx1"] = -1.0  # a copy: the run's own arrays stay as they were
+    assert run.trajectory["dx1"][0] != -1.0

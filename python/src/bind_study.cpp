@@ -79,6 +79,16 @@ to_pandas(): the same as a pandas DataFrame; summary: study.json; replay(i): sam
       .def(
           "to_pandas", [](const Study& s) { return data_frame(samples(s)); },
           "samples.csv as a pandas DataFrame (pandas must be installed).")
+      .def(
+          "sensitivity",
+          [](const Study& s) {
+            if (!s.design.sensitivity.active())
+              throw io::ScenarioError("study " + s.design.name + " has no [sensitivity] table: no indices to give");
+            return data_frame(csv_columns(read_text(s.dir / "sensitivity.csv"), {"n_used"}));
+          },
+          R"(The sensitivity indices as a DataFrame, one row per output and input (sensitivity.csv):
+Sobol' S1 and ST with their bootstrap intervals (S1_low, S1_high, ...), or Morris mu, mu_star
+(with its interval) and sigma; n_used the rows each estimate used. Needs pandas.)")
       .def_property_readonly(
           "summary", [](const Study& s) { return to_python(nlohmann::json::parse(read_text(s.dir / "study.json"))); },
           "study.json, as a dict.")

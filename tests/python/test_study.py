@@ -1,6 +1,8 @@
 """softpinch.study against `softpinch study`: the same rows, for any number of threads; the
 folder rules (resume, another design refused, fresh); the replay of one sample."""
 
+import csv
+
 import numpy as np
 import pytest
 
@@ -59,3 +61,48 @@ def test_threads_beyond_the_commands_bound_are_refused_before_any_work(small_stu
     with pytest.raises(softpinch.InputError, match="4096"):
         softpinch.study(str(small_study), threads=10**6, out=out, plot=False)
     assert not out.exists()
+
+
+SENSITIVITY_STUDY = """\
+scenario = "paper"
+[set]
+t_end = 0.3
+spin_rate0 = 5.0
+[sensitivity]
+method = "sobol"
+samples = 4
+seed = 3
+outputs = ["held", "spin_rms_final"]
+bootstrap = 50
+[[sensitivity.input]]
+name = "f_d"
+low = 0.8
+high = 1.2
+[[sensitivity.input]]
+name = "c_phi"
+low = 1e-4
+high = 1e-3
+"""
+
+
+def test_sensitivity_indices_as_a_data_frame(tmp_path):
+    pytest.importorskip("pandas")
+    study_file = tmp_path / "sens.toml"
+    study_file.write_text(SENSITIVITY_STUDY)
+    st = softpinch.study(study_file, out=tmp_path / "sens", plot=False)
+    df = st.sensitivity()
+    with open(tmp_path / "sens" / "sensitivity.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(df) == len(rows) == 4  # 2 outputs x 2 inputs
+    assert list(df["output"]) == [r["output"] for r in rows]
+    assert list(df["input"]) == [r["input"] for r in rows]
+    assert df["n_used"].dtype == np.int64
+    for column in ("S1", "S1_low", "ST", "ST_high"):
+        want = np.array([float(r[column]) if r[column] else np.nan for r in rows])
+        np.testing.assert_array_equal(df[column].to_numpy(), want, err_msg=column)  # NaN where the file is empty
+    assert np.isfinite(df["S1"]).any()
+    grid = tmp_path / "grid.toml"
+    grid.write_text('scenario = "paper"\n[set]\nt_end = 0.1\n[[axis]]\nname = "c_phi"\nvalues = [0.0]\n')
+    plain = softpinch.study(grid, out=tmp_path / "plain", plot=False)
+    with pytest.raises(softpinch.InputError, match="no \\[sensitivity\\]"):
+        plain.sensitivity()

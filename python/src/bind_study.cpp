@@ -39,12 +39,14 @@ std::string read_text(const fs::path& file) {
 }
 
 Study study(const py::object& study_arg, const py::object& set, std::optional<int> threads, std::optional<fs::path> out,
-            bool fresh, bool plot, bool progress) {
+            bool fresh, bool plot, bool progress, std::optional<double> max_samples, std::optional<double> max_steps) {
   app::StudyRequest req;
   req.study = name_or_path(study_arg, "study");
   req.sets = set_assignments(set);
   if (threads) req.threads = std::to_string(*threads);  // checked by the app: 1 to 4096
   if (out) req.out = out->string();
+  if (max_samples) req.max_samples = number_text(*max_samples);  // checked by the app, as --max-samples
+  if (max_steps) req.max_steps = number_text(*max_steps);
   req.fresh = fresh;
   req.plot = plot;
   req.quiet = !progress;
@@ -101,11 +103,13 @@ Sobol' S1 and ST with their bootstrap intervals (S1_low, S1_high, ...), or Morri
           "Sample I run again as a simulation of its scenario (as `softpinch study --sample I`): a Run.");
   m.def("study", &study, py::arg("study"), py::arg("set") = py::none(), py::arg("threads") = py::none(),
         py::arg("out") = py::none(), py::arg("fresh") = false, py::arg("plot") = true, py::arg("progress") = false,
+        py::arg("max_samples") = py::none(), py::arg("max_steps") = py::none(),
         R"(Runs a study (`softpinch study`): a shipped name or a .toml path, into OUT (default out/STUDY).
 
 As the command line: a folder of the same design is resumed, one of another design refused
 (fresh=True starts over); Ctrl-C raises KeyboardInterrupt and keeps the finished samples.
-threads: None for every core; results are the same for any number. plot: draw the maps.)");
+threads: None for every core; results are the same for any number. plot: draw the maps.
+max_samples, max_steps: the cost limits (as --max-samples, --max-steps), checked before any work.)");
 }
 
 }  // namespace softpinch::python

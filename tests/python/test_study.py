@@ -106,3 +106,13 @@ def test_sensitivity_indices_as_a_data_frame(tmp_path):
     plain = softpinch.study(grid, out=tmp_path / "plain", plot=False)
     with pytest.raises(softpinch.InputError, match="no \\[sensitivity\\]"):
         plain.sensitivity()
+
+
+def test_the_cost_limits_are_keywords_checked_before_any_work(tmp_path, small_study):
+    out = tmp_path / "limited"
+    with pytest.raises(softpinch.InputError, match="more than the limit of 3"):
+        softpinch.study(small_study, out=out, plot=False, max_samples=3)
+    with pytest.raises(softpinch.InputError, match="integration steps"):
+        softpinch.study(small_study, out=out, plot=False, max_steps=10)
+    assert not out.exists()
+    assert softpinch.study(small_study, out=out, plot=False, max_samples=4).samples["sample"].size == 4

@@ -268,6 +268,35 @@ TEST(Outputs, ARunWithoutAPictureRetiresTheOldOne) {
   EXPECT_TRUE(fs::exists(dir / "transients.gp"));
 }
 
+// A symbolic link planted at the folder's lock or at an output's name never lets simulate
+// write outside the folder: the link's target stays as it was; a link at the lock is refused
+// in one line naming it, and one at an output's own name is replaced by the new file, not
+// written through. (An output's .partial is still opened through a link: the full-disk tests
+// plant one to /dev/full.)
+TEST(Outputs, ALinkPlantedInTheFolderIsNeverWrittenThrough) {
+  std::vector<std::string> names = {".softpinch.lock"};
+  names.insert(names.end(), kSimulateOutputs.begin(), kSimulateOutputs.end());
+  for (const auto& name : names) {
+    const fs::path dir = fresh_path("linked");
+    fs::create_directories(dir);
+    const fs::path precious = dir.parent_path() / "precious.txt";
+    std::ofstream(precious) << "precious\n";
+    fs::create_symlink(precious, dir / name);
+    const CommandResult r = run("simulate paper --t-end 0.1 --quiet --out " + dir.string());
+    EXPECT_EQ(read_file(precious), "precious\n") << name << ": " << r.out;
+    if (name == ".softpinch.lock") {
+      EXPECT_EQ(r.exit_code, 2) << name << ": " << r.out;
+      EXPECT_EQ(r.out, "softpinch: error: " + (dir / name).string() +
+                           " is a symbolic link: refused; softpinch writes only files of its own folder, never "
+                           "through a link (remove the link)\n")
+          << name;
+    } else {
+      EXPECT_EQ(r.exit_code, 0) << name << ": " << r.out;
+      EXPECT_FALSE(fs::is_symlink(dir / name)) << name;
+    }
+  }
+}
+
 // gnuplot scripts quote their paths: a folder named it's works.
 TEST(Outputs, AFolderWithAQuoteInItsName) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";

@@ -82,6 +82,22 @@ TEST(StudyFolder, AHandEditedDesignIsRefusedOnResumePlotOnlyAndSample) {
   EXPECT_EQ(run(study(f, dir, "--fresh --no-plot")).exit_code, 0);  // --fresh starts over
 }
 
+// samples.csv as a link to another study's journal: resume refuses it and writes nothing
+// into the other file.
+TEST(StudyFolder, AJournalThatIsALinkIsRefused) {
+  const fs::path f = write_study("linked_journal", kGrid);
+  const fs::path other = fresh_path("other_study"), dir = fresh_path("linked_journal");
+  ASSERT_EQ(run(study(f, other, "--no-plot")).exit_code, 0);
+  ASSERT_EQ(run(study(f, dir, "--no-plot")).exit_code, 0);
+  const std::string before = read_file(other / "samples.csv");
+  fs::remove(dir / "samples.csv");
+  fs::create_symlink(fs::absolute(other / "samples.csv"), dir / "samples.csv");
+  const CommandResult r = run(study(f, dir, "--no-plot"));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("samples.csv is a symbolic link: refused"), std::string::npos) << r.out;
+  EXPECT_EQ(read_file(other / "samples.csv"), before);
+}
+
 TEST(StudyFolder, ARowOfOtherInputsIsRefusedOnResumeAndPlotOnly) {
   const fs::path f = write_study("rows", kGrid);
   const fs::path dir = fresh_path("rows");

@@ -17,6 +17,8 @@ namespace {
 constexpr std::size_t kBufferBytes = 1 << 16;
 
 [[noreturn]] void fail(const std::string& what, const fs::path& file, int error) {
+  // O_NOFOLLOW met a link: nothing outside the folder is written through it.
+  if (error == ELOOP) throw OutputError(symlink_refusal(file.string()));
   throw OutputError("cannot " + what + " " + file.string() + ": " + std::strerror(error));
 }
 
@@ -66,6 +68,11 @@ void rename_checked(const fs::path& from, const fs::path& to) {
 }
 
 }  // namespace
+
+std::string symlink_refusal(const std::string& shown_path) {
+  return shown_path + " is a symbolic link: refused; softpinch writes only files of its own folder, never through a "
+                      "link (remove the link)";
+}
 
 // ---- AtomicFile ----------------------------------------------------------------------
 
@@ -172,7 +179,7 @@ void write_file_atomically(const fs::path& path, std::string_view text) {
 AppendFile::AppendFile(fs::path path, std::string_view header) : path_(std::move(path)) {
   refuse_directory(path_);
   for (;;) {
-    fd_ = ::open(path_.c_str(), O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC, 0666);
+    fd_ = ::open(path_.c_str(), O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
     if (fd_ >= 0) break;
     if (errno == EINTR) continue;
     fail("open", path_, errno);

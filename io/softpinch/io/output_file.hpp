@@ -90,6 +90,13 @@ class OutputSet {
 // PATH written in one piece (AtomicFile, committed at once).
 void write_file_atomically(const std::filesystem::path& path, std::string_view text);
 
+// The one-line refusal of a file name that is a symbolic link. The folder's lock and the
+// journals (AppendFile) are opened with O_NOFOLLOW, so a link planted at their names never
+// lets softpinch write outside the folder; an output replaces a link at its own name (the
+// rename), and its .partial is still opened through one (the full-disk tests plant a link to
+// /dev/full there).
+std::string symlink_refusal(const std::string& shown_path);
+
 class AppendFile {
  public:
   // Opens PATH for appending, creating it with HEADER (a line, no newline) when it does

@@ -23,6 +23,7 @@ namespace {
 std::string path_text(const fs::path& p) { return shown(p.string(), 120); }
 
 [[noreturn]] void fail(const std::string& what, const fs::path& p, int error) {
+  if (error == ELOOP) throw OutputError(symlink_refusal(path_text(p)));  // O_NOFOLLOW met a link
   throw OutputError("cannot " + what + " " + path_text(p) + ": " + std::strerror(error));
 }
 
@@ -81,9 +82,10 @@ std::map<std::string, Claim>& claims() {
 // removed file would guard nothing.
 int take_lock(const fs::path& dir, const fs::path& lock) {
   for (;;) {
-    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
     if (fd < 0) {
       if (errno == EINTR) continue;
+      if (errno == ELOOP) fail("create", lock, errno);
       fail("write into", dir, errno);
     }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -178,7 +180,8 @@ std::optional<std::string> output_folder_refusal(const fs::path& dir) {
     return "cannot write into " + path_text(existing) + ": " + std::strerror(errno);
   if (existing != dir) return std::nullopt;
   const fs::path lock = dir / kFolderLockName;
-  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0 && errno == ELOOP) return symlink_refusal(path_text(lock));
   if (fd < 0) return std::nullopt;
   std::optional<std::string> refusal;
   {

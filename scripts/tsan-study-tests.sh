@@ -13,8 +13,8 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWI
   -DSOFTPINCH_BUILD_BENCHMARKS=OFF -DSOFTPINCH_BUILD_VIEWER=OFF -DSOFTPINCH_WITH_MPI=OFF \
   -DSOFTPINCH_WITH_PYTHON=OFF \
   -DSOFTPINCH_TSAN_LOOP=ON -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer"
-cmake --build "$build" -j2 --target test_study test_study_maps test_ipopt_threads
+cmake --build "$build" -j2 --target test_study_run test_study_maps test_ipopt_threads
 export TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1"
-"$build/tests/studies/test_study" --gtest_filter='StudyRun.*'
+"$build/tests/studies/test_study_run" --gtest_filter='StudyRun.*'
 "$build/tests/app/test_study_maps"
 "$build/tests/analysis/test_ipopt_threads"

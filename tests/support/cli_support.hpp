@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -31,13 +32,14 @@ inline nlohmann::json read_json(const std::filesystem::path& p) {
   return nlohmann::json::parse(in);
 }
 
-// The data rows of a CSV file (its lines less the header; 0 for none or no file).
+// The whole data rows of a CSV file (its lines that end in a newline, less the header; 0 for
+// none or no file). A last line cut short by a killed writer is not a row: a resumed study
+// truncates it away.
 inline long data_rows(const std::filesystem::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  long n = -1;
-  while (std::getline(in, line)) ++n;
-  return std::max(n, 0L);
+  std::ifstream in(csv, std::ios::binary);
+  const long newlines = static_cast<long>(
+      std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+  return std::max(newlines - 1, 0L);
 }
 
 // Sends SIGNAL to the running command PID once CSV holds a data row (or after 10 s), and

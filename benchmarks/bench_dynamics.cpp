@@ -1,9 +1,11 @@
-// The hot path: one right-hand side (forward dynamics with the rolling multipliers), one
-// Dormand–Prince step (5 and 8), a whole 6 s run of the paper's scenario at rtol 1e-8, and
-// 10 s runs of the shipped settings with each method (steps, right-hand sides and the
-// final state's error against a dop853 run at rtol 1e-13 as counters).
+// The hot path: one right-hand side (forward dynamics with the rolling multipliers), the
+// exact state Jacobian, one step of each adaptive method (Dormand–Prince 5 and 8, RODAS4),
+// a whole 6 s run of the paper's scenario at rtol 1e-8, 10 s runs of the shipped settings
+// with each method, and 10 s runs over the decades of the spin viscosity (steps,
+// right-hand sides and the final state's error against a tight reference as counters).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <string>
 
 #include "paper_fixture.hpp"
@@ -31,14 +33,24 @@ void BM_RightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_RightHandSide);
 
-// MuJoCo-style: restore a saved state, then time a batch of accepted steps of STEPPER.
-template <template <int, class, class> class Stepper>
-void accepted_steps(benchmark::State& state) {
+// The exact state Jacobian the stiff method takes at each step (one dual pass per column).
+void BM_StateJacobian(benchmark::State& state) {
   const bench::PaperFixture& f = bench::paper_fixture();
-  Workspace<double> ws;
-  StepControl ctl;
+  Workspace<Dual<double>> ws;
+  StateMatrix J;
+  StateVector<double> y = moving_state();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);
+    closed_loop_state_jacobian(f.model, y, ws, J);
+    benchmark::DoNotOptimize(J);
+  }
+}
+BENCHMARK(BM_StateJacobian);
+
+// MuJoCo-style: restore a saved state, then time a batch of accepted steps of STEPPER.
+template <class Stepper>
+void accepted_steps(benchmark::State& state, Stepper& stepper) {
   constexpr int kBatch = 100;
-  Stepper<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, ctl);
   for (auto _ : state) {
     state.PauseTiming();
     stepper.reset(0.3, moving_state());
@@ -51,11 +63,29 @@ void accepted_steps(benchmark::State& state) {
                                               benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_Dopri5Step(benchmark::State& state) { accepted_steps<DormandPrince5>(state); }
+template <template <int, class, class> class Stepper>
+void explicit_steps(benchmark::State& state) {
+  const bench::PaperFixture& f = bench::paper_fixture();
+  Workspace<double> ws;
+  Stepper<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&f.model, &ws}, {}, StepControl{});
+  accepted_steps(state, stepper);
+}
+
+void BM_Dopri5Step(benchmark::State& state) { explicit_steps<DormandPrince5>(state); }
 BENCHMARK(BM_Dopri5Step);
 
-void BM_Dop853Step(benchmark::State& state) { accepted_steps<DormandPrince853>(state); }
+void BM_Dop853Step(benchmark::State& state) { explicit_steps<DormandPrince853>(state); }
 BENCHMARK(BM_Dop853Step);
+
+void BM_Rodas4Step(benchmark::State& state) {
+  const bench::PaperFixture& f = bench::paper_fixture();
+  Workspace<double> ws;
+  Workspace<Dual<double>> dual_ws;
+  Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(
+      ClosedLoopOde{&f.model, &ws}, ClosedLoopJacobian{&f.model, &dual_ws}, {}, StepControl{});
+  accepted_steps(state, stepper);
+}
+BENCHMARK(BM_Rodas4Step);
 
 void BM_PaperSimulation6s(benchmark::State& state) {
   const bench::PaperFixture& f = bench::paper_fixture();
@@ -90,16 +120,18 @@ TenSecondCase ten_second_case(int i) {
   return c;
 }
 
-void ten_seconds(benchmark::State& state, int case_index, Method method, int rtol_exponent) {
-  const TenSecondCase c = ten_second_case(case_index);
+// The reference is dop853 at rtol 1e-13 (h_max 1 ms); where the spin viscosity makes that
+// cost some 1e9 steps (c_φ > 1), rodas4 at rtol 1e-12 with the same h_max.
+void ten_seconds(benchmark::State& state, const TenSecondCase& c, Method method, int rtol_exponent) {
   const Pose pose = build_initial_pose(c.p, c.spec);
   const Model model(c.p, pose.X.q);
   const StateVector<double> y0 = make_state(pose.X, Vec5<double>(Vec5<double>::Zero()));
   SimulationOptions ref;
   ref.t_end = 10.0;
   ref.dt_out = 0;
-  ref.method = Method::dop853;
-  ref.control.rtol = 1e-13;
+  const bool stiff = c.p.c_phi > 1;
+  ref.method = stiff ? Method::rodas4 : Method::dop853;
+  ref.control.rtol = stiff ? 1e-12 : 1e-13;
   ref.control.atol = 1e-15;
   ref.control.h_max = 1e-3;
   const StateVector<double> y_ref = simulate(model, y0, ref).final_state;
@@ -127,7 +159,8 @@ void ten_seconds(benchmark::State& state, int case_index, Method method, int rto
 
 // Arguments: case, method (0 dopri5, 1 dop853); rtol 1e-8, the scenarios' default.
 void BM_TenSeconds(benchmark::State& state) {
-  ten_seconds(state, static_cast<int>(state.range(0)), state.range(1) == 0 ? Method::dopri5 : Method::dop853, 8);
+  ten_seconds(state, ten_second_case(static_cast<int>(state.range(0))),
+              state.range(1) == 0 ? Method::dopri5 : Method::dop853, 8);
 }
 BENCHMARK(BM_TenSeconds)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
 
@@ -135,8 +168,24 @@ BENCHMARK(BM_TenSeconds)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::k
 // dopri5's at rtol 1e-8 for the same accuracy: at one rtol the two methods' errors differ
 // by orders of magnitude (the error counter of each).
 void BM_TenSecondsDop853AtRtol(benchmark::State& state) {
-  ten_seconds(state, static_cast<int>(state.range(0)), Method::dop853, static_cast<int>(state.range(1)));
+  ten_seconds(state, ten_second_case(static_cast<int>(state.range(0))), Method::dop853,
+              static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_TenSecondsDop853AtRtol)->ArgsProduct({{0, 2}, {6, 7}})->Unit(benchmark::kMillisecond);
+
+// The paper's 10 s run over the decades of the spin viscosity (arguments: log10 c_φ [N m s],
+// method 0 dopri5, 1 rodas4; rtol 1e-8). dopri5 is stability-limited from c_φ ≈ 1e-1 on, and
+// left out above 10 (c_φ = 1e3 would take minutes per run).
+void BM_SpinViscosityDecades(benchmark::State& state) {
+  TenSecondCase c = ten_second_case(0);
+  c.p.c_phi = std::pow(10.0, static_cast<double>(state.range(0)));
+  c.name = "paper";
+  ten_seconds(state, c, state.range(1) == 0 ? Method::dopri5 : Method::rodas4, 8);
+  state.counters["c_phi"] = c.p.c_phi;
+}
+BENCHMARK(BM_SpinViscosityDecades)
+    ->Args({-3, 0})->Args({-2, 0})->Args({-1, 0})->Args({0, 0})->Args({1, 0})
+    ->Args({-3, 1})->Args({-2, 1})->Args({-1, 1})->Args({0, 1})->Args({1, 1})->Args({3, 1})->Args({5, 1})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

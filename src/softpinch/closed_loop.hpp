@@ -10,6 +10,7 @@
 // The orientation is the unit quaternion quat/|quat|, so R stays exactly on SO(3).
 #pragma once
 
+#include "softpinch/dual.hpp"
 #include "softpinch/dynamics.hpp"
 #include "softpinch/energy.hpp"
 #include "softpinch/rotation.hpp"
@@ -72,6 +73,21 @@ struct ClosedLoopOde {
   Workspace<double>* ws;
   void operator()(double, const StateVector<double>& y, StateVector<double>& ydot) const {
     closed_loop_rhs(*model, y, *ws, ydot);
+  }
+};
+
+// ∂f/∂y of closed_loop_rhs at y, exact: one Dual<double> pass per state component, through
+// the caller's dual workspace. The last column (∫D dt) is zero, as nothing depends on it.
+using StateMatrix = Eigen::Matrix<double, kNy, kNy>;
+void closed_loop_state_jacobian(const Model& m, const StateVector<double>& y, Workspace<Dual<double>>& ws,
+                                StateMatrix& J);
+
+// The Jacobian in the form the Rosenbrock stepper takes (rodas4.hpp).
+struct ClosedLoopJacobian {
+  const Model* model;
+  Workspace<Dual<double>>* ws;
+  void operator()(double, const StateVector<double>& y, StateMatrix& J) const {
+    closed_loop_state_jacobian(*model, y, *ws, J);
   }
 };
 

@@ -1,4 +1,4 @@
-// Explicit Runge–Kutta steppers on fixed-size states, each with a continuous extension
+// Runge–Kutta steppers on fixed-size states, each with a continuous extension
 // (dense output) for sampling and event location, on one base (runge_kutta_stepper.hpp:
 // the state, the counters and the embedded pairs' step loop):
 //  - DormandPrince5 (dopri5.hpp): Dormand–Prince 5(4), FSAL, PI step-size control, Hairer's
@@ -7,8 +7,12 @@
 //    third-order error estimates combined, and the seventh-order continuous extension
 //    (three extra stages, evaluated at the first interpolation after a step) (HNW I, §II.10);
 //  - RungeKutta4 (rk4.hpp): the classical method with a fixed step and cubic Hermite dense
-//    output.
-// Each is constructed from the right-hand side RHS(t, y, dy) and PROJECT(y), which maps
+//    output;
+//  - Rodas4 (rodas4.hpp): the L-stable Rosenbrock method 4(3) of Hairer and Wanner, linearly
+//    implicit with the exact Jacobian, and its third-order dense output (HNW II, §IV.7), for
+//    stiff systems.
+// Each is constructed from the right-hand side RHS(t, y, dy) (Rodas4 also from the Jacobian
+// JACOBIAN(t, y, J)) and PROJECT(y), which maps
 // the state back onto its manifold after each accepted step (the quaternion onto the unit
 // sphere), and offers reset(t0, y0), step(t_limit), interpolate(t), t(), y(), t_prev(),
 // y_prev() and the counters accepted(), rejected(), evaluations().
@@ -17,3 +21,4 @@
 #include "softpinch/dop853.hpp"
 #include "softpinch/dopri5.hpp"
 #include "softpinch/rk4.hpp"
+#include "softpinch/rodas4.hpp"

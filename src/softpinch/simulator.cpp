@@ -23,7 +23,7 @@ constexpr Named<Status> kStatusNames[] = {
 std::string_view status_name(Status s) { return name_in(kStatusNames, s); }
 
 constexpr Named<Method> kMethodNames[] = {
-    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}};
+    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}, {Method::rodas4, "rodas4"}};
 
 std::string_view method_name(Method m) { return name_in(kMethodNames, m); }
 
@@ -382,8 +382,8 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   } else {
     require(opt.control.rtol >= 0 && opt.control.atol > 0 && std::isfinite(opt.control.rtol) &&
                 std::isfinite(opt.control.atol),
-            "rtol must be >= 0 and atol > 0 (dopri5, dop853)");
-    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5, dop853)");
+            "rtol must be >= 0 and atol > 0 (dopri5, dop853, rodas4)");
+    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5, dop853, rodas4)");
   }
   Workspace<double> ws;
   const ClosedLoopOde rhs{&m, &ws};
@@ -393,6 +393,11 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   }
   if (opt.method == Method::dop853) {
     DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);
+    return run(m, y0, opt, sink, stepper, ws);
+  }
+  if (opt.method == Method::rodas4) {
+    Workspace<Dual<double>> dual_ws;
+    Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(rhs, {&m, &dual_ws}, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
   DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);

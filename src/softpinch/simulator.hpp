@@ -23,7 +23,7 @@ std::string_view status_name(Status s);
 // describe the numerics, not the grasp.
 enum class Check {
   none,                 // no check failed (held, or a grasp failure of §4)
-  step_size_underflow,  // Dormand–Prince (5 or 8) could not meet its tolerance with a step ≥ h_min
+  step_size_underflow,  // an adaptive method could not meet its tolerance with a step ≥ h_min
   non_finite_state,     // a NaN or infinity in the state or in its energy or |A v|
   energy_identity,      // |E(t) − E(0) + ∫D dt| > energy tolerance
   energy_increase,      // E(t) − min_{s≤t} E(s) > energy tolerance
@@ -31,15 +31,17 @@ enum class Check {
 };
 std::string_view check_name(Check c);
 
-// dopri5: Dormand–Prince 5(4); dop853: Dormand–Prince 8(5,3); rk4: classical RK4, fixed step.
-enum class Method { dopri5, rk4, dop853 };
+// dopri5: Dormand–Prince 5(4); dop853: Dormand–Prince 8(5,3); rk4: classical RK4, fixed step;
+// rodas4: the L-stable Rosenbrock method 4(3) with the exact Jacobian, for stiff runs (a
+// large spin viscosity): docs/model-notes.md, "Integrators".
+enum class Method { dopri5, rk4, dop853, rodas4 };
 std::string_view method_name(Method m);
 
 struct SimulationOptions {
   double t_end = 6.0;       // [s]
   double dt_out = 0.002;    // sample spacing for the sink; 0 for no samples [s]
   Method method = Method::dopri5;
-  StepControl control;      // dopri5 and dop853
+  StepControl control;      // the adaptive methods: dopri5, dop853, rodas4
   double dt_fixed = 1e-4;   // rk4 step [s]
   double event_time_tol = 1e-12;  // events are located to this many seconds
   // Tolerances of the run's own checks; 0 picks the default of check_tolerances (below),
@@ -84,7 +86,7 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
 // "A run's own checks"). The energy tolerance at time t is
 //   S · min(1e-2, max(1e-11, 100 a (1 + t / 1 s)))
 // with S the sum of the magnitudes of the terms of E at y0 and a the integrator's relative
-// accuracy: rtol + atol/(l1 + l2) for dopri5 and dop853, 1e-3 (ω h)⁴ for rk4 (ω the fastest contact
+// accuracy: rtol + atol/(l1 + l2) for the adaptive methods, 1e-3 (ω h)⁴ for rk4 (ω the fastest contact
 // rate, √(2 k_i Δx_i / m) over the tips and the object; h = dt). The constraint tolerance
 // is 1e-10: |A v|_i ≤ 1e-10 Σ_j |A_ij v_j|. Options that are not 0 replace a default (and
 // an energy_tolerance given is the same at every t).

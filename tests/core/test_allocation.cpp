@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <atomic>
 #include <new>
+#include <type_traits>
 
 #include <gtest/gtest.h>
 
@@ -127,13 +128,23 @@ TEST(Allocation, ClosedLoopRhsAllocatesNothing) {
   EXPECT_EQ(n, 0);
 }
 
+template <template <int, class, class> class Stepper>
+auto make_stepper(const Model& m, Workspace<double>& ws, Workspace<Dual<double>>& dual_ws) {
+  using S = Stepper<kNy, ClosedLoopOde, NormaliseQuaternion>;
+  if constexpr (std::is_constructible_v<S, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion, StepControl>)
+    return S(ClosedLoopOde{&m, &ws}, ClosedLoopJacobian{&m, &dual_ws}, {}, StepControl{});
+  else
+    return S(ClosedLoopOde{&m, &ws}, {}, StepControl{});
+}
+
 // Ten accepted steps of STEPPER on the closed loop, each with a dense-output sample (for
 // dop853: the extension's stages), under the malloc counter.
 template <template <int, class, class> class Stepper>
 void expect_steps_allocate_nothing() {
   const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
   Workspace<double> ws;
-  Stepper<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(ClosedLoopOde{&sc.model, &ws}, {}, StepControl{});
+  Workspace<Dual<double>> dual_ws;
+  auto stepper = make_stepper<Stepper>(sc.model, ws, dual_ws);
   stepper.reset(0.0, sc.y0);
   ASSERT_TRUE(stepper.step(1.0));  // warm-up
   long n;
@@ -159,6 +170,11 @@ TEST(Allocation, DormandPrinceStepAllocatesNothing) { expect_steps_allocate_noth
 TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
   expect_steps_allocate_nothing<DormandPrince853>();
 }
+
+// The stiff method: the dual-number Jacobian, the LU factorisation and the solves.
+template <int N, class Rhs, class Project>
+using ClosedLoopRodas4 = Rodas4<N, Rhs, ClosedLoopJacobian, Project>;
+TEST(Allocation, Rodas4StepWithItsJacobianAllocatesNothing) { expect_steps_allocate_nothing<ClosedLoopRodas4>(); }
 
 }  // namespace
 }  // namespace softpinch

@@ -16,6 +16,7 @@
 #include "softpinch/integrator.hpp"
 #include "softpinch/observables.hpp"
 #include "softpinch/simulator.hpp"
+#include "method_checks.hpp"
 #include "oscillator.hpp"
 #include "test_support.hpp"
 
@@ -207,52 +208,10 @@ TEST(DormandPrince853, StepSizeUnderflowIsReported) {
 
 // ---- On the closed loop ----------------------------------------------------------------
 
-struct Sampled {
-  SimulationResult result;
-  std::vector<double> t;
-  std::vector<StateVector<double>> y;
-};
-Sampled run(const Model& m, const StateVector<double>& y0, const SimulationOptions& opt) {
-  Sampled s;
-  s.result = simulate(m, y0, opt, [&](double t, const StateVector<double>& y) {
-    s.t.push_back(t);
-    s.y.push_back(y);
-  });
-  return s;
-}
-
-SimulationOptions dop853(double t_end, double dt_out) {
-  SimulationOptions opt;
-  opt.method = Method::dop853;
-  opt.t_end = t_end;
-  opt.dt_out = dt_out;
-  return opt;
-}
-
-// The run's checks at every accepted step (energy identity, rise of E, |A v|) pass far
-// inside their tolerances, as for dopri5 (test_simulator_checks); and the samples, from
-// the continuous extension, satisfy the identity and A v = 0 themselves.
-void expect_healthy_samples(const test::Scenario& sc, const Sampled& s, double t_end) {
-  const SimulationResult& r = s.result;
-  EXPECT_EQ(status_name(r.status), "held") << r.failure_message;
-  EXPECT_EQ(check_name(r.failed_check), "none");
-  EXPECT_EQ(r.t_end, t_end);
-  constexpr double kInside = 1e-2;  // as expect_healthy of test_simulator_checks
-  EXPECT_LT(r.max_energy_identity_error, kInside * r.energy_tolerance);
-  EXPECT_LT(r.max_energy_increase, kInside * r.energy_tolerance);
-  ASSERT_GT(s.t.size(), 100u);
-  Workspace<double> ws;
-  for (size_t k = 0; k < s.t.size(); ++k) {
-    const Observables o = observe(sc.model, s.y[k], ws);
-    const double identity = std::abs(o.energy - r.energy_initial + s.y[k][StateIndex::dissipated] -
-                                     sc.y0[StateIndex::dissipated]);
-    ASSERT_LT(identity, kInside * r.energy_tolerance) << "t = " << s.t[k];
-    // v = N ν makes A v vanish to rounding at any state, interpolated ones included
-    // (|A v| ≤ 3e-14 of its terms, of size ≲ 1 m/s here).
-    constexpr double kResidualTol = 1e-12;  // [m/s]
-    ASSERT_LT(o.constraint_residual, kResidualTol) << "t = " << s.t[k];
-  }
-}
+using test::expect_healthy_samples;
+using test::run;
+using test::Sampled;
+SimulationOptions dop853(double t_end, double dt_out) { return test::run_with(Method::dop853, t_end, dt_out); }
 
 TEST(Dop853Simulation, PaperRunIsHealthy) {
   const test::Scenario sc;
@@ -302,40 +261,10 @@ TEST(Dop853Simulation, RerunsAreBitIdentical) {
   EXPECT_LT(c.rhs_evaluations, a.result.rhs_evaluations) << "the extension's stages only when sampled";
 }
 
-using test::margin_rate;
-using test::margins_at;
-
-// Events with dop853: the same status as dopri5, the event state on the boundary to what
-// the event tolerance allows (as test_simulator's expect_event), and the event time that
-// of dopri5 at a tight tolerance to within the same 1e-9 s as dopri5's own convergence test.
+// Events with dop853 located to within the same 1e-9 s as dopri5's own convergence test.
 void expect_event_as_dopri5(const test::Scenario& sc, Status expected) {
-  SimulationOptions opt = dop853(2.0, 1e-3);
-  const Sampled s = run(sc.model, sc.y0, opt);
-  const SimulationResult& r = s.result;
-  ASSERT_EQ(status_name(r.status), status_name(expected)) << r.failure_message;
-  EXPECT_EQ(check_name(r.failed_check), "none");
-  const Margins mg = margins_at(sc.model, r.final_state);
-  int j = 0;
-  for (int i = 0; i < kNumMargins; ++i)
-    if (mg.value[i] < mg.value[j]) j = i;
-  EXPECT_EQ(status_name(Margins::status_of(j)), status_name(expected));
-  const double rate = margin_rate(sc.model, r.final_state, j);
-  EXPECT_LT(rate, 0);
-  EXPECT_LE(mg.value[j], 0.0);
-  constexpr double kRoundingTol = 1e-16;
-  EXPECT_GE(mg.value[j], -(2 * opt.event_time_tol * std::abs(rate) + kRoundingTol));
-  for (size_t k = 0; k + 1 < s.t.size(); ++k)
-    for (int i = 0; i < kNumMargins; ++i) ASSERT_GT(margins_at(sc.model, s.y[k]).value[i], 0) << "t = " << s.t[k];
-  EXPECT_EQ(s.t.back(), r.t_end);
-  SimulationOptions ref = opt;
-  ref.method = Method::dopri5;
-  ref.dt_out = 0;
-  ref.control.rtol = 1e-10;
-  ref.control.atol = 1e-12;
-  const SimulationResult b = simulate(sc.model, sc.y0, ref);
-  ASSERT_EQ(b.status, expected);
   constexpr double kEventTimeTol = 1e-9;
-  EXPECT_NEAR(r.t_end, b.t_end, kEventTimeTol);
+  test::expect_event_as_dopri5(sc, expected, Method::dop853, kEventTimeTol);
 }
 
 TEST(Dop853Simulation, PastRimIsLocated) {

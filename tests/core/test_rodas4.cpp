@@ -1,0 +1,256 @@
+// RODAS4 (Rodas4 of rodas4.hpp, method rodas4 of simulate): the orders of the steps and of
+// the continuous extension on a nonlinear problem with an exact solution, L-stability on a
+// problem of stiffness 1e8, the Jacobian kept across rejections; on the closed loop: the
+// run's energy identity and rolling constraint at every step, agreement with dopri5 at a
+// large spin viscosity where dopri5 needs a hundred times the steps, events located as
+// with dopri5, bit-identical reruns.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "softpinch/integrator.hpp"
+#include "softpinch/simulator.hpp"
+#include "method_checks.hpp"
+#include "oscillator.hpp"
+#include "test_support.hpp"
+
+namespace softpinch {
+namespace {
+
+using Vec1 = Eigen::Matrix<double, 1, 1>;
+using Mat1 = Eigen::Matrix<double, 1, 1>;
+using test::NoProjection;
+
+// y' = 1 + y², y(0) = 0: y = tan t (nonlinear, so every elementary differential counts).
+struct Riccati {
+  void operator()(double, const Vec1& y, Vec1& dy) const { dy[0] = 1 + y[0] * y[0]; }
+};
+struct RiccatiJacobian {
+  void operator()(double, const Vec1& y, Mat1& J) const { J(0, 0) = 2 * y[0]; }
+};
+using RodasRiccati = Rodas4<1, Riccati, RiccatiJacobian, NoProjection<Vec1>>;
+
+StepControl fixed_step(double h) {
+  StepControl ctl;
+  ctl.rtol = ctl.atol = 1e6;
+  ctl.h_initial = ctl.h_max = h;
+  return ctl;
+}
+
+// Global error at t = 1 of n fixed steps on tan t: fourth order, ×2⁴ per halving.
+// Measured 4.22, 4.12 and 4.07 over n = 40 … 320 (errors 2e-8 … 4e-12); within 0.25 of 4.
+// (At t = 1.4 two error terms cancel near n = 60, so the rates there are not asymptotic.)
+TEST(Rodas4, StepsAreFourthOrder) {
+  constexpr double kT = 1.0;
+  double prev = 0;
+  for (int n : {40, 80, 160, 320}) {
+    RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(kT / n));
+    s.reset(0.0, Vec1(0.0));
+    long steps = 0;
+    while (s.t() < kT) {
+      ASSERT_TRUE(s.step(kT));
+      ++steps;
+    }
+    EXPECT_EQ(steps, n);
+    EXPECT_EQ(s.rejected(), 0);
+    EXPECT_EQ(s.jacobians(), n) << "one Jacobian per step";
+    const double err = std::abs(s.y()[0] - std::tan(kT));
+    if (prev > 0) {
+      EXPECT_NEAR(std::log2(prev / err), 4.0, 0.25) << "n = " << n << ", error " << err;
+    }
+    prev = err;
+  }
+}
+
+// One step of h = 0.2/n from the exact y(t0), t0 = 1.0: the continuous extension's local
+// error at θ is O(h⁴) (order 3), ×2⁴ per halving (measured 4.18 … 4.03 over n = 8 … 64;
+// within 0.2 of 4 from n = 16); the step's end at least O(h⁵) (order 4; on this scalar
+// problem the measured rate is 6.4 to 6.6).
+TEST(Rodas4, DenseOutputIsThirdOrder) {
+  constexpr double t0 = 1.0;
+  for (double theta : {0.3, 0.5, 0.7}) {
+    double prev = 0, prev_end = 0;
+    for (int n : {8, 16, 32, 64}) {
+      const double h = 0.2 / n;
+      RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(h));
+      s.reset(t0, Vec1(std::tan(t0)));
+      ASSERT_TRUE(s.step(1e9));
+      const double t = t0 + theta * h;
+      const double err = std::abs(s.interpolate(t)[0] - std::tan(t));
+      const double err_end = std::abs(s.y()[0] - std::tan(t0 + h));
+      if (n >= 32) {
+        EXPECT_NEAR(std::log2(prev / err), 4.0, 0.2) << "theta " << theta << ", n = " << n << ", error " << err;
+      }
+      if (prev_end > 0 && n <= 32) {  // n = 64: rounding
+        EXPECT_GT(std::log2(prev_end / err_end), 4.7) << "n = " << n << ", error " << err_end;
+      }
+      prev = err;
+      prev_end = err_end;
+    }
+    RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(0.05));
+    s.reset(t0, Vec1(std::tan(t0)));
+    ASSERT_TRUE(s.step(1e9));
+    EXPECT_EQ(s.interpolate(s.t())[0], s.y()[0]);
+    EXPECT_EQ(s.interpolate(s.t_prev())[0], std::tan(t0));
+  }
+}
+
+// Prothero–Robinson, made autonomous: y = (τ, v), τ' = 1, v' = −λ (v − cos τ) − sin τ, with
+// solution v = cos τ and λ = 1e8. An explicit method would need λ T / 3.3 ≈ 3e8 steps on
+// [0, 10]; the L-stable method follows the smooth solution at its accuracy in a few hundred.
+struct ProtheroRobinson {
+  static constexpr double kLambda = 1e8;
+  void operator()(double, const test::Vec2& y, test::Vec2& dy) const {
+    dy[0] = 1;
+    dy[1] = -kLambda * (y[1] - std::cos(y[0])) - std::sin(y[0]);
+  }
+};
+struct ProtheroRobinsonJacobian {
+  void operator()(double, const test::Vec2& y, Eigen::Matrix2d& J) const {
+    J << 0, 0, -ProtheroRobinson::kLambda * std::sin(y[0]) - std::cos(y[0]), -ProtheroRobinson::kLambda;
+  }
+};
+
+// The largest error of the steps' ends and of the extension at three inner points over
+// [0, 10], with steps of at most h_max.
+struct StiffErrors {
+  long steps = 0;
+  double at_steps = 0, dense = 0;
+};
+StiffErrors run_prothero_robinson(double h_max) {
+  StepControl ctl;
+  ctl.rtol = 1e-6;
+  ctl.atol = 1e-8;
+  ctl.h_max = h_max;
+  Rodas4<2, ProtheroRobinson, ProtheroRobinsonJacobian, NoProjection<test::Vec2>> s({}, {}, {}, ctl);
+  s.reset(0.0, test::Vec2(0.0, 1.0));
+  StiffErrors e;
+  while (s.t() < 10.0) {
+    EXPECT_TRUE(s.step(10.0));
+    e.at_steps = std::max(e.at_steps, std::abs(s.y()[1] - std::cos(s.y()[0])));
+    for (double theta : {0.25, 0.5, 0.75}) {
+      const test::Vec2 y = s.interpolate(s.t_prev() + theta * (s.t() - s.t_prev()));
+      e.dense = std::max(e.dense, std::abs(y[1] - std::cos(y[0])));
+    }
+  }
+  e.steps = s.accepted();
+  return e;
+}
+
+// Stiffly accurate: the steps' ends follow the smooth solution (measured 9e-10 with 14 steps
+// of h = 1).
+TEST(Rodas4, LStableOnAStiffProblem) {
+  const StiffErrors e = run_prothero_robinson(1.0);
+  EXPECT_LT(e.steps, 100);
+  constexpr double kTol = 1e-6;  // rtol on |v| ≤ 1
+  EXPECT_LT(e.at_steps, kTol);
+}
+
+// In the stiff limit the continuous extension loses an order (error O(h³), not O(h⁴); HNW II,
+// §IV.7 and VI.4): measured 1.3e-2 with h = 1, 1.3e-5 with h = 0.1, and the rate 3 per
+// halving here. The error estimate does not see it, so h_max is what bounds it; the
+// closed loop's h_max (10 ms) keeps it far below its tolerances.
+TEST(Rodas4, DenseOutputInTheStiffLimitIsSecondOrder) {
+  const StiffErrors a = run_prothero_robinson(0.1), b = run_prothero_robinson(0.05);
+  EXPECT_LT(a.dense, 2e-5);
+  EXPECT_NEAR(std::log2(a.dense / b.dense), 3.0, 0.3) << a.dense << " then " << b.dense;
+  EXPECT_LT(b.at_steps, 1e-9);
+}
+
+// A rejected step keeps the Jacobian (only h changes: one more factorisation, no Jacobian).
+TEST(Rodas4, KeepsTheJacobianAcrossRejections) {
+  StepControl ctl;
+  ctl.rtol = 1e-10;
+  ctl.atol = 1e-12;
+  ctl.h_initial = 0.5;  // far too large: rejected first
+  ctl.h_max = 1.0;
+  RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, ctl);
+  s.reset(0.0, Vec1(0.0));
+  ASSERT_TRUE(s.step(1.4));
+  EXPECT_GT(s.rejected(), 0);
+  EXPECT_EQ(s.jacobians(), 1);
+  EXPECT_EQ(s.decompositions(), s.rejected() + 1);
+  while (s.t() < 1.4) ASSERT_TRUE(s.step(1.4));
+  EXPECT_EQ(s.jacobians(), s.accepted());
+  EXPECT_NEAR(s.y()[0], std::tan(1.4), 1e-7);  // tan 1.4 = 5.8: rtol 1e-10 on a global error
+}
+
+// ---- On the closed loop ----------------------------------------------------------------
+
+using test::expect_healthy_samples;
+using test::run;
+using test::run_with;
+
+TEST(Rodas4Simulation, PaperRunIsHealthy) {
+  const test::Scenario sc;
+  expect_healthy_samples(sc, run(sc.model, sc.y0, run_with(Method::rodas4, 6.0, 0.01)), 6.0);
+}
+
+TEST(Rodas4Simulation, UndampedTenSecondsAreHealthy) {
+  Parameters p;
+  p.c_phi = 0;
+  const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0, 0, 0, 0, 5.0));
+  expect_healthy_samples(sc, run(sc.model, sc.y0, run_with(Method::rodas4, 10.0, 0.01)), 10.0);
+}
+
+// A spin viscosity of 10 N m s makes the spin rate's own time constant I/c_φ tiny: dopri5
+// takes its stability-limited steps, about 250,000 per second (126,571 here); rodas4 the steps the
+// motion needs at rtol 1e-10 (3,753). Both reach the same state.
+TEST(Rodas4Simulation, AStiffSpinViscosityInFewStepsAndTheSameMotion) {
+  Parameters p;
+  p.c_phi = 10;
+  const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  SimulationOptions opt = run_with(Method::rodas4, 0.5, 0);
+  opt.control.rtol = 1e-10;
+  opt.control.atol = 1e-12;
+  const SimulationResult a = simulate(sc.model, sc.y0, opt);
+  opt.method = Method::dopri5;
+  const SimulationResult b = simulate(sc.model, sc.y0, opt);
+  ASSERT_EQ(a.status, Status::held) << a.failure_message;
+  ASSERT_EQ(b.status, Status::held) << b.failure_message;
+  EXPECT_LT(20 * a.steps, b.steps);
+  EXPECT_LT(a.max_energy_identity_error, 1e-2 * a.energy_tolerance);
+  const double scale = b.final_state.cwiseAbs().maxCoeff();
+  constexpr double kAgreeTol = 1e-8;  // relative to the largest component; rtol 1e-10 over 0.5 s
+  EXPECT_LT((a.final_state - b.final_state).cwiseAbs().maxCoeff(), kAgreeTol * scale);
+}
+
+// c_φ = 1e5 (an explicit method would need some 1e10 steps for 10 s) runs in thousands.
+TEST(Rodas4Simulation, AnyLargeSpinViscosityRuns) {
+  Parameters p;
+  p.c_phi = 1e5;
+  const test::Scenario sc(p);
+  const SimulationResult r = simulate(sc.model, sc.y0, run_with(Method::rodas4, 10.0, 0));
+  EXPECT_EQ(status_name(r.status), "held") << r.failure_message;
+  EXPECT_LT(r.steps, 5000);
+  EXPECT_LT(r.max_energy_identity_error, 1e-2 * r.energy_tolerance);
+}
+
+TEST(Rodas4Simulation, RerunsAreBitIdentical) {
+  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  const SimulationOptions opt = run_with(Method::rodas4, 0.5, 0.005);
+  const test::Sampled a = run(sc.model, sc.y0, opt);
+  const test::Sampled b = run(sc.model, sc.y0, opt);
+  ASSERT_EQ(a.result.status, Status::held);
+  EXPECT_EQ(a.result.final_state, b.result.final_state);
+  EXPECT_EQ(a.t, b.t);
+  for (size_t k = 0; k < a.y.size(); ++k) EXPECT_EQ(a.y[k], b.y[k]) << "sample " << k;
+}
+
+// Events located on the third-order extension: at rtol 1e-8 it is accurate to about 1e-8 of
+// the motion over a step, so the event times agree with dopri5's to 1e-8 s.
+constexpr double kEventTimeTol = 1e-8;
+
+TEST(Rodas4Simulation, PastRimIsLocated) {
+  PoseSpec spec;
+  spec.dY = -4e-3;
+  test::expect_event_as_dopri5(test::Scenario(Parameters{}, spec), Status::past_rim, Method::rodas4, kEventTimeTol);
+}
+
+TEST(Rodas4Simulation, ContactLostIsLocated) {
+  test::expect_event_as_dopri5(test::Scenario(Parameters{}, PoseSpec{}, Vec5<double>(30.0, 0, 0, 0, 0)),
+                               Status::contact_lost, Method::rodas4, kEventTimeTol);
+}
+
+}  // namespace
+}  // namespace softpinch

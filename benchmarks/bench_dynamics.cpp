@@ -174,18 +174,20 @@ void BM_TenSecondsDop853AtRtol(benchmark::State& state) {
 BENCHMARK(BM_TenSecondsDop853AtRtol)->ArgsProduct({{0, 2}, {6, 7}})->Unit(benchmark::kMillisecond);
 
 // The paper's 10 s run over the decades of the spin viscosity (arguments: log10 c_φ [N m s],
-// method 0 dopri5, 1 rodas4; rtol 1e-8). dopri5 is stability-limited from c_φ ≈ 1e-1 on, and
-// left out above 10 (c_φ = 1e3 would take minutes per run).
+// method 0 dopri5, 1 rodas4, 2 auto; rtol 1e-8). dopri5 is stability-limited from c_φ ≈ 1e-1
+// on, and left out above 10 (c_φ = 1e3 would take minutes per run).
 void BM_SpinViscosityDecades(benchmark::State& state) {
   TenSecondCase c = ten_second_case(0);
   c.p.c_phi = std::pow(10.0, static_cast<double>(state.range(0)));
   c.name = "paper";
-  ten_seconds(state, c, state.range(1) == 0 ? Method::dopri5 : Method::rodas4, 8);
+  constexpr Method kMethods[] = {Method::dopri5, Method::rodas4, Method::automatic};
+  ten_seconds(state, c, kMethods[state.range(1)], 8);
   state.counters["c_phi"] = c.p.c_phi;
 }
 BENCHMARK(BM_SpinViscosityDecades)
     ->Args({-3, 0})->Args({-2, 0})->Args({-1, 0})->Args({0, 0})->Args({1, 0})
     ->Args({-3, 1})->Args({-2, 1})->Args({-1, 1})->Args({0, 1})->Args({1, 1})->Args({3, 1})->Args({5, 1})
+    ->Args({-3, 2})->Args({-2, 2})->Args({-1, 2})->Args({0, 2})->Args({1, 2})->Args({3, 2})->Args({5, 2})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -73,4 +73,4 @@ else()
 endif()
 
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/scenarios)
-install(FILES spin_map.toml stiffness_damping_map.toml pose_basin.toml grasp_sensitivity.toml grasp_screening.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)
+install(FILES spin_map.toml stiffness_damping_map.toml damping_decades.toml pose_basin.toml grasp_sensitivity.toml grasp_screening.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/softpinch/studies)

@@ -176,7 +176,7 @@ Returns DIR. Raises OSError when DIR cannot be written.)")
 
 scenario: a shipped name or a .toml path; set: settings as --set (a dict or "NAME=VALUE" list);
 t_end, dt_out: end time and sample spacing [s] (default: the scenario's);
-method: "dopri5", "dop853", "rk4" or "rodas4"; max_steps: the step limit (as --max-steps).
+method: "auto", "dopri5", "dop853", "rk4" or "rodas4"; max_steps: the step limit (as --max-steps).
 A run whose own checks fail returns with status "integration_failed"; it does not raise.
 Raises InputError for bad input and KeyboardInterrupt on Ctrl-C (within a second).)");
   m.def("_time_simulate_in_cpp", &time_simulate_in_cpp, py::arg("scenario"), py::arg("repeats"),

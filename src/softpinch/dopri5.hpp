@@ -23,13 +23,24 @@ class DormandPrince5 : public EmbeddedRungeKutta<DormandPrince5<N, Rhs, Project>
 
   DormandPrince5(Rhs rhs, Project project, const StepControl& ctl) : Base(rhs, project, ctl) {}
 
-  void reset(double t0, const Vec& y0) {
+  void reset(double t0, const Vec& y0) { restart(t0, y0, 0); }
+
+  // Starts again at (t0, y0) with the step h (0: h_initial, or else Hairer's starting step),
+  // the counters kept: how method = "auto" hands a run over.
+  void restart(double t0, const Vec& y0, double h) {
     start_at(t0, y0);
     eval(t_, y_, k_[0]);
-    h_ = ctl_.h_initial > 0 ? ctl_.h_initial : initial_step();
+    h_ = h > 0 ? h : ctl_.h_initial > 0 ? ctl_.h_initial : initial_step();
     err_prev_ = 1e-4;
     dense_valid_ = false;
+    stiff_steps_ = non_stiff_steps_ = 0;
   }
+
+  // Hairer's stiffness test (dopri5.f; HNW II, §IV.2): h ρ, ρ = |f(y₁) − f(Y₆)| / |y₁ − Y₆|
+  // estimating the dominant eigenvalue, beyond 3.25 (the method's stability boundary) at 15
+  // accepted steps with no run of 6 steps below it between them. It only reads the stages,
+  // so the steps are the same whether anyone asks.
+  bool stiffness_detected() const { return stiff_steps_ >= kStiffSteps; }
 
   // State at t in [t_prev, t] of the last accepted step.
   Vec interpolate(double t) const {
@@ -81,6 +92,7 @@ class DormandPrince5 : public EmbeddedRungeKutta<DormandPrince5<N, Rhs, Project>
 
   // Dense output of the step about to be taken, FSAL, and the PI control of the next step.
   void accept(double h, double err, double t_new, bool /*after_rejection*/) {
+    test_stiffness(h);
     build_dense(h);
     advance(t_new, y_new_);
     project_(y_);
@@ -106,6 +118,18 @@ class DormandPrince5 : public EmbeddedRungeKutta<DormandPrince5<N, Rhs, Project>
     dense_valid_ = true;
   }
 
+  // tmp_ holds the last stage's argument Y₆, k_[5] = f(Y₆), k_[6] = f(y₁).
+  void test_stiffness(double h) {
+    const double num = (k_[6] - k_[5]).squaredNorm(), den = (y_new_ - tmp_).squaredNorm();
+    if (!(den > 0)) return;
+    if (h * std::sqrt(num / den) > 3.25) {
+      non_stiff_steps_ = 0;
+      ++stiff_steps_;
+    } else if (++non_stiff_steps_ == 6) {
+      stiff_steps_ = 0;
+    }
+  }
+
   // Hairer's starting step for order 5 (starting_step).
   double initial_step() {
     return starting_step<N>(ctl_, 5, t_, y_, k_[0], tmp_, k_[1],
@@ -117,6 +141,8 @@ class DormandPrince5 : public EmbeddedRungeKutta<DormandPrince5<N, Rhs, Project>
   Vec k_[7];
   Vec rcont_[5];
   bool dense_valid_ = false;
+  static constexpr int kStiffSteps = 15;
+  int stiff_steps_ = 0, non_stiff_steps_ = 0;
 };
 
 }  // namespace softpinch

@@ -39,10 +39,14 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
   Rodas4(Rhs rhs, Jacobian jacobian, Project project, const StepControl& ctl)
       : Base(rhs, project, ctl), jacobian_(jacobian) {}
 
-  void reset(double t0, const Vec& y0) {
+  void reset(double t0, const Vec& y0) { restart(t0, y0, 0); }
+
+  // Starts again at (t0, y0) with the step h (0: h_initial, or else Hairer's starting step),
+  // the counters kept: how method = "auto" hands a run over.
+  void restart(double t0, const Vec& y0, double h) {
     start_at(t0, y0);
     eval(t_, y_, f0_);
-    h_ = ctl_.h_initial > 0 ? ctl_.h_initial : initial_step();
+    h_ = h > 0 ? h : ctl_.h_initial > 0 ? ctl_.h_initial : initial_step();
     jacobian_current_ = false;
     factored_h_ = 0;
     h_accepted_ = 0;
@@ -58,6 +62,9 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
   }
 
   long jacobians() const { return jacobians_; }
+  // The Jacobian of the last step taken (at its start) and that step's size.
+  const Mat& last_jacobian() const { return jac_; }
+  double last_step() const { return h_accepted_; }
   long decompositions() const { return decompositions_; }
 
  private:

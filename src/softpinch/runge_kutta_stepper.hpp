@@ -100,6 +100,8 @@ class EmbeddedRungeKutta : public RungeKuttaStepper<N, Rhs, Project> {
  public:
   using typename Base::Vec;
 
+  double next_step() const { return h_; }  // the step the controller proposes next
+
   // One accepted step, no further than t_limit. False on step-size underflow.
   bool step(double t_limit) {
     Derived& d = static_cast<Derived&>(*this);

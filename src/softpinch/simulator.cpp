@@ -23,7 +23,8 @@ constexpr Named<Status> kStatusNames[] = {
 std::string_view status_name(Status s) { return name_in(kStatusNames, s); }
 
 constexpr Named<Method> kMethodNames[] = {
-    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}, {Method::rodas4, "rodas4"}};
+    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}, {Method::rodas4, "rodas4"},
+    {Method::automatic, "auto"}};
 
 std::string_view method_name(Method m) { return name_in(kMethodNames, m); }
 
@@ -239,6 +240,13 @@ void summarise(const Model& m, double t_final, const Vec& y_final, const RunReco
   res.steps = stepper.accepted();
   res.rejected_steps = stepper.rejected();
   res.rhs_evaluations = stepper.evaluations();
+  if constexpr (requires { stepper.switches(); }) {
+    res.stiff_steps = stepper.stiff_steps();
+    res.method_switches = stepper.switches();
+    res.recorded_switches = stepper.recorded_switches();
+  } else if (std::is_same_v<Stepper, Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion>>) {
+    res.stiff_steps = stepper.accepted();
+  }
 }
 
 template <class Stepper>
@@ -382,8 +390,9 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   } else {
     require(opt.control.rtol >= 0 && opt.control.atol > 0 && std::isfinite(opt.control.rtol) &&
                 std::isfinite(opt.control.atol),
-            "rtol must be >= 0 and atol > 0 (dopri5, dop853, rodas4)");
-    require(opt.control.h_max > 0 && opt.control.h_min > 0, "h_max and h_min must be > 0 (dopri5, dop853, rodas4)");
+            "rtol must be >= 0 and atol > 0 (dopri5, dop853, rodas4, auto)");
+    require(opt.control.h_max > 0 && opt.control.h_min > 0,
+            "h_max and h_min must be > 0 (dopri5, dop853, rodas4, auto)");
   }
   Workspace<double> ws;
   const ClosedLoopOde rhs{&m, &ws};
@@ -395,9 +404,14 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
     DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
+  Workspace<Dual<double>> dual_ws;
   if (opt.method == Method::rodas4) {
-    Workspace<Dual<double>> dual_ws;
     Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(rhs, {&m, &dual_ws}, {}, opt.control);
+    return run(m, y0, opt, sink, stepper, ws);
+  }
+  if (opt.method == Method::automatic) {
+    StiffnessSwitching<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(rhs, {&m, &dual_ws}, {},
+                                                                                          opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
   DormandPrince5<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);

@@ -11,6 +11,7 @@
 
 #include "softpinch/closed_loop.hpp"
 #include "softpinch/integrator.hpp"
+#include "softpinch/stiffness_switching.hpp"
 
 namespace softpinch {
 
@@ -33,15 +34,16 @@ std::string_view check_name(Check c);
 
 // dopri5: Dormand–Prince 5(4); dop853: Dormand–Prince 8(5,3); rk4: classical RK4, fixed step;
 // rodas4: the L-stable Rosenbrock method 4(3) with the exact Jacobian, for stiff runs (a
-// large spin viscosity): docs/model-notes.md, "Integrators".
-enum class Method { dopri5, rk4, dop853, rodas4 };
+// large spin viscosity); automatic ("auto"): dopri5 while the run is not stiff, rodas4 while
+// it is (stiffness_switching.hpp). docs/model-notes.md, "Integration and events".
+enum class Method { dopri5, rk4, dop853, rodas4, automatic };
 std::string_view method_name(Method m);
 
 struct SimulationOptions {
   double t_end = 6.0;       // [s]
   double dt_out = 0.002;    // sample spacing for the sink; 0 for no samples [s]
-  Method method = Method::dopri5;
-  StepControl control;      // the adaptive methods: dopri5, dop853, rodas4
+  Method method = Method::automatic;  // dopri5 to the bit where the run is not stiff
+  StepControl control;      // the adaptive methods: dopri5, dop853, rodas4, auto
   double dt_fixed = 1e-4;   // rk4 step [s]
   double event_time_tol = 1e-12;  // events are located to this many seconds
   // Tolerances of the run's own checks; 0 picks the default of check_tolerances (below),
@@ -68,6 +70,10 @@ struct SimulationResult {
   double max_rim_angle_deg = 0;          // largest contact angle from a link axis
   double energy_tolerance = 0;           // the energy tolerance at t_end [J]
   double constraint_tolerance = 0;       // the constraint tolerance (relative)
+  // method = auto: the steps rodas4 took, the number of switches and the first of them.
+  long stiff_steps = 0;
+  int method_switches = 0;
+  std::array<MethodSwitch, kRecordedSwitches> recorded_switches{};
   StateVector<double> final_state = StateVector<double>::Zero();  // the state at t_end
 };
 

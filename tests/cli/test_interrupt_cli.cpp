@@ -160,13 +160,14 @@ TEST(Interrupt, InsideAStiffSimulationBetweenSamples) {
                      "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs, 0.5);
 }
 
-// Inside a study's settling run (a stiff c_phi = 10 N m s for 100 s, minutes of tiny steps):
-// exit 130 within a second, and the sample it was in is not recorded.
+// Inside a study's settling run (a stiff c_phi = 10 N m s for 100 s, minutes of tiny dopri5
+// steps; method = "auto" would take them in a second): exit 130 within a second, and the
+// sample it was in is not recorded.
 TEST(Interrupt, InsideAStudysSettlingRun) {
   const fs::path dir = fresh_path("interrupt_settling");
   fs::create_directories(dir);
   const fs::path study = dir / "settling.toml";
-  std::ofstream(study) << "scenario = \"paper\"\n[set]\nt_end = 0.5\nc_phi = 0.0\n[[axis]]\nname = \"spin_rate0\"\n"
+  std::ofstream(study) << "scenario = \"paper\"\n[set]\nmethod = \"dopri5\"\nt_end = 0.5\nc_phi = 0.0\n[[axis]]\nname = \"spin_rate0\"\n"
                           "values = [5.0]\n[evaluate]\nstability = true\nequilibrium = \"simulation\"\n"
                           "settle_c_phi = 10.0\nsettle_time = 100.0\n";
   Child c({"study", study.string(), "--threads", "1", "--no-plot", "--out", (dir / "out").string()}, {});

@@ -13,6 +13,7 @@
 
 #include "softpinch/closed_loop.hpp"
 #include "softpinch/integrator.hpp"
+#include "softpinch/stiffness_switching.hpp"
 #include "test_support.hpp"
 
 // AddressSanitizer (and ThreadSanitizer, MemorySanitizer) bring their own malloc: replacing
@@ -175,6 +176,37 @@ TEST(Allocation, DormandPrince853StepAndDenseOutputAllocateNothing) {
 template <int N, class Rhs, class Project>
 using ClosedLoopRodas4 = Rodas4<N, Rhs, ClosedLoopJacobian, Project>;
 TEST(Allocation, Rodas4StepWithItsJacobianAllocatesNothing) { expect_steps_allocate_nothing<ClosedLoopRodas4>(); }
+
+}  // namespace
+}  // namespace softpinch
+
+namespace softpinch {
+namespace {
+
+// method = auto through a switch to RODAS4 and its checks of the spectral radius (c_φ = 10:
+// stiff after the start's transient): steps under the counter until RODAS4 has taken 200.
+TEST(Allocation, AutoThroughASwitchAllocatesNothing) {
+  Parameters p;
+  p.c_phi = 10;
+  const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  Workspace<double> ws;
+  Workspace<Dual<double>> dual_ws;
+  StiffnessSwitching<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(
+      ClosedLoopOde{&sc.model, &ws}, ClosedLoopJacobian{&sc.model, &dual_ws}, {}, StepControl{});
+  stepper.reset(0.0, sc.y0);
+  long n;
+  bool stepped = true;
+  {
+    NoMallocScope scope;
+    for (int i = 0; i < 5000 && stepper.stiff_steps() < 200; ++i) stepped = stepper.step(10.0) && stepped;
+    n = scope.count();
+  }
+  EXPECT_TRUE(stepped);
+  EXPECT_EQ(stepper.switches(), 1);
+  EXPECT_EQ(stepper.stiff_steps(), 200);
+  if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
+  EXPECT_EQ(n, 0);
+}
 
 }  // namespace
 }  // namespace softpinch

@@ -110,6 +110,7 @@ nlohmann::json summary_json(const io::Scenario& s, const SimulationResult& r, co
                      {"rtol", s.sim.control.rtol},
                      {"atol", s.sim.control.atol},
                      {"dt", s.sim.dt_fixed}};
+  if (s.sim.method == Method::automatic) j["integrator"].update(io::method_switches_json(r));
   j["initial_pose"] = {{"q", io::json_array(pose.X.q)},
                        {"x", io::json_array(pose.X.x)},
                        {"quaternion", io::json_array(pose.X.quat)},

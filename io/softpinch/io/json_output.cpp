@@ -1,5 +1,6 @@
 #include "softpinch/io/json_output.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace softpinch::io {
@@ -13,6 +14,19 @@ nlohmann::json parameters_json(const Scenario& s) {
     std::visit([&](const auto& v) { j[std::string(st.name)] = v; }, st.get(s));
   }
   return j;
+}
+
+nlohmann::json method_switches_json(const SimulationResult& r) {
+  const bool explicit_steps = r.steps > r.stiff_steps, stiff_steps = r.stiff_steps > 0;
+  nlohmann::json switches = nlohmann::json::array();
+  for (int i = 0; i < std::min(r.method_switches, kRecordedSwitches); ++i) {
+    const MethodSwitch& s = r.recorded_switches[static_cast<size_t>(i)];
+    switches.push_back({{"t", s.t}, {"to", s.to_stiff ? "rodas4" : "dopri5"}});
+  }
+  return {{"method_used", explicit_steps && stiff_steps ? "dopri5+rodas4" : stiff_steps ? "rodas4" : "dopri5"},
+          {"stiff_steps", r.stiff_steps},
+          {"switch_count", r.method_switches},
+          {"switches", switches}};
 }
 
 nlohmann::json state_json(const Observables& o) {

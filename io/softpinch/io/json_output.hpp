@@ -29,6 +29,11 @@ nlohmann::json parameters_json(const Scenario& s);
 // body to frame, v (MODEL.md §8 order, ω in body components), dx, dY, dZ, M_hat, spin_rate.
 nlohmann::json state_json(const Observables& o);
 
+// What method = "auto" did in a run: method_used ("dopri5", "rodas4", or "dopri5+rodas4"
+// when both took steps), stiff_steps (rodas4's), switch_count, and switches: the first
+// kRecordedSwitches as {t, to}.
+nlohmann::json method_switches_json(const SimulationResult& r);
+
 // JSON has no NaN or infinity (nlohmann would write null). Every non-finite number of J
 // becomes the string "nan", "inf" or "-inf"; returns their JSON pointers ("/final/energy").
 std::vector<std::string> flag_non_finite(nlohmann::json& j);

@@ -131,7 +131,7 @@ Command add_study_command(CLI::App& app) {
   const auto [sub, args] = add_subcommand<app::StudyRequest>(app,
       "study", "a parameter study over a grid and/or random inputs, in parallel and resumable; writes "
                "DIR/samples.csv, DIR/study.json and maps (docs/studies.md)");
-  sub->add_option("study", args->study, "a shipped study (spin_map, stiffness_damping_map, pose_basin) or a .toml path");
+  sub->add_option("study", args->study, "a shipped study (spin_map, stiffness_damping_map, damping_decades, pose_basin, ...) or a .toml path");
   sub->add_option("--set", args->sets, "override one setting of the base scenario, NAME=VALUE (repeatable)")
       ->type_name("NAME=VALUE")
       ->allow_extra_args(false);

@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -136,6 +138,46 @@ TEST(StudyCli, ReplayedSampleEqualsItsRow) {
   const CommandResult r = run("study " + f.string() + " --sample 36 --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("row           " + line + "\n"), std::string::npos) << line << "\n" << r.out;
+}
+
+// The shipped damping_decades study runs whole, its stiff top decades included (method =
+// "auto": RODAS4 there), and where the spin is overdamped its final rate is the creep
+// τ / c_φ of a torque that c_φ does not change: c_φ × spin_rms_final is one number over
+// c_φ = 10, 100 and 1000 (measured 1.96202e-3 N m to within 1e-5 relative at each stiffness).
+TEST(StudyCli, DampingDecadesRunsItsStiffDecades) {
+  const fs::path dir = fresh_path("damping_decades");
+  const CommandResult r = run("study damping_decades --threads 2 --quiet --no-plot --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  struct {
+    std::vector<std::string> names;
+    std::vector<std::vector<std::string>> rows;
+  } t;
+  {
+    std::istringstream in(read_file(dir / "samples.csv"));
+    for (std::string line; std::getline(in, line);) {
+      std::vector<std::string> fields;
+      std::istringstream row(line);
+      for (std::string f; std::getline(row, f, ',');) fields.push_back(f);  // no quoted fields in these rows
+      (t.names.empty() ? t.names : t.rows.emplace_back()) = fields;
+    }
+  }
+  ASSERT_EQ(t.rows.size(), 48u);
+  auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(t.names.begin(), t.names.end(), name) - t.names.begin());
+  };
+  const size_t c_phi = column("c_phi"), k1 = column("k1"), status = column("status"), rms = column("spin_rms_final");
+  std::map<std::string, std::vector<double>> creep;  // by stiffness
+  for (const auto& row : t.rows) {
+    const double c = std::stod(row[c_phi]);
+    if (c < 1e-3) continue;
+    EXPECT_EQ(row[status], "held") << "c_phi " << row[c_phi] << ", k1 " << row[k1];
+    if (c >= 10) creep[row[k1]].push_back(c * std::stod(row[rms]));
+  }
+  ASSERT_EQ(creep.size(), 4u);
+  for (const auto& [k, values] : creep) {
+    ASSERT_EQ(values.size(), 3u);
+    for (double v : values) EXPECT_NEAR(v / values.front(), 1.0, 1e-4) << "k1 " << k;
+  }
 }
 
 }  // namespace

@@ -40,13 +40,7 @@ using test::Oscillator;
 using test::scaled_error;
 using DP8 = DormandPrince853<2, Oscillator, NoProjection<Vec2>>;
 
-// A step of h fixed: h_initial = h_max = h, and a tolerance loose enough to accept it.
-StepControl fixed_step(double h) {
-  StepControl ctl;
-  ctl.rtol = ctl.atol = 1e6;
-  ctl.h_initial = ctl.h_max = h;
-  return ctl;
-}
+using test::fixed_step;
 
 // Global error at t = 1.4 of n fixed steps on tan t (tan 1.4 = 5.8): eighth order, ×2⁸
 // per halving. Measured 7.67 and 7.92 over n = 20 … 80 (the errors 1e-7 … 2e-12, above
@@ -57,13 +51,7 @@ TEST(DormandPrince853, StepsAreEighthOrder) {
   for (int n : {20, 40, 80}) {
     DP8Riccati s(Riccati{}, {}, fixed_step(kT / n));
     s.reset(0.0, Vec1(0.0));
-    long steps = 0;
-    while (s.t() < kT) {
-      ASSERT_TRUE(s.step(kT));
-      ++steps;
-    }
-    EXPECT_EQ(steps, n);
-    EXPECT_EQ(s.rejected(), 0);
+    test::expect_fixed_steps_to(s, kT, n);
     const double err = std::abs(s.y()[0] - std::tan(kT));
     if (prev > 0) {
       EXPECT_NEAR(std::log2(prev / err), 8.0, 0.4) << "n = " << n << ", error " << err;

@@ -30,12 +30,7 @@ struct RiccatiJacobian {
 };
 using RodasRiccati = Rodas4<1, Riccati, RiccatiJacobian, NoProjection<Vec1>>;
 
-StepControl fixed_step(double h) {
-  StepControl ctl;
-  ctl.rtol = ctl.atol = 1e6;
-  ctl.h_initial = ctl.h_max = h;
-  return ctl;
-}
+using test::fixed_step;
 
 // Global error at t = 1 of n fixed steps on tan t: fourth order, ×2⁴ per halving.
 // Measured 4.22, 4.12 and 4.07 over n = 40 … 320 (errors 2e-8 … 4e-12); within 0.25 of 4.
@@ -46,13 +41,7 @@ TEST(Rodas4, StepsAreFourthOrder) {
   for (int n : {40, 80, 160, 320}) {
     RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(kT / n));
     s.reset(0.0, Vec1(0.0));
-    long steps = 0;
-    while (s.t() < kT) {
-      ASSERT_TRUE(s.step(kT));
-      ++steps;
-    }
-    EXPECT_EQ(steps, n);
-    EXPECT_EQ(s.rejected(), 0);
+    test::expect_fixed_steps_to(s, kT, n);
     EXPECT_EQ(s.jacobians(), n) << "one Jacobian per step";
     const double err = std::abs(s.y()[0] - std::tan(kT));
     if (prev > 0) {
@@ -200,12 +189,7 @@ TEST(Rodas4Simulation, AStiffSpinViscosityInFewStepsAndTheSameMotion) {
   Parameters p;
   p.c_phi = 10;
   const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
-  SimulationOptions opt = run_with(Method::rodas4, 0.5, 0);
-  opt.control.rtol = 1e-10;
-  opt.control.atol = 1e-12;
-  const SimulationResult a = simulate(sc.model, sc.y0, opt);
-  opt.method = Method::dopri5;
-  const SimulationResult b = simulate(sc.model, sc.y0, opt);
+  const auto [a, b] = test::beside_dopri5(sc, Method::rodas4, 0.5);
   ASSERT_EQ(a.status, Status::held) << a.failure_message;
   ASSERT_EQ(b.status, Status::held) << b.failure_message;
   EXPECT_LT(20 * a.steps, b.steps);

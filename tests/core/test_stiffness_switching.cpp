@@ -7,6 +7,7 @@
 
 #include "softpinch/simulator.hpp"
 #include "softpinch/stiffness_switching.hpp"
+#include "method_checks.hpp"
 #include "oscillator.hpp"
 #include "test_support.hpp"
 
@@ -44,13 +45,7 @@ TEST(StiffnessSwitching, AStiffRunSwitchesOnceAndKeepsTheMotion) {
   Parameters p;
   p.c_phi = 10;
   const test::Scenario sc(p);
-  SimulationOptions opt = ten_seconds(Method::automatic);
-  opt.t_end = 0.5;
-  opt.control.rtol = 1e-10;
-  opt.control.atol = 1e-12;
-  const SimulationResult a = simulate(sc.model, sc.y0, opt);
-  opt.method = Method::dopri5;
-  const SimulationResult b = simulate(sc.model, sc.y0, opt);
+  const auto [a, b] = test::beside_dopri5(sc, Method::automatic, 0.5);
   ASSERT_EQ(a.status, Status::held) << a.failure_message;
   ASSERT_EQ(a.method_switches, 1);
   EXPECT_TRUE(a.recorded_switches[0].to_stiff);

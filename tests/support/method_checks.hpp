@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -20,6 +21,17 @@ inline SimulationOptions run_with(Method method, double t_end, double dt_out) {
   opt.t_end = t_end;
   opt.dt_out = dt_out;
   return opt;
+}
+
+// METHOD and dopri5 from sc's start over T_END at rtol 1e-10, atol 1e-12, with no samples
+// (the stiff methods' comparisons): the two results, METHOD's first.
+inline std::pair<SimulationResult, SimulationResult> beside_dopri5(const Scenario& sc, Method method, double t_end) {
+  SimulationOptions opt = run_with(method, t_end, 0);
+  opt.control.rtol = 1e-10;
+  opt.control.atol = 1e-12;
+  SimulationResult a = simulate(sc.model, sc.y0, opt);
+  opt.method = Method::dopri5;
+  return {std::move(a), simulate(sc.model, sc.y0, opt)};
 }
 
 // The run's checks at every accepted step (energy identity, rise of E, |A v|) pass far

@@ -74,4 +74,24 @@ void expect_accurate_adaptive_run(long min_steps) {
   EXPECT_LT((s.interpolate(s.t_prev()) - s.y_prev()).cwiseAbs().maxCoeff(), kEndPointTol);
 }
 
+// A step of h fixed: h_initial = h_max = h, and a tolerance loose enough to accept it.
+inline StepControl fixed_step(double h) {
+  StepControl ctl;
+  ctl.rtol = ctl.atol = 1e6;
+  ctl.h_initial = ctl.h_max = h;
+  return ctl;
+}
+
+// S (made with fixed_step(t_end / n)) from its start to t_end: exactly n steps, none rejected.
+template <class Stepper>
+void expect_fixed_steps_to(Stepper& s, double t_end, long n) {
+  long steps = 0;
+  while (s.t() < t_end) {
+    ASSERT_TRUE(s.step(t_end));
+    ++steps;
+  }
+  EXPECT_EQ(steps, n);
+  EXPECT_EQ(s.rejected(), 0);
+}
+
 }  // namespace softpinch::test

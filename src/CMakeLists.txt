@@ -6,6 +6,7 @@ softpinch_add_library(core SOURCES
   softpinch/observables.cpp
   softpinch/simulator.cpp
   softpinch/closed_loop_jacobian.cpp
+  softpinch/stable_step.cpp
   softpinch/stop_request.cpp
   softpinch/instantiate.cpp)
 target_link_libraries(softpinch_core PUBLIC Eigen3::Eigen)

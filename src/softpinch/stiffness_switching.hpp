@@ -16,10 +16,9 @@
 #include <array>
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
-
 #include "softpinch/dopri5.hpp"
 #include "softpinch/rodas4.hpp"
+#include "softpinch/stable_step.hpp"
 
 namespace softpinch {
 
@@ -52,7 +51,7 @@ class StiffnessSwitching {
     if (!stiff_active_) {
       pending_ = explicit_.stiffness_detected() && h_max_ >= kStiffStepCost * (explicit_.t() - explicit_.t_prev());
     } else if (const long n = stiff_.accepted() - stiff_since_; n >= kDwellSteps && n % kCheckEvery == 0) {
-      const double h_stable = kStabilityBoundary / spectral_radius(stiff_.last_jacobian());
+      const double h_stable = kDopri5StabilityBoundary / spectral_radius(stiff_.last_jacobian());
       pending_ = 0.5 * kStiffStepCost * h_stable > stiff_.last_step();
     }
     return true;
@@ -77,12 +76,6 @@ class StiffnessSwitching {
  private:
   static constexpr long kDwellSteps = 100, kCheckEvery = 20;
   static constexpr double kStiffStepCost = 10;  // a RODAS4 step's cost in dopri5 steps
-  static constexpr double kStabilityBoundary = 3.25;  // dopri5's, on the negative real axis
-
-  static double spectral_radius(const Eigen::Matrix<double, N, N>& J) {
-    Eigen::EigenSolver<Eigen::Matrix<double, N, N>> es(J, false);
-    return es.eigenvalues().cwiseAbs().maxCoeff();
-  }
 
   // The new method starts where the old one is, with the step the old one proposed.
   void switch_method() {

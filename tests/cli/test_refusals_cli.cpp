@@ -49,6 +49,7 @@ std::vector<Case> cases() {
       {"study spin_map --set h_max=1e-8 --out OUT", "t_end = 10 s with h_max = 1e-08 s: at least 1e+09"},
       {"study " + long_settle + " --out OUT", "settle_time = 1e+12 s"},
       {"study spin_map --max-samples 100 --out OUT", "132 samples"},
+      {"simulate paper --set c_phi=1e5 --set method=dopri5 --t-end 10 --out OUT", "the run is stiff"},
       // Options accepted and ignored, and empty ones.
       {"study spin_map --view --out OUT", "--view"},
       {"study spin_map --shard '' --out OUT", "--shard ''"},
@@ -92,6 +93,6 @@ TEST_P(Refused, OneErrorLineAndNothingCreated) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 31));
 
-TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 31u); }
+TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 32u); }
 
 }  // namespace

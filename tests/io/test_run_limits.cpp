@@ -39,4 +39,35 @@ TEST(RunLimits, UnboundedRunsAreRefusedNamingTheFlag) {
   EXPECT_EQ(parse_limit("--max-rows", "1e7"), 1e7);
 }
 
+// The stable step bounds an explicit run (check_stable_steps): dopri5 at c_phi = 1e5 is
+// refused, naming the method, its stable step and the methods that run it; auto passes.
+TEST(RunLimits, AStiffRunOfAnExplicitMethodIsRefusedNamingTheMethodsThatRunIt) {
+  Scenario s = load_scenario("paper");
+  apply_setting(s, "c_phi=1e5");
+  apply_setting(s, "t_end=10");
+  const RunLimits limits;
+  EXPECT_NO_THROW(check_run_cost(s, s.sim, run_inputs_as_settings(s.sim), false, limits));  // auto
+  for (const char* method : {"dopri5", "dop853"}) {
+    apply_setting(s, std::string("method=") + method);
+    try {
+      check_run_cost(s, s.sim, run_inputs_as_settings(s.sim), false, limits);
+      ADD_FAILURE() << method << " at c_phi = 1e5 was not refused";
+    } catch (const ScenarioError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("method = \"" + std::string(method) + "\""), std::string::npos) << m;
+      EXPECT_NE(m.find("the run is stiff"), std::string::npos) << m;
+      EXPECT_NE(m.find("\"auto\""), std::string::npos) << m;
+      EXPECT_NE(m.find("--max-steps"), std::string::npos) << m;
+    }
+  }
+  // The paper's own c_phi: dopri5's steps are held by accuracy, well under the limit.
+  apply_setting(s, "c_phi=1e-3");
+  EXPECT_NO_THROW(check_run_cost(s, s.sim, run_inputs_as_settings(s.sim), false, limits));
+  // A higher limit lets the stiff run go.
+  apply_setting(s, "c_phi=1e5");
+  RunLimits high;
+  high.max_steps = 1e15;
+  EXPECT_NO_THROW(check_run_cost(s, s.sim, run_inputs_as_settings(s.sim), false, high));
+}
+
 }  // namespace

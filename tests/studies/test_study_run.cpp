@@ -54,6 +54,21 @@ TEST(StudySample, RowEqualsAPlainSimulationWithTheSameInputs) {
   EXPECT_GE(r.spin.peak, 5.0 - 1e-9);
 }
 
+// An explicit method named for a stiff sample (c_phi = 1e5: about 3e10 dopri5 steps) fails
+// that sample as bad input before its run, not after hours; the other samples run.
+TEST(StudySample, AStiffSampleOfAnExplicitMethodFailsBeforeItsRun) {
+  const StudyDesign d = load_study(
+      write_study("stiff_dopri5", "scenario = \"paper\"\n[set]\nt_end = 10.0\nmethod = \"dopri5\"\n"
+                                  "[[axis]]\nname = \"c_phi\"\nvalues = [1e-3, 1e5]\n")
+          .string());
+  SampleWorkspace w;
+  EXPECT_TRUE(evaluate_sample(d, 0, w).simulated);
+  const SampleResult r = evaluate_sample(d, 1, w);
+  EXPECT_FALSE(r.simulated);
+  EXPECT_EQ(r.failure, SampleFailure::bad_input);
+  EXPECT_NE(r.error.find("the run is stiff"), std::string::npos) << r.error;
+}
+
 TEST(StudySample, AFailedSampleIsAStatusNotAnException) {
   StudyDesign d = load_study(write_study("small", kSmallStudy).string());
   d.random[0].a = 0.013;  // contacts at mean Z 13 mm: the pose is not physical (|Z| < d/2 = 15 mm fails)

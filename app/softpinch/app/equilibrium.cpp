@@ -43,7 +43,7 @@ io::Scenario with_end_time(const io::Scenario& s, const std::string& option, con
   }
   io::RunInputs shown_as = io::run_inputs_as_settings(r.sim);
   shown_as.t_end = shown_option;
-  io::check_run_limits(r.sim, shown_as, false, limits);
+  io::check_run_cost(r, r.sim, shown_as, false, limits);
   return r;
 }
 

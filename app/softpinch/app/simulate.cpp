@@ -50,7 +50,7 @@ io::Scenario simulate_scenario(const std::string& name, const std::vector<std::s
   io::RunInputs shown_as = io::run_inputs_as_settings(s.sim);
   if (!t_end.empty()) shown_as.t_end = "--t-end " + io::shown(t_end);
   if (!dt_out.empty()) shown_as.dt_out = "--dt-out " + io::shown(dt_out);
-  io::check_run_limits(s.sim, shown_as, true, limits);
+  io::check_run_cost(s, s.sim, shown_as, true, limits);
   return s;
 }
 

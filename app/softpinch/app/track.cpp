@@ -56,7 +56,7 @@ TrackInputs track_inputs(const TrackRequest& r) {
     sim.dt_out = in.dt_out;
     io::RunInputs shown_as = io::run_inputs_as_settings(sim);
     if (!r.t_end.empty()) shown_as.t_end = "--t-end " + io::shown(r.t_end);
-    io::check_run_limits(sim, shown_as, false, r.limits);
+    io::check_run_cost(s, sim, shown_as, false, r.limits);
   }
   in.scenario = std::move(s);
   return in;

@@ -3,9 +3,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/scenario.hpp"
+#include "softpinch/stable_step.hpp"
 
 namespace softpinch::io {
 
@@ -39,6 +41,31 @@ void check_run_limits(const SimulationOptions& sim, const RunInputs& in, bool wr
                         count_text(steps) + " integration steps (" + (rk4 ? std::string("rk4, t_end/dt") : std::string(method_name(sim.method)) + ", t_end/h_max") +
                         "), more than the limit of " + count_text(limits.max_steps) +
                         "; lower t_end, or raise the limit with --max-steps");
+}
+
+void check_stable_steps(const Model& m, const StateVector<double>& y0, const SimulationOptions& sim,
+                        const RunInputs& in, const RunLimits& limits) {
+  if (sim.method != Method::dopri5 && sim.method != Method::dop853) return;
+  const double h = stable_step(m, sim.method, y0);
+  if (!(h < sim.control.h_max)) return;  // check_run_limits' t_end/h_max holds
+  const double steps = std::ceil(sim.t_end / h);
+  if (steps <= limits.max_steps) return;
+  const std::string name(method_name(sim.method));
+  char step[32];
+  std::snprintf(step, sizeof step, "%.3g", h);
+  throw ScenarioError(in.t_end + " with method = \"" + name + "\": about " + count_text(steps) +
+                      " integration steps (its stable step " + format_number(stability_boundary(sim.method)) +
+                      "/rho(J) = " + step + " s at the start: the run is stiff), more than the limit of " +
+                      count_text(limits.max_steps) +
+                      "; use method = \"auto\" or \"rodas4\", lower t_end, or raise the limit with --max-steps");
+}
+
+void check_run_cost(const Scenario& s, const SimulationOptions& sim, const RunInputs& in, bool writes_rows,
+                    const RunLimits& limits) {
+  check_run_limits(sim, in, writes_rows, limits);
+  if (sim.method != Method::dopri5 && sim.method != Method::dop853) return;
+  const InitialState init = initial_state(s);
+  check_stable_steps(init.model, init.y0, sim, in, limits);
 }
 
 double parse_limit(const std::string& flag, const std::string& text) {

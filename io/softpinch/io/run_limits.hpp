@@ -1,14 +1,19 @@
 // Runs that cannot finish, or would write an absurd amount, are refused before they start.
 //
 // - rows: trajectory.csv gets t_end/dt_out + 2 rows (about 800 bytes each);
-// - steps: rk4 takes t_end/dt steps; Dormand–Prince at least t_end/h_max (its steps are
-//   never longer than h_max, and usually shorter: the stiff tip modes bound them).
+// - steps: rk4 takes t_end/dt steps; the adaptive methods at least t_end/h_max (their steps
+//   are never longer than h_max), and an explicit one (dopri5, dop853) about t_end over its
+//   stable step at the start where that is shorter (check_stable_steps).
 // Each limit is raised by a flag of the command (--max-rows, --max-steps).
 #pragma once
 
 #include <string>
 
 #include "softpinch/simulator.hpp"
+
+namespace softpinch::io {
+struct Scenario;
+}
 
 namespace softpinch::io {
 
@@ -30,6 +35,19 @@ RunInputs run_inputs_as_settings(const SimulationOptions& sim);
 // WRITES_ROWS: the run's samples are written (simulate's trajectory.csv).
 void check_run_limits(const SimulationOptions& sim, const RunInputs& inputs, bool writes_rows,
                       const RunLimits& limits);
+
+// An explicit method's steps are held by its stability too (stable_step.hpp): from y0, a
+// stiff run (a large c_φ) takes about t_end/(boundary/ρ(J)) steps. Throws ScenarioError as
+// check_run_limits, naming the method, its stable step and the methods stability does not
+// hold; rk4, rodas4 and auto pass (check_run_limits bounds their steps).
+void check_stable_steps(const Model& m, const StateVector<double>& y0, const SimulationOptions& sim,
+                        const RunInputs& inputs, const RunLimits& limits);
+
+// Both checks for a run of sim from the initial state of scenario s (whose own sim the
+// command may have changed): check_run_limits, then, for an explicit method,
+// check_stable_steps at s's initial state.
+void check_run_cost(const Scenario& s, const SimulationOptions& sim, const RunInputs& inputs, bool writes_rows,
+                    const RunLimits& limits);
 
 // Reads the value of a limit flag (FLAG, e.g. "--max-rows"): a whole number >= 1 in the
 // number grammar of input_text.hpp. Throws ScenarioError.

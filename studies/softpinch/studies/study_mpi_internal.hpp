@@ -117,8 +117,9 @@ class SampleQueue {
 // MPI thread stays free.
 class Team {
  public:
-  Team(const StudyDesign& d, const StudyShard& shard, int threads, SampleQueue& queue)
-      : d_(d), shard_(shard), queue_(queue), workspaces_(static_cast<size_t>(std::max(threads, 1))) {
+  Team(const StudyDesign& d, const StudyRunOptions& opt, int threads, SampleQueue& queue)
+      : d_(d), shard_(opt.shard), queue_(queue), workspaces_(static_cast<size_t>(std::max(threads, 1))) {
+    for (SampleWorkspace& w : workspaces_) w.max_steps = opt.limits.max_steps;
     if (threads <= 0) {
       finished_ = true;
       return;

@@ -83,7 +83,7 @@ class Master {
         peers_(static_cast<size_t>(ranks)),
         dispatcher_(journal, static_cast<std::int64_t>(local_threads_) + (ranks - 1) * threads) {
     peers_[0] = {true, true, local_threads_, host_name(), 0};
-    team_ = std::make_unique<Team>(d, opt.shard, local_threads_, queue_);
+    team_ = std::make_unique<Team>(d, opt, local_threads_, queue_);
     if (local_threads_ <= 0) queue_.close();
     cpu0_ = thread_cpu_seconds();
   }

@@ -25,7 +25,7 @@ StudyRunSummary run_worker(const StudyDesign& d, const StudyRunOptions& opt) {
   MPI_Request request = MPI_REQUEST_NULL;
   bool outstanding = false, no_more = false;
   try {
-    Team team(d, opt.shard, threads, queue);
+    Team team(d, opt, threads, queue);
     auto last_send = Clock::now();
     Backoff backoff;
     for (;;) {

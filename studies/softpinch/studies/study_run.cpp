@@ -300,6 +300,7 @@ StudyRunSummary run_study(const StudyDesign& d, const StudyRunOptions& opt) {
     std::exception_ptr failure;
     std::atomic<bool> stop{false};
     std::vector<SampleWorkspace> workspaces(static_cast<size_t>(sum.threads));
+    for (SampleWorkspace& w : workspaces) w.max_steps = opt.limits.max_steps;
     const StudyShard shard = opt.shard;
 
     parallel_for_dynamic(sum.total, sum.threads, [&](std::int64_t k, int thread) {

@@ -12,6 +12,7 @@
 #include "softpinch/stop_request.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/run_limits.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 
 namespace softpinch::studies {
@@ -159,6 +160,14 @@ SampleResult evaluate(const StudyDesign& d, std::int64_t i, SampleWorkspace& w, 
       return r;
     }
     const Model& model = init->model;
+    try {
+      io::RunLimits limits;
+      limits.max_steps = w.max_steps;
+      io::check_stable_steps(model, init->y0, s.sim, io::run_inputs_as_settings(s.sim), limits);
+    } catch (const io::ScenarioError& e) {
+      fail(r, SampleFailure::bad_input, e.what());
+      return r;
+    }
 
     // The run, sampled for the spin metrics (sampling reads the dense output and does not
     // change the steps, so the end state is that of `simulate` with any dt_out).

@@ -63,6 +63,9 @@ struct SampleResult {
 struct SampleWorkspace {
   Workspace<double> ws;
   std::vector<double> spin_t, spin_v;
+  // A run of an explicit method whose stable step needs more steps than this fails as
+  // bad_input before it starts (io::check_stable_steps; study --max-steps).
+  double max_steps = 1e8;
 };
 
 // Receives the states the run samples (every spin_sample_spacing seconds), for a replay's

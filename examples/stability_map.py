@@ -10,10 +10,7 @@
 import pathlib
 import tempfile
 
-import matplotlib
-
-matplotlib.use("Agg")  # no display needed; a notebook shows the figures inline anyway
-import matplotlib.pyplot as plt
+import matplotlib.pyplot as plt  # inline in a notebook; without a display, to the files only
 import numpy as np
 
 import softpinch
@@ -54,7 +51,7 @@ k_values = np.unique(samples["k1"])
 rms = np.full((len(k_values), len(c_values)), np.nan)
 for c, k, r in zip(samples["c_phi"], samples["k1"], samples["spin_rms_final"]):
     rms[np.searchsorted(k_values, k), np.searchsorted(c_values, c)] = r
-fig, ax = plt.subplots(figsize=(6, 3.5))
+fig, ax = plt.subplots(figsize=(6.5, 3.8), layout="constrained")
 mesh = ax.imshow(np.log10(rms), origin="lower", aspect="auto", cmap="viridis")
 ax.set_xticks(range(len(c_values)), [f"{c:g}" for c in c_values])
 ax.set_yticks(range(len(k_values)), [f"{k:g}" for k in k_values])
@@ -63,6 +60,7 @@ ax.set_ylabel("k1 = k2 [N/m^2]")
 fig.colorbar(mesh, label="log10 spin RMS, last second [rad/s]")
 fig.savefig(work / "map.png", dpi=100)
 assert np.isfinite(rms).all()
+plt.show()
 
 # %% [markdown]
 # ## One trajectory: the undamped sample keeps spinning (the paper's finding at c_phi = 0)
@@ -70,7 +68,7 @@ assert np.isfinite(rms).all()
 # %%
 undamped = int(np.flatnonzero((samples["c_phi"] == 0) & (samples["k1"] == 3e5))[0])
 damped = int(np.flatnonzero((samples["c_phi"] == 1e-3) & (samples["k1"] == 3e5))[0])
-fig, ax = plt.subplots(figsize=(6, 3))
+fig, ax = plt.subplots(figsize=(6.5, 3.2), layout="constrained")
 for i, label in ((undamped, "c_phi = 0"), (damped, "c_phi = 1e-3")):
     run = study.replay(i)
     ax.plot(run.trajectory["t"], run.trajectory["spin_rate"], label=label)
@@ -79,6 +77,7 @@ ax.set_ylabel("spin rate [rad/s]")
 ax.legend()
 fig.savefig(work / "spin.png", dpi=100)
 assert samples["spin_rms_final"][undamped] > 10 * samples["spin_rms_final"][damped]
+plt.show()
 
 # %% [markdown]
 # ## The Hopf point c_phi*: below it the spin mode of the paper's X_d grows

@@ -25,7 +25,7 @@ fi
 "${as_root[@]}" apt-get install -y -qq --no-install-recommends chromium fonts-dejavu-core
 # The Python module (python/; CMake option SOFTPINCH_WITH_PYTHON) for Debian's interpreter,
 # its tests (pytest) and the example notebook run headless (nbclient, ipykernel, matplotlib,
-# pandas).
+# pandas); tqdm draws a study's progress bar.
 "${as_root[@]}" apt-get install -y -qq --no-install-recommends \
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest \
-  python3-pandas python3-matplotlib python3-nbclient python3-ipykernel
+  python3-pandas python3-matplotlib python3-nbclient python3-ipykernel python3-tqdm

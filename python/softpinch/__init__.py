@@ -3,7 +3,8 @@ with soft hemispherical tips, from Python.
 
 Every function calls the same library as the `softpinch` command (softpinch::app) and
 returns numpy arrays and dicts; the numbers are the command's. The C++ work runs with the
-GIL released, and Ctrl-C raises KeyboardInterrupt within a second at any stage.
+GIL released, and Ctrl-C raises KeyboardInterrupt within a second at any stage (of a call on
+the main thread; softpinch.stop() stops calls in other threads).
 
     import softpinch
     run = softpinch.simulate("paper", t_end=6)
@@ -12,7 +13,7 @@ GIL released, and Ctrl-C raises KeyboardInterrupt within a second at any stage.
     softpinch.stability(eq).hopf("c_phi")      # the Hopf point c_phi* of the spin mode
 
 Functions: parameters, parameter_info, desired_compression, simulate, equilibrium,
-stability, continuation, study, track, view. Classes: Run, Equilibrium, Stability, Branch, Study.
+stability, continuation, study, track, view, stop. Classes: Run, Equilibrium, Stability, Branch, Study.
 Errors: InputError (a ValueError) for bad input, OSError for files; an analysis that does
 not converge returns its status. docs/python.md describes every function.
 """
@@ -32,9 +33,10 @@ from ._core import (  # noqa: F401
     equilibrium,
     stability,
     continuation,
-    study,
+    study as _study,
     track,
     view,
+    stop,
 )
 
 __all__ = [
@@ -54,7 +56,42 @@ __all__ = [
     "study",
     "track",
     "view",
+    "stop",
 ]
+
+
+
+def _tqdm_bar():
+    """A callable(done, total, rate) that draws a tqdm bar (tqdm.auto: a widget in a
+    notebook, a text bar elsewhere), or None when tqdm is not installed."""
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    bar = None
+
+    def update(done, total, rate):
+        nonlocal bar
+        if bar is None:
+            bar = tqdm(total=total, unit="sample", desc="study", initial=done)
+        bar.n = done
+        bar.set_postfix_str(f"{rate:.3g} samples/s", refresh=True)
+        if done == total:
+            bar.close()
+
+    return update
+
+
+def study(study, set=None, threads=None, out=None, fresh=False, plot=True, progress=False, max_samples=None,
+          max_steps=None):
+    if progress is True:
+        progress = _tqdm_bar() or True
+    elif isinstance(progress, str) and progress == "stderr":
+        progress = True
+    return _study(study, set, threads, out, fresh, plot, progress, max_samples, max_steps)
+
+
+study.__doc__ = _study.__doc__
 
 for _name in __all__:  # shown as softpinch.NAME, not softpinch._core.NAME
     try:

@@ -66,12 +66,14 @@ py::dict desired_compression(const py::object& scenario_arg, const py::object& s
 std::string text_or_empty(const std::optional<double>& v) { return v ? number_text(*v) : ""; }
 
 Run simulate(const py::object& scenario_arg, const py::object& set, std::optional<double> t_end,
-             std::optional<double> dt_out, std::optional<std::string> method, std::optional<double> max_steps) {
+             std::optional<double> dt_out, std::optional<std::string> method, std::optional<double> max_steps,
+             std::optional<double> max_rows) {
   const std::string scenario = name_or_path(scenario_arg, "scenario");
   std::vector<std::string> sets = set_assignments(set);
   if (method) sets.push_back("method=" + *method);
   io::RunLimits limits;
   if (max_steps) limits.max_steps = io::parse_limit("max_steps", number_text(*max_steps));
+  if (max_rows) limits.max_rows = io::parse_limit("max_rows", number_text(*max_rows));
   return run_scenario(app::simulate_scenario(scenario, sets, text_or_empty(t_end), text_or_empty(dt_out), limits));
 }
 
@@ -171,12 +173,13 @@ Returns DIR. Raises OSError when DIR cannot be written.)")
 
   m.def("simulate", &simulate, py::arg("scenario") = "paper", py::arg("set") = py::none(),
         py::arg("t_end") = py::none(), py::arg("dt_out") = py::none(), py::arg("method") = py::none(),
-        py::arg("max_steps") = py::none(),
+        py::arg("max_steps") = py::none(), py::arg("max_rows") = py::none(),
         R"(Simulates the closed loop (`softpinch simulate`) and returns the Run, held in memory.
 
 scenario: a shipped name or a .toml path; set: settings as --set (a dict or "NAME=VALUE" list);
 t_end, dt_out: end time and sample spacing [s] (default: the scenario's);
-method: "auto", "dopri5", "dop853", "rk4" or "rodas4"; max_steps: the step limit (as --max-steps).
+method: "auto", "dopri5", "dop853", "rk4" or "rodas4"; max_steps, max_rows: the limits on
+integration steps and on the samples held (as --max-steps, --max-rows; default 1e8 and 1e6).
 A run whose own checks fail returns with status "integration_failed"; it does not raise.
 Raises InputError for bad input and KeyboardInterrupt on Ctrl-C (within a second).)");
   m.def("_time_simulate_in_cpp", &time_simulate_in_cpp, py::arg("scenario"), py::arg("repeats"),

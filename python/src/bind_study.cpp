@@ -1,6 +1,8 @@
 // softpinch.study (Study): a parameter study run into a folder, resumably, as `softpinch
 // study` runs it; its rows as arrays, its statistics, and the replay of one sample.
+#include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -16,6 +18,7 @@
 #include "softpinch/app/study_replay.hpp"
 #include "softpinch/io/interrupt.hpp"
 #include "softpinch/io/output_file.hpp"
+#include "softpinch/stop_request.hpp"
 
 namespace softpinch::python {
 
@@ -39,7 +42,8 @@ std::string read_text(const fs::path& file) {
 }
 
 Study study(const py::object& study_arg, const py::object& set, std::optional<int> threads, std::optional<fs::path> out,
-            bool fresh, bool plot, bool progress, std::optional<double> max_samples, std::optional<double> max_steps) {
+            bool fresh, bool plot, const py::object& progress, std::optional<double> max_samples,
+            std::optional<double> max_steps) {
   app::StudyRequest req;
   req.study = name_or_path(study_arg, "study");
   req.sets = set_assignments(set);
@@ -49,11 +53,32 @@ Study study(const py::object& study_arg, const py::object& set, std::optional<in
   if (max_steps) req.max_steps = number_text(*max_steps);
   req.fresh = fresh;
   req.plot = plot;
-  req.quiet = !progress;
+  // progress: False, True (the command's line on stderr) or a callable(done, total, rate)
+  // (softpinch/__init__.py makes a tqdm bar one). The callable runs on the computing thread,
+  // with the GIL taken; what it raises stops the study (its finished samples are kept).
+  std::exception_ptr raised;
+  if (PyCallable_Check(progress.ptr())) {
+    req.progress = [&progress, &raised](const studies::StudyProgress& p) {
+      const py::gil_scoped_acquire gil;
+      if (raised) return;
+      try {
+        progress(p.done, p.total, p.rate);
+      } catch (py::error_already_set&) {
+        raised = std::current_exception();
+        request_stop(SIGINT);
+      }
+    };
+  } else if (py::isinstance<py::bool_>(progress)) {
+    req.quiet = !progress.cast<bool>();
+  } else {
+    throw io::ScenarioError("progress " + py::repr(progress).cast<std::string>() +
+                            ": allowed is True, False or a callable(done, total, rate)");
+  }
   req.warning = [](const std::string& w) { std::fprintf(stderr, "softpinch: warning: %s\n", w.c_str()); };
   Study st;
   interruptible([&] {
     app::StudyReport r = app::study(req);
+    if (raised) std::rethrow_exception(raised);
     if (r.summary.outcome == studies::StudyOutcome::interrupted) throw Interrupted();  // the folder is resumable
     if (r.summary.outcome == studies::StudyOutcome::failed) throw std::runtime_error(r.summary.message);
     st.design = std::move(r.design);
@@ -109,6 +134,9 @@ Sobol' S1 and ST with their bootstrap intervals (S1_low, S1_high, ...), or Morri
 As the command line: a folder of the same design is resumed, one of another design refused
 (fresh=True starts over); Ctrl-C raises KeyboardInterrupt and keeps the finished samples.
 threads: None for every core; results are the same for any number. plot: draw the maps.
+progress: False; True, a tqdm bar where tqdm is installed (else the command's line on
+stderr); "stderr", the command's line; or a callable(done, total, rate) called about every
+0.5 s and at the end (samples, samples, samples/s).
 max_samples, max_steps: the cost limits (as --max-samples, --max-steps), checked before any work.)");
 }
 

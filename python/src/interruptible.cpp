@@ -79,4 +79,10 @@ void run_interruptibly(const std::function<void()>& body) {
   if (error) std::rethrow_exception(error);
 }
 
+bool stop_running_calls() {
+  if (g_active.load() == 0) return false;
+  request_stop(SIGINT);
+  return true;
+}
+
 }  // namespace softpinch::python

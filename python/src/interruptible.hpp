@@ -5,8 +5,10 @@
 // within a second and the exception is raised. Called from another thread, the work runs on
 // that thread (Python delivers signals to the main thread only).
 //
-// The request is the process's: Ctrl-C stops every softpinch call running at that time (in
-// other threads they raise KeyboardInterrupt too). It is cleared when the last call ends.
+// The request is the process's: Ctrl-C during a call on the main thread stops every softpinch
+// call running at that time (in other threads they raise KeyboardInterrupt too). It is
+// cleared when the last call ends. Ctrl-C while the main thread is not in a softpinch call
+// reaches none; stop_running_calls() (softpinch.stop()) does, from any thread.
 #pragma once
 
 #include <functional>
@@ -20,6 +22,11 @@ namespace softpinch::python {
 
 // BODY must not touch Python objects. Its exceptions are rethrown here.
 void run_interruptibly(const std::function<void()>& body);
+
+// softpinch.stop(): asks every softpinch call running now, in any thread, to stop (each
+// raises KeyboardInterrupt within a second). False, and nothing asked, when none runs: a
+// request then would stop the next call.
+bool stop_running_calls();
 
 template <class F>
 auto interruptible(F&& f) -> std::invoke_result_t<F&> {

@@ -1,9 +1,14 @@
 // The Python module softpinch._core; softpinch/__init__.py re-exports it.
+#include <cctype>
 #include <filesystem>
+#include <string>
+#include <string_view>
+#include <system_error>
 
 #include <pybind11/pybind11.h>
 
 #include "bindings.hpp"
+#include "interruptible.hpp"
 #include "softpinch/app/view.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/scenario.hpp"
@@ -15,6 +20,45 @@
 namespace {
 
 PyObject* g_input_error = nullptr;
+
+// The command's one-line messages name its flags (--max-steps); from Python they name the
+// keyword that does the same (max_steps). Only flags that are keywords of the module's
+// functions are renamed; the others (e.g. --plot-only) are the command's alone.
+std::string with_python_keywords(std::string m) {
+  static constexpr const char* kKeywords[] = {
+      "t_end",  "dt_out", "max_steps", "max_rows", "max_samples", "threads", "out",      "fresh",     "set",
+      "method", "at",     "param",     "ds_max",   "ds",          "phase",   "window",   "tolerance", "envelope"};
+  for (const char* keyword : kKeywords) {
+    std::string flag = std::string("--") + keyword;
+    for (char& c : flag) c = c == '_' ? '-' : c;
+    for (std::size_t at = m.find(flag); at != std::string::npos; at = m.find(flag, at)) {
+      const std::size_t end = at + flag.size();
+      const bool whole = end == m.size() || !(std::isalnum(static_cast<unsigned char>(m[end])) || m[end] == '-');
+      if (!whole) {
+        at = end;
+        continue;
+      }
+      m.replace(at, flag.size(), keyword);
+      at += std::string_view(keyword).size();
+    }
+  }
+  return m;
+}
+
+void set_input_error(const char* message) { PyErr_SetString(g_input_error, with_python_keywords(message).c_str()); }
+
+// OSError(errno, message, filename) becomes the subclass of that errno (FileNotFoundError,
+// PermissionError, ...), so `except FileNotFoundError` and e.errno, e.filename work.
+void set_os_error(const char* message, int error_number, const std::filesystem::path& path) {
+  namespace py = pybind11;
+  if (error_number == 0) {
+    PyErr_SetString(PyExc_OSError, message);
+    return;
+  }
+  const py::object filename = path.empty() ? py::none() : py::object(py::str(path.string()));
+  const py::object e = py::handle(PyExc_OSError)(error_number, message, filename);
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(e.ptr())), e.ptr());
+}
 
 }  // namespace
 
@@ -37,22 +81,27 @@ PYBIND11_MODULE(_core, m) {
     } catch (const Interrupted&) {
       PyErr_SetNone(PyExc_KeyboardInterrupt);
     } catch (const io::OutputError& e) {
-      PyErr_SetString(PyExc_OSError, e.what());
+      set_os_error(e.what(), e.error_number(), e.path());
     } catch (const std::filesystem::filesystem_error& e) {
-      PyErr_SetString(PyExc_OSError, e.what());
+      const bool system = e.code().category() == std::generic_category() || e.code().category() == std::system_category();
+      set_os_error(e.what(), system ? e.code().value() : 0, e.path1());
     } catch (const io::ScenarioError& e) {
-      PyErr_SetString(g_input_error, e.what());
+      set_input_error(e.what());
     } catch (const studies::StudyError& e) {
-      PyErr_SetString(g_input_error, e.what());
+      set_input_error(e.what());
     } catch (const InvalidValue& e) {
-      PyErr_SetString(g_input_error, e.what());
+      set_input_error(e.what());
     } catch (const PoseError& e) {
-      PyErr_SetString(g_input_error, e.what());
+      set_input_error(e.what());
     } catch (const app::ViewError& e) {
-      PyErr_SetString(g_input_error, e.what());
+      set_input_error(e.what());
     }
   });
 
+  m.def("stop", &python::stop_running_calls,
+        R"(Asks every softpinch call running now, in any thread, to stop: each raises KeyboardInterrupt
+within a second (an interrupted study keeps its finished samples). Returns False, asking
+nothing, when no call runs. Ctrl-C does the same only while the main thread is in a call.)");
   python::bind_run(m);
   python::bind_analysis(m);
   python::bind_study(m);

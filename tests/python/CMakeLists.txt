@@ -14,7 +14,7 @@ endforeach()
 set(_examples ${PROJECT_SOURCE_DIR}/examples)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/notebook ${CMAKE_CURRENT_BINARY_DIR}/script)
 add_test(NAME python.notebook
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_notebook.py ${_examples}/stability_map.ipynb
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_notebook.py ${_examples}/stability_map.ipynb 2
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/notebook)
 add_test(NAME python.script COMMAND ${Python3_EXECUTABLE} ${_examples}/stability_map.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/script)

@@ -90,3 +90,28 @@ def test_an_interrupted_study_resumes_to_the_uninterrupted_result(tmp_path):
     cli("study", study, "--no-plot", "--quiet", "--out", tmp_path / "cli")
     assert (tmp_path / "py/samples.csv").read_bytes() == (tmp_path / "cli/samples.csv").read_bytes()
     assert len(resumed.samples["sample"]) == 160
+
+
+def test_stop_ends_a_call_in_another_thread_within_a_second():
+    import threading
+    assert softpinch.stop() is False  # nothing runs: nothing is asked
+    outcome = {}
+
+    def long_run():
+        try:
+            softpinch.simulate("paper", t_end=1e5, dt_out=1.0)
+            outcome["how"] = "finished"
+        except KeyboardInterrupt:
+            outcome["how"] = "interrupted"
+            outcome["at"] = time.monotonic()
+
+    worker = threading.Thread(target=long_run)
+    worker.start()
+    time.sleep(0.5)
+    assert worker.is_alive()
+    t0 = time.monotonic()
+    assert softpinch.stop() is True
+    worker.join(timeout=10)
+    assert outcome.get("how") == "interrupted", outcome
+    assert outcome["at"] - t0 < 1.0
+    assert softpinch.simulate("paper", t_end=0.1).status == "held"  # the request was cleared

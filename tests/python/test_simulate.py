@@ -65,11 +65,11 @@ def test_the_picture_and_the_view(tmp_path):
 
 
 def test_options_are_checked_as_the_command_checks_them(tmp_path):
-    with pytest.raises(softpinch.InputError, match="t-end"):
+    with pytest.raises(softpinch.InputError, match="t_end"):
         softpinch.simulate(t_end=-1.0)
     with pytest.raises(softpinch.InputError, match="method"):
         softpinch.simulate(method="euler")
-    with pytest.raises(softpinch.InputError, match="max-steps"):
+    with pytest.raises(softpinch.InputError, match="max_steps"):
         softpinch.simulate(t_end=1e6, dt_out=1e3, max_steps=10)
     (tmp_path / "a_file").write_text("x")
     run = softpinch.simulate(t_end=0.01)
@@ -98,3 +98,24 @@ def test_the_trajectory_as_a_data_frame():
     assert (df["dx1"].to_numpy() == run.trajectory["dx1"]).all()
     df.loc[0, "dx1"] = -1.0  # a copy: the run's own arrays stay as they were
     assert run.trajectory["dx1"][0] != -1.0
+
+
+def test_messages_name_the_keywords_and_os_errors_carry_their_errno(tmp_path):
+    import errno
+    with pytest.raises(softpinch.InputError) as e:
+        softpinch.simulate(t_end=2500)  # 1.25e6 samples, more than the limit
+    assert "max_rows" in str(e.value) and "t_end" in str(e.value) and "--" not in str(e.value), str(e.value)
+    with pytest.raises(softpinch.InputError, match="max_rows"):
+        softpinch.simulate(t_end=1, max_rows=10)
+    with pytest.raises(softpinch.InputError, match="the run is stiff"):
+        softpinch.simulate(t_end=10, set={"c_phi": 1e5}, method="dopri5")
+    run = softpinch.simulate(t_end=0.01)
+    folder = tmp_path / "run"
+    folder.mkdir()
+    precious = tmp_path / "precious"
+    precious.write_text("kept")
+    (folder / ".softpinch.lock").symlink_to(precious)
+    with pytest.raises(OSError) as e:
+        run.save(folder, plot=False)
+    assert e.value.errno == errno.ELOOP and e.value.filename.endswith(".softpinch.lock"), repr(e.value)
+    assert precious.read_text() == "kept"

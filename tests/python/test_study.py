@@ -116,3 +116,26 @@ def test_the_cost_limits_are_keywords_checked_before_any_work(tmp_path, small_st
         softpinch.study(small_study, out=out, plot=False, max_steps=10)
     assert not out.exists()
     assert softpinch.study(small_study, out=out, plot=False, max_samples=4).samples["sample"].size == 4
+
+
+def test_progress_is_a_callable_the_commands_line_or_a_bar(tmp_path, small_study, capfd):
+    calls = []
+    st = softpinch.study(small_study, out=tmp_path / "a", plot=False, progress=lambda *a: calls.append(a))
+    assert calls, "the callable was never called"
+    done, total, rate = calls[-1]
+    assert done == total == len(st.samples["sample"]) and rate >= 0
+    assert [c[0] for c in calls] == sorted(c[0] for c in calls)
+
+    def enough(done, total, rate):
+        raise RuntimeError("enough")
+
+    with pytest.raises(RuntimeError, match="enough"):  # what the callable raises stops the study
+        softpinch.study(small_study, out=tmp_path / "b", plot=False, progress=enough)
+    with pytest.raises(softpinch.InputError, match="progress 3: allowed is True, False or a callable"):
+        softpinch.study(small_study, out=tmp_path / "c", plot=False, progress=3)
+    capfd.readouterr()
+    softpinch.study(small_study, out=tmp_path / "d", plot=False, progress="stderr")
+    assert "study" in capfd.readouterr().err  # the command's progress line
+    pytest.importorskip("tqdm")
+    softpinch.study(small_study, out=tmp_path / "e", plot=False, progress=True)
+    assert "4/4" in capfd.readouterr().err  # tqdm's bar, outside a notebook on stderr

@@ -23,7 +23,7 @@ def test_the_track_equals_the_commands(tmp_path):
 
 
 def test_the_track_refuses_bad_input():
-    with pytest.raises(softpinch.InputError, match="--window"):
+    with pytest.raises(softpinch.InputError, match="window 0: allowed"):
         softpinch.track(window=0)
     with pytest.raises(softpinch.InputError, match="c_phi"):
         softpinch.track(set={"c_phi": -1})

@@ -66,7 +66,9 @@ studies::StudyRunSummary run(const studies::StudyDesign& d, const StudyRequest& 
                                .sets = req.sets,
                                .limits = c.limits};
   std::unique_ptr<io::Progress> progress;
-  if (!req.quiet) {
+  if (req.progress) {
+    opt.progress = req.progress;
+  } else if (!req.quiet) {
     progress = std::make_unique<io::Progress>("study " + d.name, 0, "samples", io::Progress::style_for(false));
     opt.progress_seconds = 0.1;  // io::Progress spaces the lines
     opt.progress = [&progress, last_shown = false](const studies::StudyProgress& p) mutable {

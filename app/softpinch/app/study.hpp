@@ -33,6 +33,9 @@ struct StudyRequest {
   bool quiet = false;              // no progress on stderr
   // Called with each of the design's warnings once it is read, before anything runs.
   std::function<void(const std::string&)> warning{};
+  // The run's progress to a caller of its own (Python's progress=callable) instead of the
+  // stderr line: about every 0.5 s from one thread at a time, and once at the end.
+  std::function<void(const studies::StudyProgress&)> progress{};
 };
 
 // The options, checked together: a combination in which one would be accepted and ignored

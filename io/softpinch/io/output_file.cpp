@@ -18,8 +18,8 @@ constexpr std::size_t kBufferBytes = 1 << 16;
 
 [[noreturn]] void fail(const std::string& what, const fs::path& file, int error) {
   // O_NOFOLLOW met a link: nothing outside the folder is written through it.
-  if (error == ELOOP) throw OutputError(symlink_refusal(file.string()));
-  throw OutputError("cannot " + what + " " + file.string() + ": " + std::strerror(error));
+  if (error == ELOOP) throw OutputError(symlink_refusal(file.string()), error, file);
+  throw OutputError("cannot " + what + " " + file.string() + ": " + std::strerror(error), error, file);
 }
 
 // write(2) until every byte is out; EINTR is retried, a short write continues.
@@ -63,7 +63,7 @@ void refuse_directory(const fs::path& p) {
 void rename_checked(const fs::path& from, const fs::path& to) {
   if (::rename(from.c_str(), to.c_str()) != 0) {
     const int e = errno;
-    throw OutputError("cannot rename " + from.string() + " to " + to.string() + ": " + std::strerror(e));
+    throw OutputError("cannot rename " + from.string() + " to " + to.string() + ": " + std::strerror(e), e, to);
   }
 }
 

@@ -26,6 +26,16 @@ namespace softpinch::io {
 class OutputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  // A system call's failure (errno ERROR_NUMBER) on PATH: Python raises it as the OSError of
+  // that errno (FileNotFoundError, PermissionError, ...) with its filename.
+  OutputError(const std::string& message, int error_number, std::filesystem::path path)
+      : std::runtime_error(message), error_number_(error_number), path_(std::move(path)) {}
+  int error_number() const { return error_number_; }  // 0: not a system call's failure
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  int error_number_ = 0;
+  std::filesystem::path path_;
 };
 
 // The folder a command writes into is claimed with io::OutputFolder (output_folder.hpp).

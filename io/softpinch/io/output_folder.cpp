@@ -23,8 +23,8 @@ namespace {
 std::string path_text(const fs::path& p) { return shown(p.string(), 120); }
 
 [[noreturn]] void fail(const std::string& what, const fs::path& p, int error) {
-  if (error == ELOOP) throw OutputError(symlink_refusal(path_text(p)));  // O_NOFOLLOW met a link
-  throw OutputError("cannot " + what + " " + path_text(p) + ": " + std::strerror(error));
+  if (error == ELOOP) throw OutputError(symlink_refusal(path_text(p)), error, p);  // O_NOFOLLOW met a link
+  throw OutputError("cannot " + what + " " + path_text(p) + ": " + std::strerror(error), error, p);
 }
 
 bool is_folder(const fs::path& p) {
@@ -128,7 +128,7 @@ OutputFolder::OutputFolder(fs::path dir) : dir_(std::move(dir)) {
     if (::mkdir(p.c_str(), 0777) != 0 && errno != EEXIST) {
       const int e = errno;
       for (auto it = made.rbegin(); it != made.rend(); ++it) ::rmdir(it->c_str());
-      if (e == ENAMETOOLONG) throw OutputError("cannot create the folder " + path_text(dir_) + ": the name is too long");
+      if (e == ENAMETOOLONG) throw OutputError("cannot create the folder " + path_text(dir_) + ": the name is too long", e, dir_);
       fail("create the folder", dir_, e);
     }
     made.push_back(p);

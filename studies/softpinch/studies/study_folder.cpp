@@ -144,7 +144,7 @@ void remove_study_files(const fs::path& dir) {
     std::error_code e;
     if (all) fs::remove_all(p, e);
     else fs::remove(p, e);
-    if (e) throw io::OutputError("cannot remove " + p.string() + ": " + e.message());
+    if (e) throw io::OutputError("cannot remove " + p.string() + ": " + e.message(), e.value(), p);
   };
   for (const std::string& name : study_folder_files()) {
     remove(dir / name, false);

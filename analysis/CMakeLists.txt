@@ -12,6 +12,7 @@ softpinch_add_library(analysis SOURCES
   softpinch/analysis/movement_step.cpp
   softpinch/analysis/stability.cpp
   softpinch/analysis/hopf.cpp
+  softpinch/analysis/hopf_normal_form.cpp
   softpinch/analysis/paper_claims.cpp
   softpinch/analysis/family_member.cpp
   softpinch/analysis/spin_windows.cpp

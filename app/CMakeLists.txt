@@ -5,7 +5,7 @@
 softpinch_add_library(app SOURCES
   softpinch/app/continuation_branch.cpp softpinch/app/continuation_files.cpp softpinch/app/hopf_curve_files.cpp
   softpinch/app/study_map_grid.cpp softpinch/app/study_maps.cpp softpinch/app/view.cpp softpinch/app/simulate.cpp
-  softpinch/app/equilibrium.cpp softpinch/app/stability.cpp
+  softpinch/app/equilibrium.cpp softpinch/app/stability.cpp softpinch/app/hopf_criticality.cpp
   softpinch/app/continuation.cpp softpinch/app/study_replay.cpp
   softpinch/app/sensitivity_pictures.cpp softpinch/app/track.cpp softpinch/app/track_files.cpp
   softpinch/app/study.cpp)

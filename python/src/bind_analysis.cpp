@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "interruptible.hpp"
+#include "softpinch/app/hopf_criticality.hpp"
 #include "softpinch/app/continuation.hpp"
 #include "softpinch/app/equilibrium.hpp"
 #include "softpinch/app/stability.hpp"
@@ -115,7 +116,9 @@ py::dict hopf(const Stability& st, const std::string& parameter) {
     io::throw_if_interrupted();
     return out;
   });
-  return file_json({{"hopf", app::hopf_json(h)}}, "hopf").cast<py::dict>();
+  nlohmann::json j = app::hopf_json(h);
+  j["criticality"] = interruptible([&] { return app::hopf_criticality_json(st.model, X, h); });
+  return file_json({{"hopf", j}}, "hopf").cast<py::dict>();
 }
 
 py::dict sweep(const Stability& st, const std::string& name, const std::vector<double>& values) {

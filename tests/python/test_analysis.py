@@ -45,7 +45,8 @@ def test_the_stability_and_the_hopf_point_equal_the_commands(tmp_path):
     assert V.shape == (14, 14) and J.shape == (14, 14)
     np.testing.assert_allclose(J @ V, V @ np.diag(ev), atol=1e-8 * abs(ev).max())
     hopf = st.hopf("c_phi")
-    assert hopf == j["hopf"]
+    assert hopf == j["hopf"]  # the criticality block included
+    assert hopf["criticality"]["computed"] and hopf["criticality"]["family_case"] in ("elliptic", "hyperbolic")
     # The sweep: stability_sweep.csv's numbers.
     with open(tmp_path / "stability_sweep.csv") as f:
         rows = list(csv.DictReader(f))

@@ -9,34 +9,13 @@
 #include <Eigen/Eigenvalues>
 
 #include "softpinch/enum_names.hpp"
-#include "softpinch/analysis/chart.hpp"
+#include "softpinch/analysis/chart_field.hpp"
 #include "softpinch/dual.hpp"
 
 namespace softpinch::analysis {
 
-namespace {
-
-template <class S>
-Eigen::Matrix<S, kNz, 1> field(const Model& m, const Configuration<double>& X, const Eigen::Matrix<S, kNz, 1>& z) {
-  const Vec9<S> delta = z.template head<9>();
-  const Configuration<S> Xz = retract(X, delta);
-  const StateVector<S> y = make_state(Xz, Vec5<S>(z.template tail<5>()), S(0));
-  Workspace<S> ws;
-  StateVector<S> ydot;
-  closed_loop_rhs(m, y, ws, ydot);
-  const Vec3<S> th = delta.template tail<3>();
-  const Vec3<S> w = ws.v.template tail<3>();
-  // J_r⁻¹(θ) ω to second order in θ: exact for the Jacobian at θ = 0.
-  const Vec3<S> thdot = w + 0.5 * th.cross(w) + (1.0 / 12.0) * th.cross(th.cross(w));
-  Eigen::Matrix<S, kNz, 1> f;
-  f << ws.v.template head<6>(), thdot, ydot.template segment<5>(StateIndex::nu);
-  return f;
-}
-
-}  // namespace
-
 Vector14 closed_loop_field(const Model& m, const Configuration<double>& X, const Vector14& z) {
-  return field<double>(m, X, z);
+  return chart_field<double>(m, X, z);
 }
 
 Matrix14 closed_loop_jacobian(const Model& m, const Configuration<double>& X) {
@@ -45,7 +24,7 @@ Matrix14 closed_loop_jacobian(const Model& m, const Configuration<double>& X) {
   for (int j = 0; j < kNz; ++j) {
     Eigen::Matrix<D, kNz, 1> z = Eigen::Matrix<D, kNz, 1>::Zero();
     z[j].der = 1;
-    const Eigen::Matrix<D, kNz, 1> f = field<D>(m, X, z);
+    const Eigen::Matrix<D, kNz, 1> f = chart_field<D>(m, X, z);
     for (int i = 0; i < kNz; ++i) J(i, j) = f[i].der;
   }
   return J;

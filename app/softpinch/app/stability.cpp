@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "softpinch/observables.hpp"
+#include "softpinch/app/hopf_criticality.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/analysis/equilibrium_branch.hpp"
 #include "softpinch/io/initial_state.hpp"
@@ -315,6 +316,7 @@ StabilityResult compute(const StabilityRequest& req, const Model& model, const P
     result.hopf = analysis::locate_damping_hopf(model, eq.X);
     io::throw_if_interrupted();  // the location ended early (a failure)
     j["hopf"] = hopf_json(*result.hopf);
+    j["hopf"]["criticality"] = hopf_criticality_json(model, eq.X, *result.hopf);
   }
   return result;
 }

@@ -2,6 +2,7 @@
 // velocities, Eq. 8–9 along admissible motions, the null-space map N, the term Ȧv against
 // a finite difference, and |A v| over a run of the full 9-velocity equations with no
 // projection or stabilisation at all.
+#include <cstdint>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -41,6 +42,16 @@ Eval evaluate(const Parameters& p, const Configuration<double>& X) {
   return e;
 }
 
+// CHECK(s, X, e, rng) at kStates random states from SEED (test::for_random_states): each
+// state with its configuration X and X's kinematics, contact geometry and rows e.
+template <class Check>
+void for_evaluated_states(std::uint64_t seed, Check&& check) {
+  test::for_random_states(seed, kStates, [&](const test::RandomState& s, std::mt19937_64& rng) {
+    const Configuration<double> X = configuration_of(s.y);
+    check(s, X, evaluate(s.p, X), rng);
+  });
+}
+
 // r_Yᵀ(v_fi − v_oi), r_Zᵀ(v_fi − v_oi) of MODEL.md §6, rows (Y1, Z1, Y2, Z2), from the
 // material-point velocities v_fi = ẋ0i + ω_fi × (x_i − x0i), v_oi = ẋ + ω_s × (x_i − x).
 Vec4<double> slip_velocities(const Parameters& p, const Configuration<double>& X, const Vec9<double>& v) {
@@ -58,11 +69,8 @@ Vec4<double> slip_velocities(const Parameters& p, const Configuration<double>& X
 }
 
 TEST(RollingRows, EqualMaterialPointSlipVelocities) {
-  std::mt19937_64 rng(31);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
-    const Configuration<double> X = configuration_of(s.y);
-    const Eval e = evaluate(s.p, X);
+  for_evaluated_states(31, [](const test::RandomState& s, const Configuration<double>& X, const Eval& e,
+                              std::mt19937_64& rng) {
     for (int trial = 0; trial < 4; ++trial) {
       const Vec9<double> v = test::random_v(rng);
       EXPECT_LT((e.A * v - slip_velocities(s.p, X, v)).cwiseAbs().maxCoeff(), kVelRoundTol);
@@ -72,14 +80,12 @@ TEST(RollingRows, EqualMaterialPointSlipVelocities) {
       const Vec9<double> v = Vec9<double>::Unit(j);
       EXPECT_LT((e.A.col(j) - slip_velocities(s.p, X, v)).cwiseAbs().maxCoeff(), kRateRoundTol) << "column " << j;
     }
-  }
+  });
 }
 
 TEST(RollingRows, NullSpaceBasis) {
-  std::mt19937_64 rng(32);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
-    const Eval e = evaluate(s.p, configuration_of(s.y));
+  for_evaluated_states(32, [](const test::RandomState& s, const Configuration<double>&, const Eval& e,
+                              std::mt19937_64& rng) {
     const Mat95<double> N = null_space_basis(s.p, e.k, e.c);
     // A N = 0 to rounding (entries of A and N are O(1) at most).
     EXPECT_LT((e.A * N).cwiseAbs().maxCoeff(), kRateRoundTol);
@@ -91,7 +97,7 @@ TEST(RollingRows, NullSpaceBasis) {
     // Free velocities of the basis columns are the unit vectors: N has rank 5.
     for (int j = 0; j < kNfree; ++j)
       EXPECT_LT((free_velocity(e.c, Vec9<double>(N.col(j))) - Vec5<double>::Unit(j)).cwiseAbs().maxCoeff(), kRateRoundTol);
-  }
+  });
 }
 
 // Along admissible motion the contacts roll on the faces as Eq. 8–9 say. Derived from
@@ -99,12 +105,9 @@ TEST(RollingRows, NullSpaceBasis) {
 //   Ẏ_i = ρ_i (ω_Z − r_Zᵀ ω_fi),   Ż_i = −ρ_i (ω_Y − r_Yᵀ ω_fi),   ρ_i = −(−1)^i (r_i − Δx_i),
 // i.e. Ẏ_i = −(−1)^i (r_i − Δx_i)(ω_Z − r_Zᵀω_fi) and Ż_i = (−1)^i (r_i − Δx_i)(ω_Y − r_Yᵀω_fi).
 TEST(RollingRows, ContactsRollAsEquations8And9) {
-  std::mt19937_64 rng(33);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  for_evaluated_states(33, [](const test::RandomState& s, const Configuration<double>& X, const Eval& e,
+                              std::mt19937_64&) {
     const Parameters& p = s.p;
-    const Configuration<double> X = configuration_of(s.y);
-    const Eval e = evaluate(p, X);
     const Vec9<double> v = admissible_velocity(p, e.k, e.c, Vec5<double>(s.y.segment<5>(StateIndex::nu)));
     // Exact time derivatives of Y_i, Z_i along X moving with v.
     const Configuration<D> Xd = test::dual_config(X, v);
@@ -127,16 +130,13 @@ TEST(RollingRows, ContactsRollAsEquations8And9) {
     EXPECT_NEAR(cd.Z2.der, Z2d, kVelRoundTol);
     // The check has teeth: these rates are not small.
     EXPECT_GT(std::abs(Y1d) + std::abs(Z1d) + std::abs(Y2d) + std::abs(Z2d), 1e-5);
-  }
+  });
 }
 
 // Ȧ(X, v) v = d/dh [A(X ⊞ h v) v] at h = 0, for admissible and arbitrary v.
 TEST(RollingRows, AdotVMatchesCentralDifference) {
-  std::mt19937_64 rng(34);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
-    const Configuration<double> X = configuration_of(s.y);
-    const Eval e = evaluate(s.p, X);
+  for_evaluated_states(34, [](const test::RandomState& s, const Configuration<double>& X, const Eval& e,
+                              std::mt19937_64& rng) {
     for (int trial = 0; trial < 3; ++trial) {
       const Vec9<double> v = trial == 0
           ? admissible_velocity(s.p, e.k, e.c, Vec5<double>(s.y.segment<5>(StateIndex::nu)))
@@ -154,7 +154,7 @@ TEST(RollingRows, AdotVMatchesCentralDifference) {
       EXPECT_LT((r.pd1 - (ep.c.p1 - em.c.p1) / (2 * kFdStep)).cwiseAbs().maxCoeff(), kFdTol);
       EXPECT_LT((r.pd2 - (ep.c.p2 - em.c.p2) / (2 * kFdStep)).cwiseAbs().maxCoeff(), kFdTol);
     }
-  }
+  });
 }
 
 // The full 9-velocity equations M v̇ + b = τ + Aᵀλ, A v̇ + Ȧv = 0, integrated as they

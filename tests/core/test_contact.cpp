@@ -33,9 +33,7 @@ ContactGeometry<double> geometry(const Parameters& p, const Configuration<double
 }
 
 TEST(Contact, GeometryMatchesModelFormulas) {
-  std::mt19937_64 rng(21);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(21, kStates, [](const test::RandomState& s, std::mt19937_64&) {
     const Parameters& p = s.p;
     const Configuration<double> X = configuration_of(s.y);
     const ContactGeometry<double> c = geometry(p, X);
@@ -59,7 +57,7 @@ TEST(Contact, GeometryMatchesModelFormulas) {
     compute_finger_kinematics(p, X.q, k);
     EXPECT_NEAR(c.cos_rim1, (ref.xc1 - ref.x01).normalized().dot(k.a1), kCosTol);
     EXPECT_NEAR(c.cos_rim2, (ref.xc2 - ref.x02).normalized().dot(k.a2), kCosTol);
-  }
+  });
 }
 
 // MODEL.md §4: in the default pose finger 2 touches 83° from its link axis, finger 1 well inside.
@@ -73,9 +71,7 @@ TEST(Contact, DefaultPoseRimAngles) {
 
 // Δẋ_i = G_i v for any v ∈ R⁹ (not only admissible ones), X moving as X ⊞ h v.
 TEST(Contact, CompressionGradientsMatchCentralDifferencesOnSO3) {
-  std::mt19937_64 rng(22);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(22, kStates, [](const test::RandomState& s, std::mt19937_64& rng) {
     const Configuration<double> X = configuration_of(s.y);
     const ContactGeometry<double> c = geometry(s.p, X);
     for (int trial = 0; trial < 3; ++trial) {
@@ -93,7 +89,7 @@ TEST(Contact, CompressionGradientsMatchCentralDifferencesOnSO3) {
       EXPECT_NEAR(c.G1(j), (cp.dx1 - cm.dx1) / (2 * kFdStep), kFdTol) << "entry " << j;
       EXPECT_NEAR(c.G2(j), (cp.dx2 - cm.dx2) / (2 * kFdStep), kFdTol) << "entry " << j;
     }
-  }
+  });
 }
 
 // R is built from quat/|quat|: the geometry does not see the quaternion's scale.

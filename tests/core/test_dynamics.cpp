@@ -165,9 +165,7 @@ double virtual_power(const Model& m, const Configuration<double>& X, const Vec9<
 }
 
 TEST(Dynamics, AppliedForcesHaveTheVirtualPowerOfTheModelForces) {
-  std::mt19937_64 rng(43);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(43, kStates, [](const test::RandomState& s, std::mt19937_64& rng) {
     const Configuration<double> X = configuration_of(s.y);
     Workspace<double> ws;
     compute_positions(s.model, X, ws);
@@ -180,13 +178,11 @@ TEST(Dynamics, AppliedForcesHaveTheVirtualPowerOfTheModelForces) {
       scale = std::max(scale, std::abs(tau[j]));
     }
     EXPECT_LT((ws.force - tau).cwiseAbs().maxCoeff(), kRelRoundTol * scale) << "force " << ws.force.transpose();
-  }
+  });
 }
 
 TEST(Dynamics, MultiplierSolveSatisfiesBothEquations) {
-  std::mt19937_64 rng(44);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(44, kStates, [](const test::RandomState& s, std::mt19937_64&) {
     Workspace<double> ws;
     evaluate_state(s.model, s.y, ws);
     const Vec9<double> reaction = ws.A.transpose() * ws.lambda;
@@ -198,16 +194,14 @@ TEST(Dynamics, MultiplierSolveSatisfiesBothEquations) {
     const double ascale = (ws.A.cwiseAbs() * ws.vdot.cwiseAbs()).maxCoeff() + ws.rates.Adot_v.cwiseAbs().maxCoeff();
     EXPECT_LT(c.cwiseAbs().maxCoeff(), kRelRoundTol * ascale);
     EXPECT_GT(ws.lambda.cwiseAbs().maxCoeff(), 1e-3) << "the rolling reactions are not trivial [N]";
-  }
+  });
 }
 
 // The structured solve (schur_complement, rows_times, rows_transpose_times, solve_ldlt4)
 // against the dense products of the 4×9 rows and a dense solve.
 TEST(Dynamics, StructuredSchurComplementIsTheDenseProduct) {
-  std::mt19937_64 rng(45);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(45, kStates, [&](const test::RandomState& s, std::mt19937_64& rng) {
     Workspace<double> ws;
     evaluate_state(s.model, s.y, ws);
     const Vec9<double> minv = ws.mass.cwiseInverse();
@@ -227,15 +221,13 @@ TEST(Dynamics, StructuredSchurComplementIsTheDenseProduct) {
     const Vec4<double> x = solve_ldlt4(dense, l);
     const Vec4<double> x_dense = dense.ldlt().solve(l);
     EXPECT_LT((x - x_dense).cwiseAbs().maxCoeff(), 1e-12 * x_dense.cwiseAbs().maxCoeff());
-  }
+  });
 }
 
 // closed_loop_rhs: q̇, ẋ and the quaternion rate come from v = N(X) ν, and ν̇ is such that
 // d/dt [N(X) ν] (exact, with duals along ẏ) is the constrained acceleration v̇.
 TEST(Dynamics, ReducedRightHandSideIsConsistentWithTheFullAcceleration) {
-  std::mt19937_64 rng(45);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(45, kStates, [](const test::RandomState& s, std::mt19937_64&) {
     Workspace<double> ws;
     StateVector<double> yd;
     closed_loop_rhs(s.model, s.y, ws, yd);
@@ -254,7 +246,7 @@ TEST(Dynamics, ReducedRightHandSideIsConsistentWithTheFullAcceleration) {
     const Vec9<D> v2 = admissible_velocity(s.p, wd.kin, wd.geo, Vec5<D>(y2.segment<5>(StateIndex::nu)));
     const Vec9<double> vdot = test::derivatives<9>(v2);
     EXPECT_LT((vdot - ws.vdot).cwiseAbs().maxCoeff(), kRelRoundTol * ws.vdot.cwiseAbs().maxCoeff());
-  }
+  });
 }
 
 // A free, torque-free body keeps its frame angular momentum R H ω. The body rotates under

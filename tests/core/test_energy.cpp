@@ -68,9 +68,7 @@ double largest_power_term(const Model& m, const Workspace<double>& ws) {
 }
 
 TEST(Energy, IdentityHoldsExactlyAtRandomStates) {
-  std::mt19937_64 rng(51);
-  for (int n = 0; n < kStates; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(51, kStates, [](const test::RandomState& s, std::mt19937_64&) {
     Workspace<double> ws;
     StateVector<double> ydot;
     closed_loop_rhs(s.model, s.y, ws, ydot);
@@ -87,14 +85,12 @@ TEST(Energy, IdentityHoldsExactlyAtRandomStates) {
     // E is the energy of observables.hpp too.
     Workspace<double> probe;
     EXPECT_NEAR(observe(s.model, s.y, probe).energy, E.val, kEnergyRoundTol);
-  }
+  });
 }
 
 // V of MODEL.md §10, written out from the independently computed geometry.
 TEST(Energy, PotentialMatchesTheModelFormula) {
-  std::mt19937_64 rng(52);
-  for (int n = 0; n < 40; ++n) {
-    const test::RandomState s = test::random_state(rng, n % 2 == 1);
+  test::for_random_states(52, 40, [](const test::RandomState& s, std::mt19937_64&) {
     const Parameters& p = s.p;
     const Model& m = s.model;
     const Configuration<double> X = configuration_of(s.y);
@@ -112,7 +108,7 @@ TEST(Energy, PotentialMatchesTheModelFormula) {
     Workspace<double> ws;
     compute_positions(m, X, ws);
     EXPECT_NEAR(potential_energy(m, X, ws), V, kEnergyRoundTol);
-  }
+  });
 }
 
 struct SampledRun {

@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
@@ -204,6 +205,19 @@ inline RandomState random_state(std::mt19937_64& rng, bool random_params) {
     } catch (const PoseError&) {
       // an unreachable random spec: draw again
     }
+  }
+}
+
+// CHECK(s, rng) at COUNT random states drawn one after another from SEED, every second one
+// with random parameters too; the check draws what else it needs from the same RNG, so each
+// test sees the states (and draws) it saw when it wrote this loop itself. A fatal failure
+// ends the loop as it would in the test's own body.
+template <class Check>
+void for_random_states(std::uint64_t seed, int count, Check&& check) {
+  std::mt19937_64 rng(seed);
+  for (int n = 0; n < count; ++n) {
+    check(random_state(rng, n % 2 == 1), rng);
+    if (::testing::Test::HasFatalFailure()) return;
   }
 }
 

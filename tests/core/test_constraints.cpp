@@ -16,16 +16,14 @@ namespace softpinch {
 namespace {
 
 using test::D;
+using test::kFdStep;
+using test::kFdTol;
 
 // Rows and slip velocities are sums of a few products of lengths ≤ 0.1 m with rates
 // ≤ ~1: both sides are exact formulas, so the difference is rounding, ≈ ε · 0.1 m/s.
 constexpr double kVelRoundTol = 1e-15;
 // Angular rates and unit-rate columns are O(1): a handful of roundings on O(1) numbers.
 constexpr double kRateRoundTol = 1e-14;
-// Central difference of A(X ⊞ h v) v with h = 1e-5: truncation ≈ h² |d³(Av)/dh³| / 6
-// ≈ 1e-10 · 0.05 / 6, rounding ≈ ε · 0.05 / h ≈ 1e-12; 1e-10 m/s² leaves ~100×.
-constexpr double kFdStep = 1e-5;
-constexpr double kFdTol = 1e-10;
 constexpr int kStates = 50;
 
 struct Eval {

@@ -12,12 +12,11 @@
 namespace softpinch {
 namespace {
 
+using test::kFdStep;
+using test::kFdTol;
+
 // Closed forms against closed forms on lengths ≤ 0.1 m: rounding only.
 constexpr double kRoundTol = 1e-15;
-// Central differences, h = 1e-5 along v with |q̇|, |ω| ≤ 1, |ẋ| ≤ 0.01: truncation
-// ≈ h² · 0.05 m / 6 ≈ 1e-12, rounding ≈ ε · 0.05 m / h ≈ 1e-12; 1e-10 m/s leaves ~100×.
-constexpr double kFdStep = 1e-5;
-constexpr double kFdTol = 1e-10;
 // cos θ_i is a quotient of lengths ~1e-3 m: rounding ≈ ε / 1e-3 relative to those lengths.
 constexpr double kCosTol = 1e-13;
 // Entries of G_i are up to ~1 (r_X components): rounding on O(1) numbers.

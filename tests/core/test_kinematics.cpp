@@ -13,11 +13,9 @@ namespace softpinch {
 namespace {
 
 using test::D;
+using test::kFdStep;
+using test::kFdTol;
 
-// Central differences with h = 1e-5 on lengths l ≈ 0.04 m and O(1) rates: truncation
-// ≈ h² l q̇³/6 ≈ 1e-12, rounding ≈ ε |x| / h ≈ 1e-12; 1e-10 leaves a factor ~100.
-constexpr double kFdStep = 1e-5;
-constexpr double kFdTol = 1e-10;
 // Closed forms compared with closed forms: rounding only.
 constexpr double kRoundTol = 1e-14;
 // log ∘ exp through atan2 and a division by |sin|: a few ε on angles up to ~3.5 rad.

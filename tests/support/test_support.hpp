@@ -78,6 +78,13 @@ Eigen::Matrix<double, N, 1> derivatives(const Eigen::Matrix<D, N, 1>& a) {
   return r;
 }
 
+// Central differences of the geometry along X ⊞ h v (kinematics, contact, rolling rows):
+// lengths ≲ 0.05 m and rates |q̇|, |ω| ≤ 1, |ẋ| ≤ 0.01. With h = 1e-5 the truncation
+// ≈ h² · 0.05 / 6 and the rounding ≈ ε · 0.05 / h are both ≈ 1e-12 (in the compared
+// quantity's units, m/s or m/s²): 1e-10 leaves ~100×.
+inline constexpr double kFdStep = 1e-5;
+inline constexpr double kFdTol = 1e-10;
+
 // Right-handed elementary rotations, written out here (independent of the library).
 template <class S>
 Mat3<S> Rx(const S& a) {

@@ -27,9 +27,7 @@ constexpr int kStates = 50;
 // dual part Ṙ): ½ m |v_cm|² + ½ ωᵀ I ω, centre of mass at (l/2) a, inertia I_axis about
 // the link axis a = R e_y and I_transverse about any perpendicular axis.
 double link_kinetic_energy(const Mat3<D>& Rd, double m, double l, double I_axis, double I_transverse) {
-  Mat3<double> R, Rdot;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) { R(i, j) = Rd(i, j).val; Rdot(i, j) = Rd(i, j).der; }
+  const auto [R, Rdot] = test::frame_rate(Rd);
   const Vec3<double> w = test::vee(Rdot * R.transpose());
   const Vec3<double> a = R.col(1);
   const Vec3<double> v_cm = w.cross(0.5 * l * a);

@@ -1,6 +1,7 @@
 // Finger kinematics (MODEL.md §2) and rotations (§1): link axes and tip centres against
 // the elementary rotations, Jacobians and J̇q̇ against central finite differences, and the
 // tips' angular velocities against the derivative of the link frames' rotation matrices.
+#include <cstdint>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -31,6 +32,23 @@ FingerKinematics<double> kin(const Parameters& p, const Vec3<double>& q) {
   FingerKinematics<double> k;
   compute_finger_kinematics(p, q, k);
   return k;
+}
+
+// CHECK(p, q, qd, k) at kSamples random joint angles q (random_q) drawn from SEED, with
+// rates qd ∈ (−1, 1)³ drawn after each q when WITH_RATES (zero otherwise), at the default
+// parameters p and with k = kin(p, q). A fatal failure ends the loop.
+template <class Check>
+void for_random_joints(std::uint64_t seed, bool with_rates, Check&& check) {
+  const Parameters p;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < kSamples; ++n) {
+    const Vec3<double> q = random_q(rng);
+    Vec3<double> qd = Vec3<double>::Zero();
+    if (with_rates) qd = Vec3<double>(u(rng), u(rng), u(rng));
+    check(p, q, qd, kin(p, q));
+    if (::testing::Test::HasFatalFailure()) return;
+  }
 }
 
 TEST(Rotation, MatrixOfExpIsRodriguesAndOrthonormal) {
@@ -96,10 +114,7 @@ TEST(Rotation, QuaternionRateIsBodyAngularVelocityAndPlusIsBodyIncrement) {
     const Vec4<double> qr = quaternion_rate(quat, w);
     Vec4<D> qd;
     for (int i = 0; i < 4; ++i) qd[i] = D(quat[i], qr[i]);
-    const Mat3<D> Rd = rotation_matrix(qd);
-    Mat3<double> R, Rdot;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) { R(i, j) = Rd(i, j).val; Rdot(i, j) = Rd(i, j).der; }
+    const auto [R, Rdot] = test::frame_rate(rotation_matrix(qd));
     Mat3<double> W;
     W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
     EXPECT_LT((Rdot - R * W).cwiseAbs().maxCoeff(), kRoundTol);
@@ -111,30 +126,24 @@ TEST(Rotation, QuaternionRateIsBodyAngularVelocityAndPlusIsBodyIncrement) {
 }
 
 TEST(Kinematics, AxesAndTipCentresAreTheElementaryRotations) {
-  const Parameters p;
-  std::mt19937_64 rng(1);
-  for (int n = 0; n < kSamples; ++n) {
-    const Vec3<double> q = random_q(rng);
-    const FingerKinematics<double> k = kin(p, q);
+  for_random_joints(1, false, [](const Parameters& p, const Vec3<double>& q, const Vec3<double>&,
+                                 const FingerKinematics<double>& k) {
     const Vec3<double> a1 = test::Rz(q[0]) * Vec3<double>::UnitY();
     const Vec3<double> a2 = test::Rx(q[1]) * test::Rz(q[2]) * Vec3<double>::UnitY();
     EXPECT_LT((k.a1 - a1).norm(), kRoundTol);
     EXPECT_LT((k.a2 - a2).norm(), kRoundTol);
     EXPECT_LT((k.x01 - p.l11 * a1).norm(), kRoundTol);
     EXPECT_LT((k.x02 - (Vec3<double>(p.L, 0, 0) + p.l21 * a2)).norm(), kRoundTol);
-  }
+  });
   // Joint angle zero points both links straight down (+y).
-  const FingerKinematics<double> k0 = kin(p, Vec3<double>::Zero());
+  const FingerKinematics<double> k0 = kin(Parameters{}, Vec3<double>::Zero());
   EXPECT_EQ(k0.a1, Vec3<double>::UnitY());
   EXPECT_EQ(k0.a2, Vec3<double>::UnitY());
 }
 
 TEST(Kinematics, JacobiansMatchCentralDifferences) {
-  const Parameters p;
-  std::mt19937_64 rng(2);
-  for (int n = 0; n < kSamples; ++n) {
-    const Vec3<double> q = random_q(rng);
-    const FingerKinematics<double> k = kin(p, q);
+  for_random_joints(2, false, [](const Parameters& p, const Vec3<double>& q, const Vec3<double>&,
+                                 const FingerKinematics<double>& k) {
     for (int j = 0; j < 3; ++j) {
       const Vec3<double> e = kFdStep * Vec3<double>::Unit(j);
       const FingerKinematics<double> kp = kin(p, q + e), km = kin(p, q - e);
@@ -148,17 +157,12 @@ TEST(Kinematics, JacobiansMatchCentralDifferences) {
         EXPECT_LT(d01.norm(), kFdTol) << "x01 does not depend on q2";
       }
     }
-  }
+  });
 }
 
 TEST(Kinematics, TipBiasAccelerationsMatchCentralDifferences) {
-  const Parameters p;
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int n = 0; n < kSamples; ++n) {
-    const Vec3<double> q = random_q(rng);
-    const Vec3<double> qd(u(rng), u(rng), u(rng));
-    const FingerKinematics<double> k = kin(p, q);
+  for_random_joints(3, true, [](const Parameters& p, const Vec3<double>& q, const Vec3<double>& qd,
+                                const FingerKinematics<double>& k) {
     const FingerKinematics<double> kp = kin(p, q + kFdStep * qd), km = kin(p, q - kFdStep * qd);
     // J̇ q̇ = d/dh [J(q + h q̇) q̇] at h = 0.
     const Vec3<double> fd1 = (kp.J01 * qd[0] - km.J01 * qd[0]) / (2 * kFdStep);
@@ -168,34 +172,26 @@ TEST(Kinematics, TipBiasAccelerationsMatchCentralDifferences) {
     // Ẇ2 q̇2 = d/dh [ω_f2(q + h q̇, q̇)] (W1 is constant).
     const Vec3<double> fdw = (tip_angular_velocity_2(kp, qd) - tip_angular_velocity_2(km, qd)) / (2 * kFdStep);
     EXPECT_LT((tip_angular_bias_2(k, qd) - fdw).norm(), kFdTol / p.l21) << "rad/s², no length factor";
-  }
+  });
 }
 
 // [ω_f]× = Ṙ Rᵀ of the link frames Rz(q11) and Rx(q20) Rz(q21), differentiated exactly
 // with dual numbers through the elementary rotations written out in the test.
 TEST(Kinematics, TipAngularVelocitiesAreLinkFrameRates) {
-  const Parameters p;
-  std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int n = 0; n < kSamples; ++n) {
-    const Vec3<double> q = random_q(rng);
-    const Vec3<double> qd(u(rng), u(rng), u(rng));
-    const FingerKinematics<double> k = kin(p, q);
+  for_random_joints(4, true, [](const Parameters&, const Vec3<double>& q, const Vec3<double>& qd,
+                                const FingerKinematics<double>& k) {
     const D q11(q[0], qd[0]), q20(q[1], qd[1]), q21(q[2], qd[2]);
     const Mat3<D> R1 = test::Rz(q11);
     const Mat3<D> R2 = test::Rx(q20) * test::Rz(q21);
     for (int f = 0; f < 2; ++f) {
-      const Mat3<D>& Rd = f == 0 ? R1 : R2;
-      Mat3<double> R, Rdot;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) { R(i, j) = Rd(i, j).val; Rdot(i, j) = Rd(i, j).der; }
+      const auto [R, Rdot] = test::frame_rate(f == 0 ? R1 : R2);
       const Mat3<double> W = Rdot * R.transpose();
       EXPECT_LT((W + W.transpose()).cwiseAbs().maxCoeff(), kRoundTol) << "Ṙ Rᵀ is skew";
       const Vec3<double> w = test::vee(W);
       const Vec3<double> lib = f == 0 ? tip_angular_velocity_1(qd) : tip_angular_velocity_2(k, qd);
       EXPECT_LT((lib - w).norm(), kRoundTol) << "finger " << f + 1;
     }
-  }
+  });
 }
 
 }  // namespace

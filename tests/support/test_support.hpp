@@ -85,6 +85,21 @@ Eigen::Matrix<double, N, 1> derivatives(const Eigen::Matrix<D, N, 1>& a) {
 inline constexpr double kFdStep = 1e-5;
 inline constexpr double kFdTol = 1e-10;
 
+// The value and derivative parts of a dual rotation matrix: R and Ṙ of a frame moving
+// along the duals' direction.
+struct FrameRate {
+  Mat3<double> R, Rdot;
+};
+inline FrameRate frame_rate(const Mat3<D>& Rd) {
+  FrameRate f;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      f.R(i, j) = Rd(i, j).val;
+      f.Rdot(i, j) = Rd(i, j).der;
+    }
+  return f;
+}
+
 // Right-handed elementary rotations, written out here (independent of the library).
 template <class S>
 Mat3<S> Rx(const S& a) {

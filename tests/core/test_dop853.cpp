@@ -4,8 +4,6 @@
 // cost of the dense output; on the closed loop: the run's energy identity and rolling
 // constraint at every step, agreement with dopri5, events located as precisely as with
 // dopri5, bit-identical reruns.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
@@ -18,21 +16,18 @@
 #include "softpinch/simulator.hpp"
 #include "method_checks.hpp"
 #include "oscillator.hpp"
+#include "riccati.hpp"
 #include "test_support.hpp"
 
 namespace softpinch {
 namespace {
 
-using Vec1 = Eigen::Matrix<double, 1, 1>;
-using test::Vec2;
-
-// y' = 1 + y², y(0) = 0: y = tan t. Nonlinear, so every elementary differential of the
-// order conditions is non-zero (a linear problem would test only the stability function).
-struct Riccati {
-  void operator()(double, const Vec1& y, Vec1& dy) const { dy[0] = 1 + y[0] * y[0]; }
-};
 using test::NoProjection;
+using test::Riccati;
+using test::Vec1;
+using test::Vec2;
 using DP8Riccati = DormandPrince853<1, Riccati, NoProjection<Vec1>>;
+DP8Riccati riccati_with_step(double h) { return DP8Riccati(Riccati{}, {}, test::fixed_step(h)); }
 
 using test::exact;
 using test::kOmega;
@@ -46,47 +41,16 @@ using test::fixed_step;
 // per halving. Measured 7.67 and 7.92 over n = 20 … 80 (the errors 1e-7 … 2e-12, above
 // rounding); within 0.4 of 8.
 TEST(DormandPrince853, StepsAreEighthOrder) {
-  constexpr double kT = 1.4;
-  double prev = 0;
-  for (int n : {20, 40, 80}) {
-    DP8Riccati s(Riccati{}, {}, fixed_step(kT / n));
-    s.reset(0.0, Vec1(0.0));
-    test::expect_fixed_steps_to(s, kT, n);
-    const double err = std::abs(s.y()[0] - std::tan(kT));
-    if (prev > 0) {
-      EXPECT_NEAR(std::log2(prev / err), 8.0, 0.4) << "n = " << n << ", error " << err;
-    }
-    prev = err;
-  }
+  test::expect_global_order(riccati_with_step, 1.4, {20, 40, 80}, 8.0, 0.4, [](const DP8Riccati&, int) {});
 }
 
 // The continuous extension, one step of h = 0.25/n from the exact y(t0), t0 = 1.2: its
 // local error at θ is O(h⁸) (order 7), so ×2⁸ per halving (errors 2e-6 … 4e-14 over
-// n = 2 … 16, the rate falling towards 8 as h does): from n = 8 to 16 within 0.4 of 7. The step's own
-// end is more accurate still (local order ≥ 9: O(h⁹), order 8).
+// n = 2 … 16, the rate falling towards 8 as h does): from n = 8 to 16 within 0.4 of 8. The
+// step's own end is more accurate still (local order ≥ 9: O(h⁹), order 8): above ×2^8.7 up
+// to n = 8 (n = 16: rounding).
 TEST(DormandPrince853, DenseOutputIsSeventhOrder) {
-  constexpr double t0 = 1.2;
-  for (double theta : {0.3, 0.5, 0.7}) {
-    double prev = 0, prev_end = 0;
-    for (int n : {2, 4, 8, 16}) {
-      const double h = 0.25 / n;
-      DP8Riccati s(Riccati{}, {}, fixed_step(h));
-      s.reset(t0, Vec1(std::tan(t0)));
-      ASSERT_TRUE(s.step(1e9));
-      const double t = t0 + theta * h;
-      const double err = std::abs(s.interpolate(t)[0] - std::tan(t));
-      const double err_end = std::abs(s.y()[0] - std::tan(t0 + h));
-      // The last halving (n = 8 → 16) is the nearest to the asymptotic rate.
-      if (n == 16) {
-        EXPECT_NEAR(std::log2(prev / err) - 1, 7.0, 0.4) << "theta " << theta << ", error " << err;
-      }
-      if (prev_end > 0 && n <= 8) {  // n = 16: rounding
-        EXPECT_GT(std::log2(prev_end / err_end) - 1, 7.7) << "n = " << n;
-      }
-      prev = err;
-      prev_end = err_end;
-    }
-  }
+  test::expect_one_step_rates(riccati_with_step, 1.2, 0.25, {2, 4, 8, 16}, 8.0, 0.4, 16, 8.7, 8);
 }
 
 using test::Errors;
@@ -140,59 +104,13 @@ TEST(DormandPrince853, FsalAndTheCostOfTheDenseOutput) {
   EXPECT_EQ(dense.evaluations(), plain.evaluations() + 3 * sampled);
 }
 
-TEST(DormandPrince853, ProjectionAppliesAfterEachStep) {
-  struct Rotation {
-    void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(-y[1], y[0]); }
-  };
-  struct ToUnitCircle {
-    void operator()(Vec2& y) const { y.normalize(); }
-  };
-  StepControl ctl;
-  ctl.rtol = 1e-3;
-  DormandPrince853<2, Rotation, ToUnitCircle> s(Rotation{}, {}, ctl);
-  constexpr double kNormTol = 1e-15;  // |y| after normalize(): rounding
-  s.reset(0.0, Vec2(1, 0));
-  while (s.t() < 5.0) {
-    ASSERT_TRUE(s.step(5.0));
-    EXPECT_NEAR(s.y().norm(), 1.0, kNormTol);
-  }
-  constexpr double kLooseTol = 1e-2;
-  EXPECT_NEAR(s.y()[0], std::cos(5.0), kLooseTol);
-}
+TEST(DormandPrince853, ProjectionAppliesAfterEachStep) { test::expect_projection_after_each_step<DormandPrince853>(); }
 
-TEST(DormandPrince853, LastStepAfterRoundingShortfall) {
-  for (int n : {7, 10, 80}) {
-    DP8 s(Oscillator{}, {}, fixed_step(1.0 / n));
-    s.reset(0.0, exact(0));
-    for (int k = 0; k < n + 1 && s.t() < 1.0; ++k) ASSERT_TRUE(s.step(1.0)) << "n = " << n << ", t = " << s.t();
-    EXPECT_EQ(s.t(), 1.0);
-  }
-}
+TEST(DormandPrince853, LastStepAfterRoundingShortfall) { test::expect_last_step_after_rounding_shortfall<DP8>(); }
 
-TEST(DormandPrince853Death, ZeroAbsoluteToleranceDoesNotHang) {
-  EXPECT_EXIT(
-      {
-        alarm(5);
-        StepControl ctl;
-        ctl.rtol = 1e-8;
-        ctl.atol = 0;
-        DP8 s(Oscillator{}, {}, ctl);
-        s.reset(0.0, exact(0));
-        s.step(1.0);
-        std::exit(0);
-      },
-      ::testing::ExitedWithCode(0), "");
-}
+TEST(DormandPrince853Death, ZeroAbsoluteToleranceDoesNotHang) { test::expect_zero_absolute_tolerance_returns<DP8>(); }
 
-TEST(DormandPrince853, StepSizeUnderflowIsReported) {
-  StepControl ctl;
-  ctl.rtol = 0;
-  ctl.atol = 1e-150;
-  DP8 s(Oscillator{}, {}, ctl);
-  s.reset(0.0, exact(0));
-  EXPECT_FALSE(s.step(1.0));
-  EXPECT_EQ(s.t(), 0.0);
-}
+TEST(DormandPrince853, StepSizeUnderflowIsReported) { test::expect_step_size_underflow_reported<DP8>(); }
 
 // ---- On the closed loop ----------------------------------------------------------------
 

@@ -1,8 +1,6 @@
 // The Runge–Kutta steppers of integrator.hpp on problems with exact solutions: the
 // harmonic oscillator y' = A y. Dormand–Prince 5(4): accuracy of the steps and of the
 // dense output, their orders, step control; classical RK4: fourth-order convergence.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
@@ -98,68 +96,13 @@ TEST(RungeKutta4, FourthOrderConvergence) {
 }
 
 // The caller's projection runs after every accepted step.
-TEST(DormandPrince5, ProjectionAppliesAfterEachStep) {
-  struct Rotation {
-    void operator()(double, const Vec2& y, Vec2& dy) const { dy = Vec2(-y[1], y[0]); }
-  };
-  struct ToUnitCircle {
-    void operator()(Vec2& y) const { y.normalize(); }
-  };
-  StepControl ctl;
-  ctl.rtol = 1e-3;  // loose: without the projection |y| would drift by ~1e-4
-  DormandPrince5<2, Rotation, ToUnitCircle> s(Rotation{}, {}, ctl);
-  constexpr double kNormTol = 1e-15;  // |y| after normalize(): rounding
-  s.reset(0.0, Vec2(1, 0));
-  while (s.t() < 5.0) {
-    ASSERT_TRUE(s.step(5.0));
-    EXPECT_NEAR(s.y().norm(), 1.0, kNormTol);
-  }
-  constexpr double kLooseTol = 1e-2;  // still the right solution at rtol 1e-3
-  EXPECT_NEAR(s.y()[0], std::cos(5.0), kLooseTol);
-}
+TEST(DormandPrince5, ProjectionAppliesAfterEachStep) { test::expect_projection_after_each_step<DormandPrince5>(); }
 
-// Ten steps of 0.1 end at 0.99999999999999989: the run must still end exactly at t_limit
-// rather than attempt a ~1e-16 s step below h_min (reported as a step-size underflow).
-TEST(DormandPrince5, LastStepAfterRoundingShortfall) {
-  for (int n : {7, 10, 80}) {
-    StepControl ctl;
-    ctl.rtol = ctl.atol = 1.0;
-    ctl.h_initial = ctl.h_max = 1.0 / n;
-    DP5 s(Oscillator{}, {}, ctl);
-    s.reset(0.0, exact(0));
-    for (int k = 0; k < n + 1 && s.t() < 1.0; ++k) ASSERT_TRUE(s.step(1.0)) << "n = " << n << ", t = " << s.t();
-    EXPECT_EQ(s.t(), 1.0);
-  }
-}
+TEST(DormandPrince5, LastStepAfterRoundingShortfall) { test::expect_last_step_after_rounding_shortfall<DP5>(); }
 
-// With atol = 0 a state component that is exactly 0 has error scale 0; 0/0 must not turn
-// the step size into NaN and make step() loop forever. The child process is killed by an
-// alarm if it hangs.
-TEST(DormandPrince5Death, ZeroAbsoluteToleranceDoesNotHang) {
-  EXPECT_EXIT(
-      {
-        alarm(5);
-        StepControl ctl;
-        ctl.rtol = 1e-8;
-        ctl.atol = 0;
-        DP5 s(Oscillator{}, {}, ctl);
-        s.reset(0.0, exact(0));  // (1, 0): the second component is exactly 0
-        s.step(1.0);             // any outcome, as long as it returns
-        std::exit(0);
-      },
-      ::testing::ExitedWithCode(0), "");
-}
+TEST(DormandPrince5Death, ZeroAbsoluteToleranceDoesNotHang) { test::expect_zero_absolute_tolerance_returns<DP5>(); }
 
-// An unattainable tolerance makes the step size underflow: step() reports it.
-TEST(DormandPrince5, StepSizeUnderflowIsReported) {
-  StepControl ctl;
-  ctl.rtol = 0;
-  ctl.atol = 1e-150;  // no step can be that accurate, yet (y/atol)² stays finite
-  DP5 s(Oscillator{}, {}, ctl);
-  s.reset(0.0, exact(0));
-  EXPECT_FALSE(s.step(1.0));
-  EXPECT_EQ(s.t(), 0.0);
-}
+TEST(DormandPrince5, StepSizeUnderflowIsReported) { test::expect_step_size_underflow_reported<DP5>(); }
 
 }  // namespace
 }  // namespace softpinch

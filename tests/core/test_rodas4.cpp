@@ -12,23 +12,18 @@
 #include "softpinch/simulator.hpp"
 #include "method_checks.hpp"
 #include "oscillator.hpp"
+#include "riccati.hpp"
 #include "test_support.hpp"
 
 namespace softpinch {
 namespace {
 
-using Vec1 = Eigen::Matrix<double, 1, 1>;
-using Mat1 = Eigen::Matrix<double, 1, 1>;
 using test::NoProjection;
-
-// y' = 1 + y², y(0) = 0: y = tan t (nonlinear, so every elementary differential counts).
-struct Riccati {
-  void operator()(double, const Vec1& y, Vec1& dy) const { dy[0] = 1 + y[0] * y[0]; }
-};
-struct RiccatiJacobian {
-  void operator()(double, const Vec1& y, Mat1& J) const { J(0, 0) = 2 * y[0]; }
-};
+using test::Riccati;
+using test::RiccatiJacobian;
+using test::Vec1;
 using RodasRiccati = Rodas4<1, Riccati, RiccatiJacobian, NoProjection<Vec1>>;
+RodasRiccati riccati_with_step(double h) { return RodasRiccati(Riccati{}, RiccatiJacobian{}, {}, test::fixed_step(h)); }
 
 using test::fixed_step;
 
@@ -36,19 +31,9 @@ using test::fixed_step;
 // Measured 4.22, 4.12 and 4.07 over n = 40 … 320 (errors 2e-8 … 4e-12); within 0.25 of 4.
 // (At t = 1.4 two error terms cancel near n = 60, so the rates there are not asymptotic.)
 TEST(Rodas4, StepsAreFourthOrder) {
-  constexpr double kT = 1.0;
-  double prev = 0;
-  for (int n : {40, 80, 160, 320}) {
-    RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(kT / n));
-    s.reset(0.0, Vec1(0.0));
-    test::expect_fixed_steps_to(s, kT, n);
+  test::expect_global_order(riccati_with_step, 1.0, {40, 80, 160, 320}, 4.0, 0.25, [](const RodasRiccati& s, int n) {
     EXPECT_EQ(s.jacobians(), n) << "one Jacobian per step";
-    const double err = std::abs(s.y()[0] - std::tan(kT));
-    if (prev > 0) {
-      EXPECT_NEAR(std::log2(prev / err), 4.0, 0.25) << "n = " << n << ", error " << err;
-    }
-    prev = err;
-  }
+  });
 }
 
 // One step of h = 0.2/n from the exact y(t0), t0 = 1.0: the continuous extension's local
@@ -57,31 +42,12 @@ TEST(Rodas4, StepsAreFourthOrder) {
 // problem the measured rate is 6.4 to 6.6).
 TEST(Rodas4, DenseOutputIsThirdOrder) {
   constexpr double t0 = 1.0;
-  for (double theta : {0.3, 0.5, 0.7}) {
-    double prev = 0, prev_end = 0;
-    for (int n : {8, 16, 32, 64}) {
-      const double h = 0.2 / n;
-      RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(h));
-      s.reset(t0, Vec1(std::tan(t0)));
-      ASSERT_TRUE(s.step(1e9));
-      const double t = t0 + theta * h;
-      const double err = std::abs(s.interpolate(t)[0] - std::tan(t));
-      const double err_end = std::abs(s.y()[0] - std::tan(t0 + h));
-      if (n >= 32) {
-        EXPECT_NEAR(std::log2(prev / err), 4.0, 0.2) << "theta " << theta << ", n = " << n << ", error " << err;
-      }
-      if (prev_end > 0 && n <= 32) {  // n = 64: rounding
-        EXPECT_GT(std::log2(prev_end / err_end), 4.7) << "n = " << n << ", error " << err_end;
-      }
-      prev = err;
-      prev_end = err_end;
-    }
-    RodasRiccati s(Riccati{}, RiccatiJacobian{}, {}, fixed_step(0.05));
-    s.reset(t0, Vec1(std::tan(t0)));
-    ASSERT_TRUE(s.step(1e9));
-    EXPECT_EQ(s.interpolate(s.t())[0], s.y()[0]);
-    EXPECT_EQ(s.interpolate(s.t_prev())[0], std::tan(t0));
-  }
+  test::expect_one_step_rates(riccati_with_step, t0, 0.2, {8, 16, 32, 64}, 4.0, 0.2, 32, 4.7, 32);
+  RodasRiccati s = riccati_with_step(0.05);
+  s.reset(t0, Vec1(std::tan(t0)));
+  ASSERT_TRUE(s.step(1e9));
+  EXPECT_EQ(s.interpolate(s.t())[0], s.y()[0]);
+  EXPECT_EQ(s.interpolate(s.t_prev())[0], std::tan(t0));
 }
 
 // Prothero–Robinson, made autonomous: y = (τ, v), τ' = 1, v' = −λ (v − cos τ) − sin τ, with

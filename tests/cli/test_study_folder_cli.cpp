@@ -37,6 +37,26 @@ void replace_in(const fs::path& p, const std::string& from, const std::string& t
   std::ofstream(p, std::ios::binary) << text;
 }
 
+// A grid study run to its end in a fresh folder, then one file of the folder edited by hand:
+// what the tests of a folder that no longer matches its design start from.
+struct EditedStudy {
+  fs::path file, dir;
+};
+void run_then_edit(const std::string& name, const std::string& edited, const std::string& from,
+                   const std::string& to, EditedStudy& s) {
+  s = {write_study(name, kGrid), fresh_path(name)};
+  const CommandResult r = run(study(s.file, s.dir, "--no-plot"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  replace_in(s.dir / edited, from, to);
+}
+
+// Only the rows of sample 0 left in DIR's samples.csv: an unfinished run.
+void keep_only_sample_0(const fs::path& dir) {
+  std::string text = read_file(dir / "samples.csv");
+  text.resize(text.find("\n1,") + 1);
+  std::ofstream(dir / "samples.csv", std::ios::binary) << text;
+}
+
 // The one line of a refusal, exit 2.
 void expect_refused(const CommandResult& r, const std::string& says) {
   EXPECT_EQ(r.exit_code, 2) << r.out;
@@ -69,17 +89,12 @@ TEST(StudyFolder, ASecondRunIntoAFolderInUseIsRefusedAtOnce) {
 }
 
 TEST(StudyFolder, AHandEditedDesignIsRefusedOnResumePlotOnlyAndSample) {
-  const fs::path f = write_study("edited", kGrid);
-  const fs::path dir = fresh_path("edited");
-  ASSERT_EQ(run(study(f, dir, "--no-plot")).exit_code, 0);
-  replace_in(dir / "design.json", "\"values\": [", "\"values\": [5e4, ");
-  const std::string says = "does not record design";
-  expect_refused(run(study(f, dir, "--no-plot")), says);
-  expect_refused(run(study(f, dir, "--plot-only")), says);
-  expect_refused(run(study(f, dir, "--sample 1")), says);
-  expect_refused(run(study(f, dir, "--dry-run")), says);
-  EXPECT_FALSE(fs::exists(dir / "sample_1"));
-  EXPECT_EQ(run(study(f, dir, "--fresh --no-plot")).exit_code, 0);  // --fresh starts over
+  EditedStudy s;
+  ASSERT_NO_FATAL_FAILURE(run_then_edit("edited", "design.json", "\"values\": [", "\"values\": [5e4, ", s));
+  for (const char* option : {"--no-plot", "--plot-only", "--sample 1", "--dry-run"})
+    expect_refused(run(study(s.file, s.dir, option)), "does not record design");
+  EXPECT_FALSE(fs::exists(s.dir / "sample_1"));
+  EXPECT_EQ(run(study(s.file, s.dir, "--fresh --no-plot")).exit_code, 0);  // --fresh starts over
 }
 
 // samples.csv as a link to another study's journal: resume refuses it and writes nothing
@@ -99,18 +114,14 @@ TEST(StudyFolder, AJournalThatIsALinkIsRefused) {
 }
 
 TEST(StudyFolder, ARowOfOtherInputsIsRefusedOnResumeAndPlotOnly) {
-  const fs::path f = write_study("rows", kGrid);
-  const fs::path dir = fresh_path("rows");
-  ASSERT_EQ(run(study(f, dir, "--no-plot")).exit_code, 0);
-  replace_in(dir / "samples.csv", "\n1,2e+05,", "\n1,3e+05,");
-  const std::string says = "samples.csv:3: sample 1 has k1 = 3e+05, but the design gives it 2e+05";
-  expect_refused(run(study(f, dir, "--plot-only")), says);
+  EditedStudy s;
+  ASSERT_NO_FATAL_FAILURE(run_then_edit("rows", "samples.csv", "\n1,2e+05,", "\n1,3e+05,", s));
+  expect_refused(run(study(s.file, s.dir, "--plot-only")),
+                 "samples.csv:3: sample 1 has k1 = 3e+05, but the design gives it 2e+05");
   // An unfinished run's rows are read back the same way.
-  replace_in(dir / "samples.csv", "\n0,1e+05,", "\n0,100001,");
-  std::string text = read_file(dir / "samples.csv");
-  text.resize(text.find("\n1,") + 1);
-  std::ofstream(dir / "samples.csv", std::ios::binary) << text;
-  expect_refused(run(study(f, dir, "--no-plot")), "sample 0 has k1 = 100001");
+  replace_in(s.dir / "samples.csv", "\n0,1e+05,", "\n0,100001,");
+  keep_only_sample_0(s.dir);
+  expect_refused(run(study(s.file, s.dir, "--no-plot")), "sample 0 has k1 = 100001");
 }
 
 TEST(StudyFolder, AMergeRefusesAnEditedShard) {
@@ -156,9 +167,7 @@ TEST(StudyFolder, DryRunSaysWhatTheRunWouldDo) {
   EXPECT_NE(r.out.find("would evaluate 2 samples into " + (dir / "samples.csv").string()), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir));
   ASSERT_EQ(run(study(grid, dir, "--no-plot")).exit_code, 0);
-  std::string text = read_file(dir / "samples.csv");
-  text.resize(text.find("\n1,") + 1);  // one of the two samples kept
-  std::ofstream(dir / "samples.csv", std::ios::binary) << text;
+  keep_only_sample_0(dir);  // one of the two samples kept
   r = run(study(grid, dir, "--dry-run"));
   EXPECT_NE(r.out.find("would continue " + (dir / "samples.csv").string() + ": 1 of 2 samples finished, 1 to evaluate"),
             std::string::npos)

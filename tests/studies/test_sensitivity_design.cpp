@@ -10,6 +10,8 @@
 #include "softpinch/studies/sampling.hpp"
 #include "softpinch/studies/sensitivity_design.hpp"
 
+#include "morris_values.hpp"
+
 namespace softpinch::studies {
 namespace {
 
@@ -100,11 +102,8 @@ TEST(MorrisDesign, EveryStepMovesOneInputByDeltaAndEveryInputMovesOnce) {
 TEST(MorrisDesign, ElementaryEffectsOfALinearFunctionAreItsSlopes) {
   const int d = 3, levels = 6;
   const std::int64_t r = 7;
-  std::vector<double> f, u(d);
-  for (std::int64_t i = 0; i < morris_run_count(r, d); ++i) {
-    morris_run_coordinates(1, levels, i, d, u);
-    f.push_back(3 * u[0] - 4 * u[1] + 0.5 * u[2]);
-  }
+  const auto linear = [](const std::vector<double>& u) { return 3 * u[0] - 4 * u[1] + 0.5 * u[2]; };
+  const std::vector<double> f = test::morris_values(1, levels, d, r, linear);
   const auto ee = morris_elementary_effects(1, levels, d, r, f);
   ASSERT_EQ(ee.size(), static_cast<size_t>(r * d));
   for (std::int64_t t = 0; t < r; ++t) {

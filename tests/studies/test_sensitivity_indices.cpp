@@ -12,6 +12,8 @@
 #include "softpinch/studies/sensitivity_design.hpp"
 #include "softpinch/studies/sensitivity_indices.hpp"
 
+#include "morris_values.hpp"
+
 namespace softpinch::studies {
 namespace {
 
@@ -255,11 +257,7 @@ double ranked(const std::vector<double>& u) { return 10 * u[0] + 5 * u[1] * u[1]
 TEST(MorrisIndices, RankTheInputsOfAFunctionWhoseRankingIsKnown) {
   const int d = 4, levels = 4;
   const std::int64_t r = 40;
-  std::vector<double> f, u(d);
-  for (std::int64_t i = 0; i < morris_run_count(r, d); ++i) {
-    morris_run_coordinates(2, levels, i, d, u);
-    f.push_back(ranked(u));
-  }
+  const std::vector<double> f = test::morris_values(2, levels, d, r, ranked);
   const std::vector<double> ee = morris_elementary_effects(2, levels, d, r, f);
   const MorrisOutputIndices m = morris_indices(ee, d, {500, 0.95, 2, 1});
   EXPECT_EQ(m.n_used, r);
@@ -282,11 +280,7 @@ TEST(MorrisIndices, RankTheInputsOfAFunctionWhoseRankingIsKnown) {
 TEST(MorrisIndices, ATrajectoryWithAMissingValueIsLeftOut) {
   const int d = 3, levels = 6;
   const std::int64_t r = 12;
-  std::vector<double> f, u(d);
-  for (std::int64_t i = 0; i < morris_run_count(r, d); ++i) {
-    morris_run_coordinates(8, levels, i, d, u);
-    f.push_back(ranked({u[0], u[1], u[2]}));
-  }
+  const std::vector<double> f = test::morris_values(8, levels, d, r, ranked);
   std::vector<double> gaps = f;
   gaps[5 * (d + 1) + 2] = NAN;  // trajectory 5, step 2
   const std::vector<double> ee = morris_elementary_effects(8, levels, d, r, gaps);

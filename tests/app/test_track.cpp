@@ -67,21 +67,25 @@ TEST(Track, RefusesBadOptionsNamingThem) {
     }
     return false;
   };
+  // One bad text at a time in an otherwise default request.
+  const struct {
+    std::string TrackRequest::*field;
+    const char* text;
+    const char* option;
+  } cases[] = {
+      {&TrackRequest::window, "0", "--window"},
+      {&TrackRequest::dt_out, "0.1", "--dt-out"},
+      {&TrackRequest::tolerance, "0.9", "--tolerance"},
+      {&TrackRequest::t_end, "-1", "--t-end"},
+      {&TrackRequest::t_end, "1e9", "--max-steps"},  // 1e11 steps of at most h_max = 0.01 s
+  };
+  for (const auto& c : cases) {
+    TrackRequest r;
+    r.*c.field = c.text;
+    EXPECT_TRUE(refused(r, c.option)) << c.option;
+  }
   TrackRequest r;
-  r.window = "0";
-  EXPECT_TRUE(refused(r, "--window"));
-  r = {};
-  r.dt_out = "0.1";
-  EXPECT_TRUE(refused(r, "--dt-out"));
-  r = {};
-  r.tolerance = "0.9";
-  EXPECT_TRUE(refused(r, "--tolerance"));
-  r = {};
-  r.t_end = "-1";
-  EXPECT_TRUE(refused(r, "--t-end"));
-  r = {};
-  r.t_end = "1e9";  // 1e11 steps of at most h_max = 0.01 s
-  EXPECT_TRUE(refused(r, "--max-steps"));
+  r.t_end = "1e9";
   r.envelope = true;  // the envelope integrates a fraction of the periods
   EXPECT_FALSE(refused(r, ""));
 }

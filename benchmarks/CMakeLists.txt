@@ -16,27 +16,18 @@ add_library(softpinch_bench_main STATIC bench_main.cpp)
 target_link_libraries(softpinch_bench_main PUBLIC benchmark::benchmark)
 target_compile_definitions(softpinch_bench_main PRIVATE SOFTPINCH_COMMIT="${SOFTPINCH_COMMIT}")
 
-function(softpinch_add_benchmark name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE softpinch::core softpinch_bench_main)
+# The benchmark program NAME (NAME.cpp) on LIBRARY, the highest layer it measures.
+function(softpinch_add_benchmark name library)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${library} softpinch_bench_main)
 endfunction()
 
-softpinch_add_benchmark(bench_dynamics bench_dynamics.cpp)
-
-softpinch_add_benchmark(bench_stability bench_stability.cpp)
-target_link_libraries(bench_stability PRIVATE softpinch::analysis)
-
-softpinch_add_benchmark(bench_equilibrium bench_equilibrium.cpp)
-target_link_libraries(bench_equilibrium PRIVATE softpinch::analysis)
-
-softpinch_add_benchmark(bench_study bench_study.cpp)
-target_link_libraries(bench_study PRIVATE softpinch::studies)
-
-softpinch_add_benchmark(bench_sensitivity bench_sensitivity.cpp)
-target_link_libraries(bench_sensitivity PRIVATE softpinch::studies)
-
-softpinch_add_benchmark(bench_spin_fate bench_spin_fate.cpp)
-target_link_libraries(bench_spin_fate PRIVATE softpinch::analysis)
+softpinch_add_benchmark(bench_dynamics softpinch::core)
+softpinch_add_benchmark(bench_stability softpinch::analysis)
+softpinch_add_benchmark(bench_equilibrium softpinch::analysis)
+softpinch_add_benchmark(bench_study softpinch::studies)
+softpinch_add_benchmark(bench_sensitivity softpinch::studies)
+softpinch_add_benchmark(bench_spin_fate softpinch::analysis)
 
 # How far a change moves the simulated trajectories against the integrators' own error
 # (trajectory_agreement.cpp, reports/performance.md). A benchmark program: run it by hand.

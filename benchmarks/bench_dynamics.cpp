@@ -20,30 +20,30 @@ const StateVector<double>& moving_state() {
   return y;
 }
 
-void BM_RightHandSide(benchmark::State& state) {
+// Times EVALUATE(model, y, ws, out) at the moving state: a workspace WS and a result OUT
+// made once, y and OUT kept from being optimised away.
+template <class WS, class Out, class Evaluate>
+void time_at_moving_state(benchmark::State& state, Evaluate&& evaluate) {
   const bench::PaperFixture& f = bench::paper_fixture();
-  Workspace<double> ws;
-  StateVector<double> ydot;
+  WS ws;
+  Out out;
   StateVector<double> y = moving_state();
   for (auto _ : state) {
     benchmark::DoNotOptimize(y);
-    closed_loop_rhs(f.model, y, ws, ydot);
-    benchmark::DoNotOptimize(ydot);
+    evaluate(f.model, y, ws, out);
+    benchmark::DoNotOptimize(out);
   }
+}
+
+void BM_RightHandSide(benchmark::State& state) {
+  time_at_moving_state<Workspace<double>, StateVector<double>>(state, [](auto&... a) { closed_loop_rhs(a...); });
 }
 BENCHMARK(BM_RightHandSide);
 
 // The exact state Jacobian the stiff method takes at each step (one dual pass per column).
 void BM_StateJacobian(benchmark::State& state) {
-  const bench::PaperFixture& f = bench::paper_fixture();
-  Workspace<Dual<double>> ws;
-  StateMatrix J;
-  StateVector<double> y = moving_state();
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(y);
-    closed_loop_state_jacobian(f.model, y, ws, J);
-    benchmark::DoNotOptimize(J);
-  }
+  time_at_moving_state<Workspace<Dual<double>>, StateMatrix>(
+      state, [](auto&... a) { closed_loop_state_jacobian(a...); });
 }
 BENCHMARK(BM_StateJacobian);
 

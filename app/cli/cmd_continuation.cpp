@@ -140,9 +140,7 @@ Command add_continuation_command(CLI::App& app) {
   sub->add_option("--over", args->text.over,
                   "draw the Hopf curve over this stiffness_damping_map study result (its folder); needs --hopf-curve")
       ->type_name("STUDY_DIR");
-  add_out_option(sub, args->out);
-  sub->add_flag("--no-plot", args->no_plot, "do not draw the bifurcation picture");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
+  add_output_options(sub, args->out, args->no_plot, "the bifurcation picture", args->quiet);
   return {sub, [args] { return run_continuation_command(*args); }};
 }
 

@@ -110,8 +110,7 @@ Command add_equilibrium_command(CLI::App& app) {
   sub->add_option("--compare-simulation", args->compare_simulation,
                   "compare with the polished end of a T-second simulation, and check the paper's dP + W along it")
       ->type_name("T");
-  add_out_option(sub, args->out);
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
+  add_output_options(sub, args->out, args->quiet);
   add_limit_options(sub, args->limits, false);
   return {sub, [args] { return run_equilibrium(*args); }};
 }

@@ -71,9 +71,7 @@ Command add_simulate_command(CLI::App& app) {
   add_scenario_args(sub, args->scenario);
   sub->add_option("--t-end", args->t_end, "end time T [s] (default 6, or the scenario's t_end)")->type_name("T");
   sub->add_option("--dt-out", args->dt_out, "trajectory sample spacing S [s] (default 0.002; simulate refuses 0: its trajectory needs samples)")->type_name("S");
-  add_out_option(sub, args->out);
-  sub->add_flag("--no-plot", args->no_plot, "do not draw transients.png");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
+  add_output_options(sub, args->out, args->no_plot, "transients.png", args->quiet);
   sub->add_flag("--view", args->view, "also write DIR/view.html, the run in 3-D (as softpinch view DIR)");
   add_limit_options(sub, args->limits, true);
   return {sub, [args] {

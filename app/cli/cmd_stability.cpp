@@ -134,9 +134,7 @@ Command add_stability_command(CLI::App& app) {
                   "locate the Hopf point in NAME at the equilibrium: the value where the spin mode crosses the "
                   "imaginary axis (allowed: c_phi), written to stability.json under \"hopf\"")
       ->type_name("NAME");
-  add_out_option(sub, args->out);
-  sub->add_flag("--no-plot", args->no_plot, "do not draw the sweep picture");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
+  add_output_options(sub, args->out, args->no_plot, "the sweep picture", args->quiet);
   return {sub, [args] { return run_stability(*args); }};
 }
 

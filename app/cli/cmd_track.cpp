@@ -62,9 +62,7 @@ Command add_track_command(CLI::App& app) {
   sub->add_flag("--envelope", args->envelope,
                 "follow the envelope of the returns to the spin section instead of simulating every period");
   sub->add_option("--tolerance", args->tolerance, "the envelope's step tolerance E (default 0.02)")->type_name("E");
-  add_out_option(sub, args->out);
-  sub->add_flag("--no-plot", args->no_plot, "do not draw family_track.png");
-  sub->add_flag("--quiet", args->quiet, "no progress on stderr, and nothing printed on success");
+  add_output_options(sub, args->out, args->no_plot, "family_track.png", args->quiet);
   add_limit_options(sub, args->limits, false);
   return {sub, [args] {
             app::TrackRequest req;

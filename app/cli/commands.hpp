@@ -45,8 +45,11 @@ CLI::Option* add_solver_option(CLI::App* sub, std::string& solver, const std::st
 
 // --out DIR, or out/SCENARIO when it is not given.
 std::filesystem::path output_directory(const std::string& out_option, const io::Scenario& s);
-// Adds --out DIR (an empty DIR, --out "", is refused with every empty option in main.cpp).
-CLI::Option* add_out_option(CLI::App* sub, std::string& out);
+// --out DIR and --quiet, the options of every command that writes a folder (an empty DIR,
+// --out "", is refused with every empty option in main.cpp); with a picture to draw, --no-plot
+// ("do not draw PICTURE") between them.
+void add_output_options(CLI::App* sub, std::string& out, bool& quiet);
+void add_output_options(CLI::App* sub, std::string& out, bool& no_plot, const std::string& picture, bool& quiet);
 
 // --max-rows N and --max-steps N: the limits of run_limits.hpp, raised by the user.
 struct LimitArgs {

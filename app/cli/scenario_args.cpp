@@ -28,9 +28,28 @@ CLI::Option* add_solver_option(CLI::App* sub, std::string& solver, const std::st
   return sub->add_option("--solver", solver, help)->check(CLI::IsMember({"ipopt", "nlopt"}))->capture_default_str();
 }
 
-CLI::Option* add_out_option(CLI::App* sub, std::string& out) {
+namespace {
+
+void add_out_option(CLI::App* sub, std::string& out) {
   // An empty DIR is refused with every other empty option (main.cpp).
-  return sub->add_option("--out", out, "output folder (default out/SCENARIO)")->type_name("DIR");
+  sub->add_option("--out", out, "output folder (default out/SCENARIO)")->type_name("DIR");
+}
+
+void add_quiet_flag(CLI::App* sub, bool& quiet) {
+  sub->add_flag("--quiet", quiet, "no progress on stderr, and nothing printed on success");
+}
+
+}  // namespace
+
+void add_output_options(CLI::App* sub, std::string& out, bool& quiet) {
+  add_out_option(sub, out);
+  add_quiet_flag(sub, quiet);
+}
+
+void add_output_options(CLI::App* sub, std::string& out, bool& no_plot, const std::string& picture, bool& quiet) {
+  add_out_option(sub, out);
+  sub->add_flag("--no-plot", no_plot, "do not draw " + picture);
+  add_quiet_flag(sub, quiet);
 }
 
 void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows) {

@@ -38,6 +38,26 @@ std::string state_columns(const BranchPointReport& r, Numbers& num) {
   return o.str();
 }
 
+// A table in the shape branch.csv and special_points.csv share: per point of ITEMS, LEAD's
+// cell, the parameter's value, the arclength, the state's columns of its report in REPORTS and
+// TAIL's cells; the header FIRST, the parameter's name, arclength, the state's and REST. The
+// count of non-finite numbers written into NON_FINITE.
+template <class Items, class Lead, class Tail>
+std::string points_csv(const std::string& first, const std::string& parameter, const std::string& rest,
+                       const Items& items, const std::vector<BranchPointReport>& reports, Lead&& lead, Tail&& tail,
+                       long* non_finite) {
+  Numbers num(17);
+  std::ostringstream csv;
+  csv << first << "," << parameter << ",arclength," << kStateColumns << "," << rest << "\n";
+  for (size_t i = 0; i < items.size(); ++i) {
+    const auto& item = items[i];
+    csv << lead(i, item) << "," << num(item.p) << "," << num(item.arclength) << "," << state_columns(reports[i], num)
+        << "," << tail(item, num) << "\n";
+  }
+  if (non_finite) *non_finite = num.non_finite();
+  return csv.str();
+}
+
 nlohmann::json complex_json(std::complex<double> z) { return {z.real(), z.imag()}; }
 
 nlohmann::json configuration_json(const Configuration<double>& X) {
@@ -69,41 +89,31 @@ const std::vector<std::string>& branch_observables() {
 }
 
 std::string branch_csv(const ContinuationRequest& request, const ContinuationResult& result, long* non_finite) {
-  Numbers num(17);
-  const auto& br = result.branch;
-  std::ostringstream csv;
-  csv << "index," << request.parameter.name << ",arclength," << kStateColumns
-      << ",stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step\n";
-  for (size_t i = 0; i < br.points.size(); ++i) {
-    const Point& pt = br.points[i];
-    const BranchPointReport& r = result.reports[i];
-    csv << std::to_string(i) << "," << num(pt.p) << "," << num(pt.arclength) << "," << state_columns(r, num) << ","
-        << (pt.stable ? "1" : "0") << "," << (pt.zeros_ok ? "1" : "0") << "," << num(pt.zero_ratio) << ","
-        << num(pt.tangent.size() > 0 ? pt.tangent[pt.tangent.size() - 1] : std::nan("")) << ","
-        << std::to_string(pt.newton_iterations) << "," << num(pt.step) << "\n";
-  }
-  if (non_finite) *non_finite = num.non_finite();
-  return csv.str();
+  return points_csv(
+      "index", request.parameter.name, "stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step",
+      result.branch.points, result.reports, [](size_t i, const Point&) { return std::to_string(i); },
+      [](const Point& pt, Numbers& num) {
+        return std::string(pt.stable ? "1" : "0") + "," + (pt.zeros_ok ? "1" : "0") + "," + num(pt.zero_ratio) + "," +
+               num(pt.tangent.size() > 0 ? pt.tangent[pt.tangent.size() - 1] : std::nan("")) + "," +
+               std::to_string(pt.newton_iterations) + "," + num(pt.step);
+      },
+      non_finite);
 }
 
 std::string special_points_csv(const ContinuationRequest& request, const ContinuationResult& result,
                                long* non_finite) {
-  Numbers num(17);
-  const auto& br = result.branch;
-  std::ostringstream sp;
-  sp << "type," << request.parameter.name << ",arclength," << kStateColumns
-     << ",eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point\n";
-  for (size_t i = 0; i < br.special.size(); ++i) {
-    const auto& s = br.special[i];
-    const BranchPointReport& r = result.special_reports[i];
-    const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
-    sp << analysis::special_point_type_name(s.type) << "," << num(s.p) << "," << num(s.arclength) << ","
-       << state_columns(r, num) << "," << num(s.eigenvalue.real()) << "," << num(s.eigenvalue.imag()) << ","
-       << num(f) << "," << num(s.precision) << "," << (s.refined ? "1" : "0") << "," << std::to_string(s.iterations)
-       << "," << std::to_string(s.after_point) << "\n";
-  }
-  if (non_finite) *non_finite = num.non_finite();
-  return sp.str();
+  return points_csv(
+      "type", request.parameter.name,
+      "eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point", result.branch.special,
+      result.special_reports,
+      [](size_t, const auto& s) { return analysis::special_point_type_name(s.type); },
+      [](const auto& s, Numbers& num) {
+        const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
+        return num(s.eigenvalue.real()) + "," + num(s.eigenvalue.imag()) + "," + num(f) + "," + num(s.precision) +
+               "," + (s.refined ? "1" : "0") + "," + std::to_string(s.iterations) + "," +
+               std::to_string(s.after_point);
+      },
+      non_finite);
 }
 
 ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesystem::path& dir,

@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
@@ -75,6 +76,28 @@ Eigen::Matrix<double, N, 1> derivatives(const Eigen::Matrix<D, N, 1>& a) {
   Eigen::Matrix<double, N, 1> r;
   for (int i = 0; i < N; ++i) r[i] = a[i].der;
   return r;
+}
+
+// Central differences of the geometry along X ⊞ h v (kinematics, contact, rolling rows):
+// lengths ≲ 0.05 m and rates |q̇|, |ω| ≤ 1, |ẋ| ≤ 0.01. With h = 1e-5 the truncation
+// ≈ h² · 0.05 / 6 and the rounding ≈ ε · 0.05 / h are both ≈ 1e-12 (in the compared
+// quantity's units, m/s or m/s²): 1e-10 leaves ~100×.
+inline constexpr double kFdStep = 1e-5;
+inline constexpr double kFdTol = 1e-10;
+
+// The value and derivative parts of a dual rotation matrix: R and Ṙ of a frame moving
+// along the duals' direction.
+struct FrameRate {
+  Mat3<double> R, Rdot;
+};
+inline FrameRate frame_rate(const Mat3<D>& Rd) {
+  FrameRate f;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      f.R(i, j) = Rd(i, j).val;
+      f.Rdot(i, j) = Rd(i, j).der;
+    }
+  return f;
 }
 
 // Right-handed elementary rotations, written out here (independent of the library).
@@ -204,6 +227,19 @@ inline RandomState random_state(std::mt19937_64& rng, bool random_params) {
     } catch (const PoseError&) {
       // an unreachable random spec: draw again
     }
+  }
+}
+
+// CHECK(s, rng) at COUNT random states drawn one after another from SEED, every second one
+// with random parameters too; the check draws what else it needs from the same RNG, so each
+// test sees the states (and draws) it saw when it wrote this loop itself. A fatal failure
+// ends the loop as it would in the test's own body.
+template <class Check>
+void for_random_states(std::uint64_t seed, int count, Check&& check) {
+  std::mt19937_64 rng(seed);
+  for (int n = 0; n < count; ++n) {
+    check(random_state(rng, n % 2 == 1), rng);
+    if (::testing::Test::HasFatalFailure()) return;
   }
 }
 

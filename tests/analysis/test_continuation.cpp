@@ -184,6 +184,7 @@ TEST(Continuation, PhaseConditionAndTangentInScaledUnits) {
     ContinuationOptions opt;
     opt.phase = phase;
     opt.parameter_scale = 0.5;
+    opt.max_steps = 2000;  // the path error of this anisotropic family keeps the steps near 0.007
     const double sigma = 0.5;
     const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({std::cos(0.7), std::sin(0.7), 0.0}), 0.0, 1.5, opt);
     ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;
@@ -231,34 +232,6 @@ TEST(Continuation, PhaseConditionAndTangentInScaledUnits) {
   }
 }
 
-// The circle (x − p)² + y² = 1 at height z = p, moving with p. The curve orthogonal to the
-// family (the branch's limit as ds → 0) has X' ⊥ e_θ, i.e. θ' = sin θ with θ the angle about
-// the centre: tan(θ/2) = tan(θ₀/2) e^(p − p₀). The spectrum {0, (θ − θ_H) ± i} (the family's
-// zero and a pair crossing at θ = θ_H) puts a Hopf point at p_H = p₀ + ln(tan(θ_H/2)/tan(θ₀/2)).
-struct MovingCircle : VectorProblem<MovingCircle, 3, 2> {
-  static constexpr double theta_hopf = 1.0;
-  template <class S>
-  VecS<S> field(const VecS<S>& x, const S& p) const {
-    VecS<S> F(2);
-    F[0] = (x[0] - p) * (x[0] - p) + x[1] * x[1] - 1.0;
-    F[1] = x[2] - p;
-    return F;
-  }
-  static double angle(const Eigen::VectorXd& x, double p) { return std::atan2(x[1], x[0] - p); }
-  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double p) const {
-    const double re = angle(x, p) - theta_hopf;
-    Eigen::VectorXcd l(3);
-    l << 0.0, std::complex<double>(re, 1.0), std::complex<double>(re, -1.0);
-    return l;
-  }
-  static double angle_on_curve(double theta0, double p0, double p) {
-    return 2 * std::atan(std::tan(theta0 / 2) * std::exp(p - p0));
-  }
-  static double hopf_on_curve(double theta0, double p0) {
-    return p0 + std::log(std::tan(theta_hopf / 2) / std::tan(theta0 / 2));
-  }
-};
-
 // Errors of the end point (angle at p = 1) and of the Hopf point (p) against the curve,
 // for constant steps h, h/2, h/4, h/8.
 struct PathErrors {
@@ -276,6 +249,7 @@ PathErrors moving_circle_errors(PhaseCondition phase, double h) {
     opt.ds = opt.ds_max = h;
     opt.step_growth = 1;
     opt.max_steps = 1000;
+    opt.path_tolerance = 0;  // the raw discretisation at constant steps
     opt.parameter_scale = 0.7;
     const Branch<Eigen::VectorXd> b =
         continue_branch(problem, vec({p0 + std::cos(theta0), std::sin(theta0), p0}), p0, p1, opt);
@@ -290,8 +264,9 @@ PathErrors moving_circle_errors(PhaseCondition phase, double h) {
     e.end.push_back(std::abs(MovingCircle::angle(last.X, last.p) - MovingCircle::angle_on_curve(theta0, p0, p1)));
     const auto& hopf = b.special[0];
     EXPECT_EQ(hopf.type, SpecialPointType::hopf);
-    EXPECT_TRUE(hopf.refined);
-    // Refined on the discrete path: the crossing there is exact to the refinement.
+    EXPECT_TRUE(hopf.located);
+    EXPECT_FALSE(hopf.refined);  // no path-error estimate: not refined against the curve
+    // Located on the discrete path: the crossing there is exact to the refinement.
     EXPECT_LT(std::abs(MovingCircle::angle(hopf.X, hopf.p) - MovingCircle::theta_hopf), 1e-9);
     e.hopf.push_back(std::abs(hopf.p - MovingCircle::hopf_on_curve(theta0, p0)));
   }

@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <functional>
+#include <complex>
 #include <initializer_list>
 #include <numbers>
 #include <stdexcept>
@@ -49,6 +50,7 @@ struct VectorProblem {
     return static_cast<const Derived&>(*this).field(VecS<S>(base.template cast<S>() + w), p);
   }
   Point retract(const Point& base, const Eigen::VectorXd& w) const { return base + w; }
+  Eigen::VectorXd difference(const Point& base, const Point& X) const { return X - base; }
   Eigen::VectorXd scales() const { return W; }
   Eigen::VectorXcd spectrum(const Point& X, double p) const {
     return static_cast<const Derived&>(*this).spectrum_at(X, p);
@@ -193,6 +195,70 @@ struct Mixed : VectorProblem<Mixed, 3, 2> {
     return F;
   }
   Eigen::VectorXcd spectrum_at(const Eigen::VectorXd&, double) const { return Eigen::VectorXcd::Zero(3); }
+};
+
+// The circle (x − p)² + y² = 1 at height z = p, moving with p. The curve orthogonal to the
+// family (the branch's limit as ds → 0) has X' ⊥ e_θ, i.e. θ' = sin θ with θ the angle about
+// the centre: tan(θ/2) = tan(θ₀/2) e^(p − p₀). The spectrum {0, (θ − θ_H) ± i} (the family's
+// zero and a pair crossing at θ = θ_H) puts a Hopf point at p_H = p₀ + ln(tan(θ_H/2)/tan(θ₀/2)).
+struct MovingCircle : VectorProblem<MovingCircle, 3, 2> {
+  static constexpr double theta_hopf = 1.0;
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(2);
+    F[0] = (x[0] - p) * (x[0] - p) + x[1] * x[1] - 1.0;
+    F[1] = x[2] - p;
+    return F;
+  }
+  static double angle(const Eigen::VectorXd& x, double p) { return std::atan2(x[1], x[0] - p); }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd& x, double p) const {
+    const double re = angle(x, p) - theta_hopf;
+    Eigen::VectorXcd l(3);
+    l << 0.0, std::complex<double>(re, 1.0), std::complex<double>(re, -1.0);
+    return l;
+  }
+  static double angle_on_curve(double theta0, double p0, double p) {
+    return 2 * std::atan(std::tan(theta0 / 2) * std::exp(p - p0));
+  }
+  static double hopf_on_curve(double theta0, double p0) {
+    return p0 + std::log(std::tan(theta_hopf / 2) / std::tan(theta0 / 2));
+  }
+};
+
+// A fold with a drifting family: the circle (x − c)² + y² = 1 about the centre c = z, with
+// z² + p − 1 − y/5 = 0, and the phase condition of a rolling disc: no step round the circle's
+// current centre, e_θᵀ Δ = 0 with e_θ = (−y, x − z, 0) (phase_rows). So θ, the angle about the
+// centre, moves only as the centre does: θ' = sin θ per unit of z, tan(θ/2) = tan(θ₀/2)
+// e^(z − z₀), as MovingCircle. Along the branch z rises through 0 and p turns back where
+// 2z = y'(z)/5 = sin θ cos θ / 5: the fold's p, 1 − z² + sin θ / 5 there, depends on the path.
+struct DriftingFold : VectorProblem<DriftingFold, 3, 2> {
+  template <class S>
+  VecS<S> field(const VecS<S>& x, const S& p) const {
+    VecS<S> F(2);
+    F[0] = (x[0] - x[2]) * (x[0] - x[2]) + x[1] * x[1] - 1.0;
+    F[1] = x[2] * x[2] + p - 1.0 - 0.2 * x[1];
+    return F;
+  }
+  Eigen::MatrixXd phase_rows(const Eigen::VectorXd& x, double) const {
+    Eigen::MatrixXd phi(1, 3);
+    phi << -x[1], x[0] - x[2], 0.0;
+    return phi;
+  }
+  Eigen::VectorXcd spectrum_at(const Eigen::VectorXd&, double) const {
+    Eigen::VectorXcd l(3);
+    l << 0.0, -1.0, -2.0;
+    return l;
+  }
+  // The continuous curve's fold from θ0 at z0: z* = sin θ cos θ / 10 by fixed-point iteration.
+  static double fold_on_curve(double theta0, double z0) {
+    double z = 0;
+    for (int i = 0; i < 200; ++i) {
+      const double th = 2 * std::atan(std::tan(theta0 / 2) * std::exp(z - z0));
+      z = 0.1 * std::sin(th) * std::cos(th);
+    }
+    const double th = 2 * std::atan(std::tan(theta0 / 2) * std::exp(z - z0));
+    return 1 - z * z + 0.2 * std::sin(th);
+  }
 };
 
 static_assert(ContinuationProblem<Parabola>);

@@ -45,6 +45,9 @@
 //   at ds_max = 0.05 beats previous at 0.005 with a sixth of the corrector solves; the
 //   observed orders are 1 and 2 (reports/continuation.md).
 //
+// A problem with a family may name difference(base, X) (optional: w with base ⊞ w = X), which
+// the path-error estimate needs ("Path error" below).
+//
 // A problem may instead name its own n − m phase conditions: phase_rows(X, p) (optional, an
 // (n − m) × n matrix Φ in the chart's coordinates; empty for the default), and then the step
 // satisfies Φ(X_k) W u = 0 (T_k an orthonormal basis of the columns of W Φᵀ).
@@ -88,6 +91,39 @@
 // Brent stops when the bracket on s is below refine_tolerance (scaled arclength, so |Δp| ≤
 // refine_tolerance · σ ≤ refine_tolerance · max(|p|, σ), and X to the same relative
 // precision). Special points are kept in order of arclength; the branch continues past them.
+//
+// Path error. With a family (n > m) the branch is the solution of the phase conditions, an
+// ODE through the family: the discrete path leaves the continuous curve by its local error at
+// every step, and every later point and special point inherits it. Each accepted step from X_k
+// of arclength s is compared with two steps of s/2 (the second from the solved midpoint, with
+// its own tangent, phase basis and chart): with local error C s^q (q = 3 at the midpoint, 2 at
+// the previous point) one step is off by C s^q and two halves by 2^(1−q) C s^q, so
+//   e = (y_one − y_two) / (1 − 2^(1−q)),   y_two − y_one = problem.difference(X_one, X_two)
+// scaled by W (and Δp / σ), with its component along the tangent at X_one taken out (that is a
+// shift along the curve, not off it). Errors are accumulated with their sign,
+//   E_{k+1} = DΦ_k E_k + e_k  (orthogonal to t_{k+1}),
+// DΦ_k E_k the same step taken from X_k ⊖ f E_k (towards the continuous curve; f ≥ 1 keeps
+// rounding small against the move), its end against X_{k+1}, over f: how the curve carries an
+// offset from its start (on a drifting family it is not the identity). Cost per step: two
+// corrector solves for the halves, one for the carried offset. BranchPoint::path_error is
+// ‖E‖∞. With path_tolerance > 0 a step is accepted when ‖e_k‖∞ ≤ path_tolerance · s / (2L),
+// L = max(1, |p_stop − p_start| / σ) the range in scaled units (half of the tolerance for
+// what the path makes of earlier errors), so that ‖E‖ stays below path_tolerance over a
+// branch of that length; the next step is s · 0.9 (tol / err)^(1/(q−1)),
+// within [0.2 s, step_growth · s] and ds_max (a rejected one retries with that factor, at most
+// 0.9). path_tolerance = 0: no estimate and no control (the error stays unknown). A problem
+// with a family needs difference(base, X) (w with base ⊞ w = X) for the estimate; without a
+// family there is no path error (E = 0: the corrector lands on the curve F = 0 itself).
+//
+// A special point's error. The continuous curve passes, to first order, through
+// Z = X* ⊖ E(s*) (E interpolated in the segment: the carried E_k linearly in s, e_k as s^q), at
+// p_Z = p* − σ E_π. Its special point is where g (the fold's t_π, the Hopf pair's Re λ) vanishes
+// along it, so
+//   Δp = (p_Z − p*) − (g(Z) − g(X*)) dp/dg,
+// dp/dg from the final Brent bracket (fold: 0, p is stationary there). SpecialPoint::error =
+// 2|Δp| + the bracket's width in p: twice the first-order estimate, for the terms it leaves out. g(Z) is taken at X* ⊖ f E with f = max(1, 1e-6 / ‖E‖∞), Δp
+// divided by f, so that rounding in the spectrum stays small against the shift. refined: the
+// bracket closed (located) and ‖E‖∞ ≤ path_tolerance at the point (always, without a family).
 //
 // continue_branch is noexcept: exceptions of the problem inside a corrector solve fail that
 // solve; anywhere else they end the branch with BranchEnd::error and the message.
@@ -165,6 +201,8 @@ struct ContinuationOptions {
   bool detect_folds = true;
   bool detect_hopf = true;
   bool stop_at_start = true;         // after a fold, end exactly at p_start when the branch returns there
+  // Largest accumulated path error, scaled ‖E‖∞ (header "Path error"); 0: neither estimated nor controlled.
+  double path_tolerance = 1e-6;
 };
 
 enum class SpecialPointType { fold, hopf };
@@ -178,7 +216,10 @@ struct SpecialPoint {
   std::complex<double> eigenvalue = 0;  // hopf: the crossing eigenvalue (Im > 0); fold: the real one ≈ 0
   double precision = 0;                 // |Δp| / max(|p|, σ) across the final bracket
   int iterations = 0;                   // corrector solves of the refinement
-  bool refined = false;                 // the bracket reached refine_tolerance
+  bool located = false;                 // the bracket reached refine_tolerance (on the discrete path)
+  bool refined = false;                 // located, on a path within path_tolerance (header "Path error")
+  double error = std::numeric_limits<double>::quiet_NaN();       // estimated |p − p on the continuous curve|
+  double path_error = std::numeric_limits<double>::quiet_NaN();  // ‖E‖∞ there, scaled
   double residual = 0;                  // problem.residual_norm(X, p)
   Eigen::VectorXcd eigenvalues;         // non-zero spectrum there, by descending real part
   int after_point = 0;                  // index in Branch::points of the point before it
@@ -199,6 +240,11 @@ struct BranchPoint {
   bool stable = false;                // all of the non-zero spectrum has Re < 0
   int newton_iterations = 0;          // corrector iterations that found this point
   double step = 0;                    // arclength from the previous point (0 at the start)
+  // E: estimated (discrete − continuous) path, scaled (u, π) (n+1), orthogonal to the tangent;
+  // empty where it is not estimated (header "Path error").
+  Eigen::VectorXd path_error_vector;
+  Eigen::VectorXd path_error_step;    // the part e of it that the step to this point made
+  double path_error = std::numeric_limits<double>::quiet_NaN();  // ‖E‖∞
 };
 
 enum class BranchEnd {
@@ -216,6 +262,13 @@ enum class BranchEnd {
 std::string_view branch_end_name(BranchEnd e) noexcept;
 std::string_view special_point_type_name(SpecialPointType t) noexcept;
 std::string_view phase_condition_name(PhaseCondition c) noexcept;
+// q of the local error C s^q of one step: 2 (previous), 3 (midpoint).
+int local_error_order(PhaseCondition c) noexcept;
+// E at arclength s of the segment from A to B (the engine's interpolation, header "Path
+// error"); empty when either end has none.
+template <class Point>
+Eigen::VectorXd path_error_at(const BranchPoint<Point>& a, const BranchPoint<Point>& b, double s,
+                              PhaseCondition c);
 // The condition called NAME ("previous", "midpoint"); nullopt for any other name.
 std::optional<PhaseCondition> parse_phase_condition(std::string_view name) noexcept;
 
@@ -230,6 +283,9 @@ struct Branch {
   int steps = 0;               // accepted steps
   int rejected_steps = 0;
   int corrector_solves = 0;    // all of them, refinements and bisections included
+  double path_tolerance = 0;   // the tolerance kept (0: none)
+  bool path_error_estimated = false;  // every point carries E
+  double max_path_error = std::numeric_limits<double>::quiet_NaN();  // largest ‖E‖∞ over the points
 };
 
 // F(base ⊞ w, p) and its exact derivatives, one Dual<double> pass per column.

@@ -41,6 +41,19 @@ inline std::string_view phase_condition_name(PhaseCondition c) noexcept {
   return c == PhaseCondition::previous ? "previous" : "midpoint";
 }
 
+inline int local_error_order(PhaseCondition c) noexcept { return c == PhaseCondition::previous ? 2 : 3; }
+
+template <class Point>
+Eigen::VectorXd path_error_at(const BranchPoint<Point>& a, const BranchPoint<Point>& b, double s, PhaseCondition c) {
+  const Eigen::VectorXd& Ea = a.path_error_vector;
+  const Eigen::VectorXd& Eb = b.path_error_vector;
+  if (Ea.size() == 0 || Eb.size() != Ea.size()) return {};
+  const double f = b.step > 0 ? std::clamp(s / b.step, 0.0, 1.0) : 1.0;
+  // The carried part grows linearly in the step, the step's own error as s^q.
+  const Eigen::VectorXd e = b.path_error_step.size() == Ea.size() ? b.path_error_step : Eigen::VectorXd(Eb - Ea);
+  return Ea + f * (Eb - Ea - e) + std::pow(f, local_error_order(c)) * e;
+}
+
 inline std::optional<PhaseCondition> parse_phase_condition(std::string_view name) noexcept {
   if (name == "previous") return PhaseCondition::previous;
   if (name == "midpoint") return PhaseCondition::midpoint;
@@ -170,6 +183,7 @@ class ContinuationEngine {
   struct Found {
     double s = 0;        // arclength in the segment
     Eigen::VectorXd y;   // the solve in the segment's chart
+    double dp_dg = 0;    // across the final bracket (its root function g against p)
     SpecialPoint<Point> point;
   };
   enum class SegmentOutcome { go_on, retry, ended };
@@ -194,6 +208,17 @@ class ContinuationEngine {
                    const Sample& b, const Node& k, const Solve& end_solve, int evaluations) const;
   std::optional<Found> refine_fold(const Node& k, const Solve& end_solve, double s_end);
   std::vector<Found> refine_hopfs(const Node& k, const Node& e, const Solve& end_solve, double s_end);
+  // Path error (continuation_path_error.hxx).
+  bool has_difference() const;
+  Eigen::VectorXd difference(const Point& base, const Point& X) const;
+  std::optional<Eigen::VectorXd> local_error(const Node& k, const Solve& end, double s, const Eigen::VectorXd& t_end);
+  std::optional<Eigen::VectorXd> transported(const Node& k, const Solve& end, double s, const Eigen::VectorXd& t_end);
+  double path_ratio(const Eigen::VectorXd& e, double s) const;
+  Eigen::VectorXd segment_path_error(const Node& k, double s, double s_end) const;
+  bool segment_has_error(const Node& k) const;
+  bool estimate_segment(const Node& k, const Solve& end, double s, const Eigen::VectorXd& t_end);
+  void set_path_error(const Node& k, Node& e, double s, double s_end) const;
+  void special_point_error(const Node& k, double s_end, Found& f) const;
   // The run, by stage.
   std::string set_up(double p_start, double p_stop, Branch<Point>& out);
   std::optional<Node> start(const Point& X0, const OnPoint& on_point, Branch<Point>& out);
@@ -214,6 +239,11 @@ class ContinuationEngine {
   double length_ = 0;   // |p_stop − p_start|
   int solves_ = 0;
   int folds_passed_ = 0;
+  bool estimate_ = false;        // the path error is estimated (and controlled)
+  int order_ = 3;                // q of the local error
+  double path_length_ = 1;       // L of the step's share of the tolerance
+  Eigen::VectorXd segment_error_;    // e of the segment being finished, at its s_end
+  Eigen::VectorXd segment_carried_;  // E_k carried to its s_end
 };
 
 template <ContinuationProblem P>
@@ -327,14 +357,21 @@ std::string ContinuationEngine<P>::set_up(double p_start, double p_stop, Branch<
   if (!(o.ds > 0 && o.ds_min > 0 && o.ds_max >= o.ds_min && o.max_steps >= 0 && o.max_newton >= 1 &&
         o.newton_tolerance > 0 && o.residual_tolerance > 0 && o.refine_tolerance > 0 && o.zero_tolerance >= 0 &&
         o.complex_tolerance >= 0 && o.max_tangent_angle > 0 && o.step_growth >= 1 && o.max_refine >= 1 &&
-        o.parameter_scale >= 0 && std::isfinite(o.parameter_scale)))
+        o.parameter_scale >= 0 && std::isfinite(o.parameter_scale) && o.path_tolerance >= 0 &&
+        std::isfinite(o.path_tolerance)))
     return "continuation options out of range";
+  order_ = local_error_order(o.phase);
+  estimate_ = o.path_tolerance > 0 && n_ > m_;
+  if (estimate_ && !has_difference()) return "path_tolerance needs problem.difference(base, X) on a family";
   sigma_ = o.parameter_scale > 0 ? o.parameter_scale : (p_start != 0 ? std::abs(p_start) : 1.0);
   p_start_ = p_start;
   p_stop_ = p_stop;
   dir_ = p_stop > p_start ? 1.0 : (p_stop < p_start ? -1.0 : 0.0);
   length_ = std::abs(p_stop - p_start);
+  path_length_ = std::max(1.0, length_ / sigma_);
   out.parameter_scale = sigma_;
+  out.path_tolerance = estimate_ ? o.path_tolerance : 0;
+  out.path_error_estimated = estimate_ || n_ == m_;
   out.scales = W_;
   return {};
 }
@@ -364,6 +401,10 @@ auto ContinuationEngine<P>::start(const Point& X0, const OnPoint& on_point, Bran
   }
   Node k = evaluate(X, p_start_, nullptr, iterations, 0);
   add_spectrum(k);
+  if (estimate_ || n_ == m_) {  // the continuous curve is the one through the start
+    k.point.path_error_vector = Eigen::VectorXd::Zero(n_ + 1);
+    k.point.path_error = 0;
+  }
   out.points.push_back(k.point);
   if (on_point && !on_point(out.points.back())) {
     out.end = BranchEnd::interrupted;
@@ -439,6 +480,10 @@ bool ContinuationEngine<P>::advance(Node& k, double& ds, const OnPoint& on_point
         return false;
       }
       Node e = evaluate(best->X, best->p, &k.point.tangent, best->iterations, lo);
+      if (estimate_ && !estimate_segment(k, *best, lo, e.point.tangent)) {
+        segment_error_ = Eigen::VectorXd::Constant(n_ + 1, std::numeric_limits<double>::quiet_NaN());
+        segment_carried_ = segment_error_;
+      }
       outcome = finish_segment(k, *best, std::move(e), lo, BranchEnd::stopped_at_condition, reason, on_point, out);
       if (outcome == SegmentOutcome::retry) retry("could not land on the end of the parameter range");
       continue;
@@ -455,13 +500,34 @@ bool ContinuationEngine<P>::advance(Node& k, double& ds, const OnPoint& on_point
       turned = true;
       continue;
     }
+    // The path's own error (header "Path error"): a step whose local error is above its share
+    // of path_tolerance is retried shorter.
+    double path_factor = o.step_growth;
+    if (estimate_) {
+      if (!estimate_segment(k, c, ds, e.point.tangent)) {
+        retry("a step of the path-error estimate failed");
+        turned = false;
+        continue;
+      }
+      const double ratio = path_ratio(segment_error_, ds);
+      path_factor = std::clamp(0.9 * std::pow(ratio, -1.0 / (order_ - 1)), 0.2, o.step_growth);
+      if (ratio > 1) {
+        ds *= std::min(path_factor, 0.9);
+        ++out.rejected_steps;
+        last_failure = "the path error " + format_digits(segment_error_.lpNorm<Eigen::Infinity>(), 3) +
+                       " is above its share of path_tolerance";
+        turned = false;
+        continue;
+      }
+    }
     const double used = ds;
     outcome = finish_segment(k, c, std::move(e), used, std::nullopt, std::string(), on_point, out);
     if (outcome == SegmentOutcome::retry) {
       retry("could not land on the end of the parameter range");
       turned = false;
-    } else if (c.iterations <= o.easy_newton && angle <= 0.5 * o.max_tangent_angle) {
-      ds = std::min(ds * o.step_growth, o.ds_max);
+    } else {
+      const bool easy = c.iterations <= o.easy_newton && angle <= 0.5 * o.max_tangent_angle;
+      ds = std::min({easy ? ds * o.step_growth : ds, ds * path_factor, o.ds_max});
     }
   }
   return outcome == SegmentOutcome::go_on;
@@ -489,6 +555,16 @@ void ContinuationEngine<P>::run(const Point& X0, double p_start, double p_stop, 
   out.corrector_solves = solves_;
 }
 
+template <class Point>
+void summarise_path_error(Branch<Point>& out) {
+  if (!out.path_error_estimated) return;
+  double worst = 0;
+  for (const auto& pt : out.points) worst = std::max(worst, pt.path_error);  // NaN (a failed estimate) is kept below
+  for (const auto& pt : out.points)
+    if (!(pt.path_error >= 0)) worst = std::numeric_limits<double>::quiet_NaN();
+  out.max_path_error = worst;
+}
+
 }  // namespace detail
 
 template <ContinuationProblem P>
@@ -499,6 +575,7 @@ Branch<typename P::Point> continue_branch(
   try {
     detail::ContinuationEngine<P> engine(problem, opt);
     engine.run(X0, p_start, p_stop, on_point, out);
+    detail::summarise_path_error(out);
   } catch (const Interrupted&) {
     out.end = BranchEnd::interrupted;
     out.end_detail = "a stop was requested";
@@ -516,3 +593,4 @@ Branch<typename P::Point> continue_branch(
 
 #include "softpinch/analysis/continuation_special_points.hxx"
 #include "softpinch/analysis/continuation_corrector.hxx"
+#include "softpinch/analysis/continuation_path_error.hxx"

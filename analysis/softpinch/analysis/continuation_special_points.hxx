@@ -79,7 +79,10 @@ auto ContinuationEngine<P>::found_from(SpecialPointType type, const std::optiona
   if (type == SpecialPointType::hopf) sp.eigenvalue = at.lambda;
   const double dp = r ? r->best.solve.p - r->other.solve.p : end_solve.p - k.point.p;
   sp.precision = std::abs(dp) / std::max(std::abs(sp.p), sigma_);
-  sp.refined = r && r->converged();
+  sp.located = r && r->converged();
+  // p against g across the bracket (its two ends), for the special point's error.
+  const Sample& other = r ? r->other : (&at == &a ? b : a);
+  f.dp_dg = other.g != at.g ? (other.solve.p - at.solve.p) / (other.g - at.g) : 0.0;
   sp.iterations = evaluations;
   return f;
 }
@@ -181,6 +184,8 @@ auto ContinuationEngine<P>::finish_segment(Node& k, const Solve& end_solve, Node
                                            std::optional<BranchEnd> pending, const std::string& pending_detail,
                                            const OnPoint& on_point, Branch<Point>& out) -> SegmentOutcome {
   add_spectrum(e);
+  const double s_segment = s_end;
+  set_path_error(k, e, s_end, s_segment);
   std::vector<Found> found;
   if (opt_.detect_folds && k.point.tangent[n_] * e.point.tangent[n_] < 0) {
     std::optional<Found> f = refine_fold(k, end_solve, s_end);
@@ -227,6 +232,7 @@ auto ContinuationEngine<P>::finish_segment(Node& k, const Solve& end_solve, Node
     const double s_landed = k.point.tangent.dot(landed.y);
     e = evaluate(landed.X, landed.p, &k.point.tangent, landed.iterations, s_landed);
     add_spectrum(e);
+    set_path_error(k, e, s_landed, s_segment);
     s_end = s_landed;
     std::erase_if(found, [&](const Found& f) { return f.s > s_landed; });
     pending = kind;
@@ -247,6 +253,7 @@ auto ContinuationEngine<P>::finish_segment(Node& k, const Solve& end_solve, Node
       f.point.eigenvalues = split_spectrum(problem_.spectrum(f.point.X, f.point.p), n_ - m_, opt_.zero_tolerance).nonzero;
     }
     f.point.residual = problem_.residual_norm(f.point.X, f.point.p);
+    special_point_error(k, s_segment, f);
     f.point.arclength = k.point.arclength + f.s;
     f.point.after_point = before;
     out.special.push_back(std::move(f.point));

@@ -75,6 +75,10 @@ Configuration<double> EquilibriumBranchProblem::retract(const Point& base, const
   return X;
 }
 
+Eigen::VectorXd EquilibriumBranchProblem::difference(const Point& base, const Point& X) const {
+  return Eigen::VectorXd(local_difference(base, X));
+}
+
 Eigen::VectorXd EquilibriumBranchProblem::scales() const {
   Eigen::VectorXd s = Eigen::VectorXd::Ones(kNv);
   s.segment<3>(3).setConstant(length_scale_);

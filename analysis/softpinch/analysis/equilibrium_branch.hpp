@@ -100,6 +100,8 @@ class EquilibriumBranchProblem {
   }
 
   Point retract(const Point& base, const Eigen::VectorXd& w) const;
+  // w with base ⊞ w = X (chart.hpp's local_difference): the continuation's path-error estimate.
+  Eigen::VectorXd difference(const Point& base, const Point& X) const;
   // Natural sizes of the local coordinates: 1 rad for angles, length_scale for positions.
   Eigen::VectorXd scales() const;
   // The 14 eigenvalues of the closed loop linearised at (X, p) (stability.hpp).

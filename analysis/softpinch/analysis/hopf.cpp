@@ -14,6 +14,7 @@
 #include "softpinch/number_text.hpp"
 #include "softpinch/stop_request.hpp"
 #include "softpinch/analysis/chart.hpp"
+#include "softpinch/analysis/equilibrium.hpp"
 
 namespace softpinch::analysis {
 
@@ -236,12 +237,14 @@ DampingHopf locate(const Model& m, const Configuration<double>& X, const HopfOpt
   return h;
 }
 
-// Re λ_spin(k, 0) at a branch point, or NaN.
-double re_at_zero(const CurveInput& p, const HopfOptions& opt) {
-  const DampingPencil P = damping_pencil(p.model, p.X, opt.reference_c);
-  const SpinOfPencil s = make_pencil(p.model, p.X, P, opt.zero_tolerance).spin(0);
+// Re λ_spin(k, 0) of model M at X, or NaN.
+double re_at_zero(const Model& m, const Configuration<double>& X, const HopfOptions& opt) {
+  const DampingPencil P = damping_pencil(m, X, opt.reference_c);
+  const SpinOfPencil s = make_pencil(m, X, P, opt.zero_tolerance).spin(0);
   return s.found ? s.eigenvalue.real() : kNaN;
 }
+
+double re_at_zero(const CurveInput& p, const HopfOptions& opt) { return re_at_zero(p.model, p.X, opt); }
 
 }  // namespace
 
@@ -287,6 +290,21 @@ DampingHopf locate_damping_hopf(const Model& m, const Configuration<double>& X, 
   }
 }
 
+DampingHopf locate_damping_hopf_with_error(const Model& m, const Configuration<double>& X,
+                                           const HopfOptions& opt) noexcept {
+  DampingHopf h = locate_damping_hopf(m, X, opt);
+  if (h.status != HopfStatus::located) return h;
+  try {
+    const Equilibrium again = polish_equilibrium(m, X);
+    if (!again.converged) return h;
+    const DampingHopf moved = locate_damping_hopf(m, again.X, opt);
+    if (moved.status != HopfStatus::located) return h;
+    h.c_star_error = h.c_star * std::max(h.relative_precision, h.rounding_floor) + std::abs(moved.c_star - h.c_star);
+  } catch (...) {  // the error stays unknown
+  }
+  return h;
+}
+
 std::vector<HopfCurvePoint> damping_hopf_curve(const std::vector<CurveInput>& points, const HopfOptions& opt) noexcept {
   std::vector<HopfCurvePoint> curve;
   try {
@@ -304,24 +322,48 @@ namespace {
 
 // Refines the zero of Re λ_spin(k, 0) bracketed by (k0, f0) and (k1, f1) with the one
 // bracketed root finder; a failed branch point leaves the secant estimate of the last bracket.
+// The zero's error (HopfCurveZero::error) from the branch point AT at the root B, the other end
+// of the bracket C.
+void zero_error(HopfCurveZero& z, const CurveInput& at, const RootSample& b, const RootSample& c,
+                const HopfOptions& opt) {
+  if (!at.converged || c.g == b.g) return;
+  const CurveShift& Z = *at.converged;
+  const double f_z = re_at_zero(Z.model, Z.X, opt);
+  if (!std::isfinite(f_z)) return;
+  const double dk_df = (c.s - b.s) / (c.g - b.g);
+  const double dk = (Z.parameter - b.s) - (f_z - b.g) * dk_df;
+  z.error = 2 * std::abs(dk) / Z.factor + std::abs(c.s - b.s);  // twice the first order, as the branch's own
+  z.refined = z.located && Z.within_tolerance;
+}
+
 void refine_curve_zero(HopfCurveZero& z, double k0, double f0, double k1, double f1, const BranchPointAt& point_at,
                        double tolerance, int max_iterations, const HopfOptions& opt) {
   double failed_at = kNaN;
+  std::vector<CurveInput> evaluated;  // the branch points asked for, for the root's error
   const BrentOutcome<RootSample> r = brent_root(
       RootSample{k0, f0}, RootSample{k1, f1}, RootTolerance{0, tolerance}, max_iterations,
       [&](double k) -> std::optional<RootSample> {
-        const std::optional<CurveInput> p = point_at(k);
+        std::optional<CurveInput> p = point_at(k);
         const double f = p ? re_at_zero(*p, opt) : kNaN;
         if (!std::isfinite(f)) {
           failed_at = k;
           return std::nullopt;
         }
+        evaluated.push_back(std::move(*p));
         return RootSample{k, f};
       });
   const bool failed = r.status == RootStatus::evaluation_failed;
   const RootSample &b = r.best, &c = r.other;
   z.iterations = r.evaluations;
-  z.refined = r.converged();
+  z.located = r.converged();
+  z.refined = false;
+  if (!failed) {
+    std::optional<CurveInput> at;
+    for (const CurveInput& e : evaluated)
+      if (e.parameter == b.s) at = e;
+    if (!at) at = point_at(b.s);  // an end of the first bracket: a branch point
+    if (at) zero_error(z, *at, b, c, opt);
+  }
   z.parameter = failed ? b.s - b.g * (c.s - b.s) / (c.g - b.g) : b.s;
   z.low = std::min(b.s, c.s);
   z.high = std::max(b.s, c.s);
@@ -330,8 +372,10 @@ void refine_curve_zero(HopfCurveZero& z, double k0, double f0, double k1, double
   if (failed)
     z.message = "point_at gave no branch point with a spin mode at " + format_digits(failed_at, 10) +
                 "; secant estimate of the last bracket";
-  else if (z.refined)
-    z.message = "refined (Brent): Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) + " branch points";
+  else if (z.located)
+    z.message = "located (Brent): Re lambda_spin(k, 0) = 0 after " + std::to_string(z.iterations) + " branch points" +
+                (z.refined ? ", on a branch within its path tolerance"
+                           : "; the branch's path error there is unknown or above its tolerance");
   else
     z.message = "not refined within " + std::to_string(max_iterations) + " branch points";
 }

@@ -71,18 +71,40 @@ struct DampingHopf {
   double affinity_error = std::numeric_limits<double>::quiet_NaN();
   int iterations = 0;                 // eigenvalue problems solved after the one at c = 0
   std::string message;                // one line: how it ended
+  // Estimated |c* − the root at the exact equilibrium| [N m s] (locate_damping_hopf_with_error):
+  // c* max(relative_precision, rounding_floor), plus how far c* moves when X is polished again
+  // (the equilibrium's own error carried to c*); NaN unless located.
+  double c_star_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 // c_φ* at the equilibrium X of m (m.p.c_phi is not used but for the affinity check).
 DampingHopf locate_damping_hopf(const Model& m, const Configuration<double>& X, const HopfOptions& opt = {}) noexcept;
 
+// locate_damping_hopf, with c_star_error: located again at X polished once more
+// (polish_equilibrium), the move added to the root's own precision.
+DampingHopf locate_damping_hopf_with_error(const Model& m, const Configuration<double>& X,
+                                           const HopfOptions& opt = {}) noexcept;
+
 // ---- Along a branch of equilibria ----------------------------------------------------------
 
-// One point of a branch: the branch parameter's value, the model there, its equilibrium.
+// The estimate of a branch point on the converged path: the point moved by `factor` times its
+// estimated path error towards it (factor ≥ 1 keeps rounding small against the move; the
+// effect is divided by it), the model at its parameter.
+struct CurveShift {
+  double parameter = 0;
+  Model model{Parameters{}};
+  Configuration<double> X;
+  double factor = 1;
+  bool within_tolerance = false;  // the branch's path error there is within its tolerance
+};
+
+// One point of a branch: the branch parameter's value, the model there, its equilibrium, and
+// where a branch estimates its path error, the point's estimate on the converged path.
 struct CurveInput {
   double parameter = 0;
   Model model{Parameters{}};
   Configuration<double> X;
+  std::optional<CurveShift> converged;
 };
 
 struct HopfCurvePoint {
@@ -102,7 +124,12 @@ using BranchPointAt = std::function<std::optional<CurveInput>(double parameter)>
 struct HopfCurveZero {
   double low = 0, high = 0;     // the bracketing parameter values (the last bracket when refined)
   double parameter = std::numeric_limits<double>::quiet_NaN();  // the root (refined) or the secant estimate
-  bool refined = false;         // parameter is a root to |Δk| ≤ tolerance · k
+  bool located = false;         // parameter is a root on the discrete branch to |Δk| ≤ tolerance · k
+  bool refined = false;         // located, on a branch whose path error there is within its tolerance
+  // Estimated |parameter − the converged path's zero|: the bracket plus the branch's path error
+  // carried to k, (k_Z − k) − (Re λ(Z) − Re λ(k)) dk/dRe λ with Z the point's CurveShift; NaN
+  // without one.
+  double error = std::numeric_limits<double>::quiet_NaN();
   int iterations = 0;           // branch points asked of point_at
   double re_low = 0, re_high = 0;  // Re λ_spin(k, 0) at low and high [1/s]
   std::string message;
@@ -112,7 +139,8 @@ struct HopfCurveZero {
 // POINT_AT, each is refined by Brent's method (inverse quadratic interpolation, the secant or
 // bisection, always inside the bracket) on Re λ_spin(k, 0) until the bracket is at most
 // tolerance · |k|; without it (or when point_at gives nothing) the secant estimate between
-// the two points is reported with refined = false.
+// the two points is reported with refined = false. The error is taken from the CurveShift of
+// the branch point at the root (point_at's, or the bracket's end).
 std::vector<HopfCurveZero> hopf_curve_zeros(const std::vector<HopfCurvePoint>& curve, const BranchPointAt& point_at = {},
                                             double tolerance = 1e-10, int max_iterations = 60,
                                             const HopfOptions& opt = {}) noexcept;

@@ -7,6 +7,7 @@
 #include "softpinch/app/continuation.hpp"
 #include "softpinch/io/exit_codes.hpp"
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/number_format.hpp"
 
 namespace softpinch::cli {
 
@@ -29,13 +30,15 @@ void print_report(const app::ContinuationRequest& req, const app::ContinuationRe
               result.start.wall_seconds, result.start.balance_residual);
   std::printf("  branch        %zu points, %d steps (%d rejected), %.3g s; ended: %s\n", br.points.size(), br.steps,
               br.rejected_steps, result.branch_seconds, result.message.c_str());
+  std::printf("  path error    %.2g at most (estimated; --path-tol %.3g)\n", br.max_path_error, br.path_tolerance);
   if (!br.points.empty())
     std::printf("  reached       %s = %s\n", req.parameter.name.c_str(), io::format_number(br.points.back().p).c_str());
   for (size_t i = 0; i < br.special.size(); ++i) {
     const auto& sp = br.special[i];
-    std::printf("  %-13s %s = %.12g (precision %.2g), eigenvalue %.6g %+.6gi 1/s\n",
+    std::printf("  %-13s %s = %.12g +- %.2g (%s), eigenvalue %.6g %+.6gi 1/s\n",
                 std::string(analysis::special_point_type_name(sp.type)).c_str(), req.parameter.name.c_str(), sp.p,
-                sp.precision, sp.eigenvalue.real(), sp.eigenvalue.imag());
+                sp.error, sp.refined ? "refined" : sp.located ? "located on a path not within --path-tol" : "not refined",
+                sp.eigenvalue.real(), sp.eigenvalue.imag());
   }
   if (br.special.empty()) std::printf("  special       none (no fold, no Hopf crossing)\n");
   std::printf("  wrote         %s, %s, %s, %s\n", (r.dir / "branch.csv").string().c_str(),
@@ -48,10 +51,11 @@ void print_report(const app::ContinuationRequest& req, const app::ContinuationRe
     for (const auto& c : r.curve) located += c.hopf.status == analysis::HopfStatus::located ? 1 : 0;
     std::printf("  hopf curve    c_phi* located at %d of %zu branch points\n", located, r.curve.size());
     for (const auto& z : r.zeros) {
-      if (z.refined)
-        std::printf("  c_phi* = 0    at %s = %s (refined along the branch to %s relative, %d branch points); the "
-                    "branch at c_phi = 0 has its Hopf point there\n",
+      if (z.located)
+        std::printf("  c_phi* = 0    at %s = %s +- %s (%s along the branch, bracket %s relative, %d branch points); "
+                    "the branch at c_phi = 0 has its Hopf point there\n",
                     req.parameter.name.c_str(), io::format_number(z.parameter).c_str(),
+                    io::format_digits(z.error, 2).c_str(), z.refined ? "refined" : "located on a path not within --path-tol",
                     io::format_number(app::kHopfZeroTolerance).c_str(), z.iterations);
       else
         std::printf("  c_phi* = 0    between %s = %s and %s (secant estimate %s; %s); the branch at c_phi = 0 has its "
@@ -114,6 +118,12 @@ Command add_continuation_command(CLI::App& app) {
       ->type_name("S");
   sub->add_option("--ds-max", args->text.ds_max, "largest step, same units")->type_name("S");
   sub->add_option("--max-steps", args->text.max_steps, "most accepted steps (default 200)")->type_name("N");
+  sub->add_option("--path-tol", args->text.path_tol,
+                  "largest error of the branch's own path, estimated by step doubling: the distance from the "
+                  "converged path in scaled units, kept over a range of scaled length 1 (default " +
+                      io::format_number(analysis::ContinuationOptions{}.path_tolerance) +
+                      "); each special point is written with its error in the setting")
+      ->type_name("TOL");
   sub->add_option("--phase", args->text.phase,
                   "which member of the equilibrium family the branch follows: rolling (steps the rolling constraints "
                   "allow: where the closed loop settles as the setting changes slowly) or family-normal (steps "

@@ -111,7 +111,7 @@ py::dict hopf(const Stability& st, const std::string& parameter) {
   const Configuration<double> X = st.result.equilibrium.X;
   st.report();
   const analysis::DampingHopf h = interruptible([&] {
-    analysis::DampingHopf out = analysis::locate_damping_hopf(st.model, X);
+    analysis::DampingHopf out = analysis::locate_damping_hopf_with_error(st.model, X);
     io::throw_if_interrupted();
     return out;
   });
@@ -154,18 +154,19 @@ struct Branch {
 };
 
 const std::set<std::string> kBranchIntegers = {"index", "stable", "zeros_ok", "newton_iterations",
-                                               "refined", "iterations", "after_point"};
+                                               "refined", "iterations", "after_point", "located"};
 
 Branch continuation(const py::object& scenario_arg, const std::string& param, double start, double stop,
                     const py::object& set, const std::string& phase, const std::string& phase_at,
                     std::optional<double> ds, std::optional<double> ds_max, std::optional<long long> max_steps,
-                    const std::string& solver) {
+                    const std::string& solver, std::optional<double> path_tol) {
   const io::Scenario s = app::resolve_scenario(name_or_path(scenario_arg, "scenario"), set_assignments(set));
   app::ContinuationOptionsText text;
   text.param = param + "=" + number_text(start) + ":" + number_text(stop);
   if (ds) text.ds = number_text(*ds);
   if (ds_max) text.ds_max = number_text(*ds_max);
   if (max_steps) text.max_steps = std::to_string(*max_steps);
+  if (path_tol) text.path_tol = number_text(*path_tol);
   text.solver = solver;
   text.phase = phase;
   text.phase_at = phase_at;
@@ -324,10 +325,11 @@ points as dicts (special_points.csv's rows); save(dir): the files of `softpinch 
   m.def("continuation", &continuation, py::arg("scenario") = "paper", py::arg("param") = "k", py::arg("start"),
         py::arg("stop"), py::arg("set") = py::none(), py::arg("phase") = "rolling", py::arg("phase_at") = "midpoint",
         py::arg("ds") = py::none(), py::arg("ds_max") = py::none(), py::arg("max_steps") = py::none(),
-        py::arg("solver") = "ipopt",
+        py::arg("solver") = "ipopt", py::arg("path_tol") = py::none(),
         R"(Follows X_d along setting PARAM from START to STOP (`softpinch continuation`), with the
-linearisation at every point, folds and Hopf points. A branch that does not reach its end
-returns with its status; it does not raise.)");
+linearisation at every point, folds and Hopf points. path_tol: the largest error of the
+branch's own path (as --path-tol; None: its default); each special point carries PARAM_error.
+A branch that does not reach its end returns with its status; it does not raise.)");
 }
 
 }  // namespace

@@ -215,7 +215,9 @@ TEST(HopfCurve, ZeroOfTheCurveIsTheHopfPointAtZeroDamping) {
   const std::vector<HopfCurveZero> fine = hopf_curve_zeros(curve, branch_point_at);
   ASSERT_EQ(fine.size(), 1u);
   const HopfCurveZero& z = fine[0];
-  ASSERT_TRUE(z.refined) << z.message;
+  ASSERT_TRUE(z.located) << z.message;
+  EXPECT_FALSE(z.refined);  // these branch points carry no path-error estimate
+  EXPECT_TRUE(std::isnan(z.error));
   RecordProperty("k_at_zero", shortest(z.parameter));
   EXPECT_GE(z.parameter, rough[0].low);
   EXPECT_LE(z.parameter, rough[0].high);

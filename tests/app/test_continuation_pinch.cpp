@@ -9,9 +9,12 @@
 #include <gtest/gtest.h>
 
 #include "softpinch/analysis/hopf.hpp"
+#include "softpinch/app/continuation.hpp"
 #include "softpinch/app/continuation_branch.hpp"
+#include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
 #include "spin_envelope.hpp"
+#include "test_files.hpp"
 
 namespace softpinch {
 namespace {
@@ -178,6 +181,58 @@ TEST(ContinuationPinch, BranchEndsNamedAtAPhysicalCondition) {
   const double smallest = *std::min_element(mg.value.begin(), mg.value.end());
   EXPECT_GT(smallest, 0);     // still physical ...
   EXPECT_LT(smallest, 1e-9);  // ... at the boundary, to the refinement's precision [m]
+}
+
+// The undamped stiffness branch k = 3e5 → 3e4 with the default steps and path tolerance, from
+// the paper's X_d (found at its c_φ = 1e-3) and from X_d found at c_φ = 0 (docs/continuation.md,
+// "Path error"): the Hopf point's k_error and that of the zero of c_φ*(k) cover the difference
+// to a run at 1/8 of the largest step (constant steps, no control), by at most 10 times it.
+TEST(ContinuationPinch, HopfPointErrorsCoverTheRunAtAnEighthOfTheStep) {
+  const io::Scenario paper = io::load_scenario("paper");
+  const io::InitialState init = io::initial_state(paper);
+  const Equilibrium paper_eq = find_equilibrium(init.model, init.pose.X);
+  ASSERT_TRUE(paper_eq.converged) << paper_eq.message;
+  for (const bool from_paper : {true, false}) {
+    SCOPED_TRACE(from_paper ? "the paper's X_d" : "X_d found at c_phi = 0");
+    ContinuationRequest req = request("k=3e5:3e4", {"c_phi=0"});
+    req.options = ContinuationOptions{};
+    req.equilibrium.solver = EquilibriumSolver::ipopt;
+    if (from_paper) req.at = paper_eq.X;
+    app::ContinuationOutputOptions outputs;
+    outputs.hopf_curve = true;
+    outputs.plot = false;
+    outputs.quiet = true;
+    const app::ContinuationReport r =
+        app::continuation_into(req, outputs, test::fresh_dir(from_paper ? "path_error_paper" : "path_error_zero"));
+    const auto& br = r.result.branch;
+    ASSERT_EQ(br.end, BranchEnd::reached_end) << br.end_detail;
+    EXPECT_LE(br.max_path_error, br.path_tolerance);
+    ASSERT_EQ(br.special.size(), 1u);
+    const auto& h = br.special[0];
+    EXPECT_TRUE(h.refined);
+    ASSERT_EQ(r.zeros.size(), 1u);
+    EXPECT_TRUE(r.zeros[0].refined) << r.zeros[0].message;
+
+    double largest = 0;
+    for (const auto& pt : br.points) largest = std::max(largest, pt.step);
+    ContinuationRequest fine = req;
+    fine.options.ds = fine.options.ds_max = largest / 8;
+    fine.options.step_growth = 1;
+    fine.options.path_tolerance = 0;
+    fine.options.max_steps = 100000;
+    const ContinuationResult f = app::run_continuation(fine);
+    ASSERT_EQ(f.branch.special.size(), 1u);
+    const double k_fine = f.branch.special[0].p;
+    const double d = std::abs(h.p - k_fine), dz = std::abs(r.zeros[0].parameter - k_fine);
+    EXPECT_GE(h.error, d) << "k_H = " << h.p << ", at 1/8 of the step " << k_fine;
+    EXPECT_LE(h.error, 10 * d) << "k_H = " << h.p << ", at 1/8 of the step " << k_fine;
+    EXPECT_GE(r.zeros[0].error, dz) << "zero at " << r.zeros[0].parameter;
+    EXPECT_LE(r.zeros[0].error, 10 * dz) << "zero at " << r.zeros[0].parameter;
+    // Good to 1e-5 of k with the defaults.
+    EXPECT_LE(d, 1e-5 * k_fine);
+    RecordProperty(from_paper ? "paper_k_hopf" : "zero_k_hopf", std::to_string(h.p) + " +- " + std::to_string(h.error) +
+                                                                    ", 1/8 step: " + std::to_string(k_fine));
+  }
 }
 
 TEST(ContinuationPinch, SettingsOutsideTheBalanceAreRefused) {

@@ -65,12 +65,15 @@ TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
     std::string header, row;
     std::getline(zin, header);
     std::getline(zin, row);
-    EXPECT_EQ(header, "k,low,high,refined,iterations,re_low,re_high");
+    EXPECT_EQ(header, "k,low,high,refined,iterations,re_low,re_high,k_error,located");
     std::vector<std::string> f;
     std::stringstream ss(row);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 7u) << row;
+    ASSERT_EQ(f.size(), 9u) << row;
     EXPECT_EQ(f[3], "true") << row;
+    EXPECT_EQ(f[8], "true") << row;
+    // Its error covers the distance to the branch's own Hopf point, found apart.
+    EXPECT_GE(std::stod(f[7]), std::abs(std::stod(f[0]) - h["k"].get<double>())) << row;
     const double root = std::stod(f[0]), low = std::stod(f[1]), high = std::stod(f[2]);
     EXPECT_LE(high - low, 1e-8 * root) << row;
     EXPECT_NEAR(root, h["k"].get<double>(), 1e-6 * root) << row;
@@ -119,6 +122,8 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
       {"--param k=1e3:3e5", "START"},
       {"--param k=3e5:2e5 --ds 0", "--ds = 0"},
       {"--param k=3e5:2e5 --max-steps 0", "--max-steps = 0"},
+      {"--param k=3e5:2e5 --path-tol -1e-6", "--path-tol = -1e-6: allowed is a finite number > 0"},
+      {"--param k=3e5:2e5 --path-tol 0", "--path-tol = 0: allowed is a finite number > 0"},
       {"--param k=3e5:2e5 --observable speed", "--observable = speed"},
       {"--param k=3e5:2e5 --hopf-curve c1", "--hopf-curve c1"},
       {"--param k=3e5:2e5 --over somewhere", "needs --hopf-curve"},
@@ -143,6 +148,7 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--param"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("--hopf-curve"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--path-tol"), std::string::npos) << help.out;
 }
 
 }  // namespace

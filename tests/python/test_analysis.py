@@ -106,3 +106,19 @@ def test_special_points_of_a_branch_with_a_hopf_point(tmp_path):
         for key, text in want.items():
             value = got[key]
             assert (str(value) == text) if isinstance(value, str) else value == float(text), key
+    # Each special point carries its error in k, and the branch the tolerance it kept.
+    assert sp[0]["k_error"] > 0 and sp[0]["refined"] == 1 and sp[0]["located"] == 1
+
+
+def test_path_tolerance_reaches_the_branch_as_the_flag_does(tmp_path):
+    args = dict(param="k", start=3e5, stop=2.6e5, path_tol=1e-5)
+    b = softpinch.continuation("paper", **args)
+    cli("continuation", "paper", "--param", "k=3e5:2.6e5", "--path-tol", "1e-5", "--no-plot", "--out", tmp_path / "cli")
+    b.save(tmp_path / "py", plot=False)
+    j = read_json(tmp_path / "py" / "branch.json")
+    assert j["options"]["path_tolerance"] == 1e-5 and j["path_error"]["tolerance"] == 1e-5
+    assert j["path_error"]["kept"] and j["path_error"]["max_estimate"] <= 1e-5
+    assert (tmp_path / "py" / "branch.csv").read_bytes() == (tmp_path / "cli" / "branch.csv").read_bytes()
+    assert np.all(b.points["path_error"] <= 1e-5)
+    with pytest.raises(softpinch.InputError, match="path-tol"):
+        softpinch.continuation("paper", param="k", start=3e5, stop=2.6e5, path_tol=0.0)

@@ -21,7 +21,7 @@ double positive_option(const std::string& name, const std::string& text) {
   return *v;
 }
 
-// --ds, --ds-max and --max-steps into OPTIONS.
+// --ds, --ds-max, --path-tol and --max-steps into OPTIONS.
 void step_options(const ContinuationOptionsText& a, analysis::ContinuationOptions& options) {
   if (!a.ds_max.empty()) options.ds_max = positive_option("--ds-max", a.ds_max);
   if (!a.ds.empty()) {
@@ -32,6 +32,7 @@ void step_options(const ContinuationOptionsText& a, analysis::ContinuationOption
   } else {
     options.ds = std::min(options.ds, options.ds_max);
   }
+  if (!a.path_tol.empty()) options.path_tolerance = positive_option("--path-tol", a.path_tol);
   if (!a.max_steps.empty()) {
     const std::optional<long long> n = io::parse_count(a.max_steps);
     if (!n || *n < 1 || *n > 1000000)
@@ -41,26 +42,47 @@ void step_options(const ContinuationOptionsText& a, analysis::ContinuationOption
   }
 }
 
+using BranchPoint = analysis::BranchPoint<Configuration<double>>;
+
+// The point X at p, with E its estimated path error (scaled (u, π); empty: none) and the
+// branch's tolerance, as a point of the Hopf curve: its estimate on the converged path moved
+// by a factor that keeps rounding small against the move (analysis/continuation.hpp).
+analysis::CurveInput curve_input(const analysis::EquilibriumBranchProblem& problem, const Configuration<double>& X,
+                                 double p, const Eigen::VectorXd& E, const analysis::Branch<Configuration<double>>& br) {
+  analysis::CurveInput in{p, problem.model_at(p), X, std::nullopt};
+  const double norm = E.size() > 0 ? E.lpNorm<Eigen::Infinity>() : std::nan("");
+  if (!(norm >= 0)) return in;
+  const double factor = norm > 0 ? std::max(1.0, 1e-6 / norm) : 1.0;
+  const int n = problem.dimension();
+  const Eigen::VectorXd shift = -factor * E;
+  const double pz = p + br.parameter_scale * shift[n];
+  const Configuration<double> Z = problem.retract(X, Eigen::VectorXd(br.scales.cwiseProduct(shift.head(n))));
+  in.converged = analysis::CurveShift{pz, problem.model_at(pz), Z, factor, norm <= br.path_tolerance};
+  return in;
+}
+
 // The branch point at p between two of RESULT's points: the continuation's own step from the
 // point before p (its arclength the original step's), which ends exactly at p with the
-// branch's phase conditions, as a branch ends at STOP.
+// branch's phase conditions, as a branch ends at STOP; its path error interpolated in the
+// segment as the branch's own special points'. The step is not controlled again: it is
+// shorter than the accepted one.
 analysis::BranchPointAt branch_point_at(const analysis::EquilibriumBranchProblem& problem, const ContinuationRequest& req,
                                         const ContinuationResult& result) {
   return [&problem, &req, &result](double p) -> std::optional<analysis::CurveInput> {
     const auto& pts = result.branch.points;
     for (size_t k = 0; k + 1 < pts.size(); ++k) {
       if (!(std::min(pts[k].p, pts[k + 1].p) <= p && p <= std::max(pts[k].p, pts[k + 1].p))) continue;
-      if (p == pts[k].p) return analysis::CurveInput{p, problem.model_at(p), pts[k].X};
+      if (p == pts[k].p) return curve_input(problem, pts[k].X, p, pts[k].path_error_vector, result.branch);
       analysis::ContinuationOptions o = req.options;
       o.parameter_scale = result.branch.parameter_scale;
       o.ds = o.ds_max = std::max(pts[k + 1].arclength - pts[k].arclength, o.ds_min);
       o.max_steps = 8;
+      o.path_tolerance = 0;
       const auto br = analysis::continue_branch(problem, pts[k].X, pts[k].p, p, o,
-                                                [](const analysis::BranchPoint<Configuration<double>>&) {
-                                                  return !io::interrupted();
-                                                });
+                                                [](const BranchPoint&) { return !io::interrupted(); });
       if (br.points.empty() || br.end != analysis::BranchEnd::reached_end || br.points.back().p != p) return std::nullopt;
-      return analysis::CurveInput{p, problem.model_at(p), br.points.back().X};
+      const Eigen::VectorXd E = analysis::path_error_at(pts[k], pts[k + 1], br.points.back().arclength, o.phase);
+      return curve_input(problem, br.points.back().X, p, E, result.branch);
     }
     return std::nullopt;
   };
@@ -142,9 +164,10 @@ ContinuationReport write_continuation(const ContinuationRequest& req, const Cont
   // The two-parameter curve c_φ*(p): the Hopf point in c_φ at every branch point (the
   // branch does not depend on c_φ, which V does not contain).
   if (opt.hopf_curve) {
-    const analysis::EquilibriumBranchProblem problem(report.result.base_model, req.parameter);
+    const analysis::EquilibriumBranchProblem problem(report.result.base_model, req.parameter, 0.01, req.phase);
     std::vector<analysis::CurveInput> inputs;
-    for (const auto& pt : report.result.branch.points) inputs.push_back({pt.p, problem.model_at(pt.p), pt.X});
+    for (const auto& pt : report.result.branch.points)
+      inputs.push_back({pt.p, problem.model_at(pt.p), pt.X, std::nullopt});
     report.curve = analysis::damping_hopf_curve(inputs);
     io::throw_if_interrupted();  // the curve ended early
     report.zeros = analysis::hopf_curve_zeros(report.curve, branch_point_at(problem, req, report.result),

@@ -21,6 +21,7 @@ namespace softpinch::app {
 struct ContinuationOptionsText {
   std::string param;                   // NAME=START:STOP (required)
   std::string ds, ds_max, max_steps;
+  std::string path_tol;                // --path-tol: the branch's path-error tolerance (scaled)
   std::string solver = "ipopt", phase = "rolling", phase_at = "midpoint";
   std::string observable = "dx1";      // a column of branch.csv, for the picture
   std::string hopf_curve;              // "c_phi" or ""

@@ -25,6 +25,11 @@ const char* kStateColumns =
 
 using Numbers = io::NumberWriter;  // %.17g: every digit of a double
 
+// An error estimate: every digit, or an empty field where there is none (not a non-finite
+// output: the estimate is unknown, the value it belongs to is not).
+std::string estimate(Numbers& num, double v) { return std::isfinite(v) ? num(v) : std::string(); }
+nlohmann::json estimate_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 std::string state_columns(const BranchPointReport& r, Numbers& num) {
   std::ostringstream o;
   for (int i = 0; i < 3; ++i) o << num(r.q[i]) << ",";
@@ -73,14 +78,14 @@ std::string branch_csv(const ContinuationRequest& request, const ContinuationRes
   const auto& br = result.branch;
   std::ostringstream csv;
   csv << "index," << request.parameter.name << ",arclength," << kStateColumns
-      << ",stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step\n";
+      << ",stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step,path_error\n";
   for (size_t i = 0; i < br.points.size(); ++i) {
     const Point& pt = br.points[i];
     const BranchPointReport& r = result.reports[i];
     csv << std::to_string(i) << "," << num(pt.p) << "," << num(pt.arclength) << "," << state_columns(r, num) << ","
         << (pt.stable ? "1" : "0") << "," << (pt.zeros_ok ? "1" : "0") << "," << num(pt.zero_ratio) << ","
         << num(pt.tangent.size() > 0 ? pt.tangent[pt.tangent.size() - 1] : std::nan("")) << ","
-        << std::to_string(pt.newton_iterations) << "," << num(pt.step) << "\n";
+        << std::to_string(pt.newton_iterations) << "," << num(pt.step) << "," << estimate(num, pt.path_error) << "\n";
   }
   if (non_finite) *non_finite = num.non_finite();
   return csv.str();
@@ -92,7 +97,8 @@ std::string special_points_csv(const ContinuationRequest& request, const Continu
   const auto& br = result.branch;
   std::ostringstream sp;
   sp << "type," << request.parameter.name << ",arclength," << kStateColumns
-     << ",eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point\n";
+     << ",eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point," << request.parameter.name
+     << "_error,path_error,located\n";
   for (size_t i = 0; i < br.special.size(); ++i) {
     const auto& s = br.special[i];
     const BranchPointReport& r = result.special_reports[i];
@@ -100,7 +106,8 @@ std::string special_points_csv(const ContinuationRequest& request, const Continu
     sp << analysis::special_point_type_name(s.type) << "," << num(s.p) << "," << num(s.arclength) << ","
        << state_columns(r, num) << "," << num(s.eigenvalue.real()) << "," << num(s.eigenvalue.imag()) << ","
        << num(f) << "," << num(s.precision) << "," << (s.refined ? "1" : "0") << "," << std::to_string(s.iterations)
-       << "," << std::to_string(s.after_point) << "\n";
+       << "," << std::to_string(s.after_point) << "," << estimate(num, s.error) << "," << estimate(num, s.path_error)
+       << "," << (s.located ? "1" : "0") << "\n";
   }
   if (non_finite) *non_finite = num.non_finite();
   return sp.str();
@@ -138,6 +145,9 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
     const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
     special.push_back({{"type", type},
                        {pname, s.p},
+                       {pname + "_error", estimate_json(s.error)},
+                       {"path_error", estimate_json(s.path_error)},
+                       {"located", s.located},
                        {"arclength", s.arclength},
                        {"eigenvalue", complex_json(s.eigenvalue)},
                        {"frequency_hz", f},
@@ -174,6 +184,7 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                   {"residual_tolerance", o.residual_tolerance},
                   {"refine_tolerance", o.refine_tolerance},
                   {"zero_tolerance", o.zero_tolerance},
+                  {"path_tolerance", o.path_tolerance},
                   {"parameter_scale", br.parameter_scale},
                   {"phase", std::string(analysis::branch_phase_name(request.phase))},
                   {"phase_taken_at", std::string(analysis::phase_condition_name(o.phase))}};
@@ -192,6 +203,13 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                  {"points_with_zero_check_failed", zeros_failed},
                  {"unstable_points", unstable}};
   j["special_points"] = special;
+  // The tolerance the branch kept on its own path error, and what it reached.
+  j["path_error"] = {{"tolerance", br.path_tolerance},
+                     {"estimated", br.path_error_estimated},
+                     {"max_estimate", estimate_json(br.max_path_error)},
+                     {"kept", br.path_error_estimated && br.max_path_error <= br.path_tolerance},
+                     {"estimator", "step doubling, local order " +
+                                       std::to_string(analysis::local_error_order(o.phase)) + ", accumulated with sign"}};
   j["timing"] = {{"wall_seconds", result.wall_seconds},
                  {"branch_seconds", result.branch_seconds},
                  {"start_seconds", result.start.wall_seconds}};

@@ -214,10 +214,11 @@ HopfCurveFiles stage_hopf_curve(io::OutputSet& out, const fs::path& dir, const s
   }
   files.written.push_back(dir / "hopf_curve.csv");
   io::AtomicFile& zcsv = out.add(dir / "hopf_curve_zeros.csv");
-  zcsv << parameter << ",low,high,refined,iterations,re_low,re_high\n";
+  zcsv << parameter << ",low,high,refined,iterations,re_low,re_high," << parameter << "_error,located\n";
   for (const auto& z : zeros)
     zcsv << num(z.parameter) << "," << num(z.low) << "," << num(z.high) << "," << (z.refined ? "true" : "false") << ","
-         << std::to_string(z.iterations) << "," << num(z.re_low) << "," << num(z.re_high) << "\n";
+         << std::to_string(z.iterations) << "," << num(z.re_low) << "," << num(z.re_high) << "," << num(z.error) << ","
+         << (z.located ? "true" : "false") << "\n";
   files.written.push_back(dir / "hopf_curve_zeros.csv");
 
   const CurvePictures picture{out, draw, files};

@@ -312,7 +312,7 @@ StabilityResult compute(const StabilityRequest& req, const Model& model, const P
   j["parameters"] = io::parameters_json(s);
   // The Hopf point at the same equilibrium (V has no c_phi: X stays an equilibrium for all).
   if (req.hopf) {
-    result.hopf = analysis::locate_damping_hopf(model, eq.X);
+    result.hopf = analysis::locate_damping_hopf_with_error(model, eq.X);
     io::throw_if_interrupted();  // the location ended early (a failure)
     j["hopf"] = hopf_json(*result.hopf);
   }
@@ -369,6 +369,7 @@ nlohmann::json hopf_json(const analysis::DampingHopf& h) {
   return {{"parameter", "c_phi"},
           {"status", std::string(analysis::hopf_status_name(h.status))},
           {"c_phi_star", located ? number_or_null(h.c_star) : nlohmann::json(nullptr)},
+          {"c_phi_error", located ? number_or_null(h.c_star_error) : nlohmann::json(nullptr)},
           {"eigenvalue", {number_or_null(h.eigenvalue.real()), number_or_null(h.eigenvalue.imag())}},
           {"frequency_hz", number_or_null(h.frequency_hz)},
           {"dre_dc", number_or_null(h.re_derivative)},

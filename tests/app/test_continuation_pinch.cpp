@@ -186,7 +186,9 @@ TEST(ContinuationPinch, BranchEndsNamedAtAPhysicalCondition) {
 // The undamped stiffness branch k = 3e5 → 3e4 with the default steps and path tolerance, from
 // the paper's X_d (found at its c_φ = 1e-3) and from X_d found at c_φ = 0 (docs/continuation.md,
 // "Path error"): the Hopf point's k_error and that of the zero of c_φ*(k) cover the difference
-// to a run at 1/8 of the largest step (constant steps, no control), by at most 10 times it.
+// to a run at 1/8 of the step, by at most 10 times it. The steps vary thirtyfold along this
+// branch, so the finer run is the same control at 1/64 of the tolerance (second order: 1/8
+// of each step); what is compared is where the two runs put the point, not their estimates.
 TEST(ContinuationPinch, HopfPointErrorsCoverTheRunAtAnEighthOfTheStep) {
   const io::Scenario paper = io::load_scenario("paper");
   const io::InitialState init = io::initial_state(paper);
@@ -213,15 +215,12 @@ TEST(ContinuationPinch, HopfPointErrorsCoverTheRunAtAnEighthOfTheStep) {
     ASSERT_EQ(r.zeros.size(), 1u);
     EXPECT_TRUE(r.zeros[0].refined) << r.zeros[0].message;
 
-    double largest = 0;
-    for (const auto& pt : br.points) largest = std::max(largest, pt.step);
     ContinuationRequest fine = req;
-    fine.options.ds = fine.options.ds_max = largest / 8;
-    fine.options.step_growth = 1;
-    fine.options.path_tolerance = 0;
+    fine.options.path_tolerance = req.options.path_tolerance / 64;
     fine.options.max_steps = 100000;
     const ContinuationResult f = app::run_continuation(fine);
     ASSERT_EQ(f.branch.special.size(), 1u);
+    EXPECT_GT(f.branch.steps, 6 * br.steps);
     const double k_fine = f.branch.special[0].p;
     const double d = std::abs(h.p - k_fine), dz = std::abs(r.zeros[0].parameter - k_fine);
     EXPECT_GE(h.error, d) << "k_H = " << h.p << ", at 1/8 of the step " << k_fine;

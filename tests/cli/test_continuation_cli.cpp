@@ -42,13 +42,18 @@ TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
   const nlohmann::json& h = j["special_points"][0];
   EXPECT_EQ(h["type"], "hopf");
   EXPECT_LE(h["precision"].get<double>(), 1e-10);
-  // The undamped branch's Hopf point (measured: k = 34964.071 N/m², f = 1.9262869 Hz). It is
-  // refined to 1e-10 relative in k and its frequency is a smooth function of k, so both are
+  // The undamped branch's Hopf point (measured: k = 34968.189 N/m², f = 1.9262846 Hz, k_error
+  // 0.11: the path-error control puts it on the converged path to that; at these steps
+  // without it, 34964.071). It is located to 1e-10 relative in k and its frequency is a
+  // smooth function of k, so both are
   // the same deterministic numbers up to rounding and the start's solver tolerance; 1e-6
   // relative leaves room for another libm or FMA, and is 1e5 times finer than the old
   // 1.5-2.5 Hz band.
-  EXPECT_NEAR(h["k"].get<double>(), 34964.071, 1e-6 * 34964.071);
-  EXPECT_NEAR(h["frequency_hz"].get<double>(), 1.9262869, 1e-6 * 1.9262869);
+  EXPECT_NEAR(h["k"].get<double>(), 34968.189, 1e-6 * 34968.189);
+  EXPECT_NEAR(h["frequency_hz"].get<double>(), 1.9262846, 1e-6 * 1.9262846);
+  EXPECT_TRUE(h["refined"].get<bool>());
+  EXPECT_GT(h["k_error"].get<double>(), 0);
+  EXPECT_LE(j["path_error"]["max_estimate"].get<double>(), j["path_error"]["tolerance"].get<double>());
   EXPECT_LE(j["checks"]["max_balance_residual"].get<double>(), 1e-10);
   EXPECT_EQ(j["checks"]["points_with_zero_check_failed"], 0);
   // One row per branch point (plus the header), ten eigenvalues each.

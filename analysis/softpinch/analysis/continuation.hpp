@@ -120,7 +120,8 @@
 // p_Z = p* − σ E_π. Its special point is where g (the fold's t_π, the Hopf pair's Re λ) vanishes
 // along it, so
 //   Δp = (p_Z − p*) − (g(Z) − g(X*)) dp/dg,
-// dp/dg from the final Brent bracket (fold: 0, p is stationary there). SpecialPoint::error =
+// dp/dg across the segment (the final bracket is too narrow: there g differs by little more
+// than rounding; fold: 0, p is stationary there). SpecialPoint::error =
 // 2|Δp| + the bracket's width in p: twice the first-order estimate, for the terms it leaves out. g(Z) is taken at X* ⊖ f E with f = max(1, 1e-6 / ‖E‖∞), Δp
 // divided by f, so that rounding in the spectrum stays small against the shift. refined: the
 // bracket closed (located) and ‖E‖∞ ≤ path_tolerance at the point (always, without a family).

@@ -80,9 +80,9 @@ auto ContinuationEngine<P>::found_from(SpecialPointType type, const std::optiona
   const double dp = r ? r->best.solve.p - r->other.solve.p : end_solve.p - k.point.p;
   sp.precision = std::abs(dp) / std::max(std::abs(sp.p), sigma_);
   sp.located = r && r->converged();
-  // p against g across the bracket (its two ends), for the special point's error.
-  const Sample& other = r ? r->other : (&at == &a ? b : a);
-  f.dp_dg = other.g != at.g ? (other.solve.p - at.solve.p) / (other.g - at.g) : 0.0;
+  // p against g across the segment, for the special point's error: the final bracket is too
+  // narrow, its g differs by little more than the spectrum's rounding.
+  f.dp_dg = b.g != a.g ? (b.solve.p - a.solve.p) / (b.g - a.g) : 0.0;
   sp.iterations = evaluations;
   return f;
 }

@@ -323,14 +323,14 @@ namespace {
 // Refines the zero of Re λ_spin(k, 0) bracketed by (k0, f0) and (k1, f1) with the one
 // bracketed root finder; a failed branch point leaves the secant estimate of the last bracket.
 // The zero's error (HopfCurveZero::error) from the branch point AT at the root B, the other end
-// of the bracket C.
-void zero_error(HopfCurveZero& z, const CurveInput& at, const RootSample& b, const RootSample& c,
+// of the bracket C, the slope dk/dRe λ across the first bracket (the last one is too narrow:
+// its Re λ differ by little more than rounding).
+void zero_error(HopfCurveZero& z, const CurveInput& at, const RootSample& b, const RootSample& c, double dk_df,
                 const HopfOptions& opt) {
-  if (!at.converged || c.g == b.g) return;
+  if (!at.converged) return;
   const CurveShift& Z = *at.converged;
   const double f_z = re_at_zero(Z.model, Z.X, opt);
   if (!std::isfinite(f_z)) return;
-  const double dk_df = (c.s - b.s) / (c.g - b.g);
   const double dk = (Z.parameter - b.s) - (f_z - b.g) * dk_df;
   z.error = 2 * std::abs(dk) / Z.factor + std::abs(c.s - b.s);  // twice the first order, as the branch's own
   z.refined = z.located && Z.within_tolerance;
@@ -362,7 +362,7 @@ void refine_curve_zero(HopfCurveZero& z, double k0, double f0, double k1, double
     for (const CurveInput& e : evaluated)
       if (e.parameter == b.s) at = e;
     if (!at) at = point_at(b.s);  // an end of the first bracket: a branch point
-    if (at) zero_error(z, *at, b, c, opt);
+    if (at && f1 != f0) zero_error(z, *at, b, c, (k1 - k0) / (f1 - f0), opt);
   }
   z.parameter = failed ? b.s - b.g * (c.s - b.s) / (c.g - b.g) : b.s;
   z.low = std::min(b.s, c.s);

@@ -184,7 +184,9 @@ TEST(Continuation, PhaseConditionAndTangentInScaledUnits) {
     ContinuationOptions opt;
     opt.phase = phase;
     opt.parameter_scale = 0.5;
-    opt.max_steps = 2000;  // the path error of this anisotropic family keeps the steps near 0.007
+    // The step's own conditions at the steps of the corrector, not of the path-error control
+    // (at the previous point, first order, it would take ~1e-5 steps on this anisotropic family).
+    opt.path_tolerance = 0;
     const double sigma = 0.5;
     const Branch<Eigen::VectorXd> b = continue_branch(problem, vec({std::cos(0.7), std::sin(0.7), 0.0}), 0.0, 1.5, opt);
     ASSERT_EQ(b.end, BranchEnd::reached_end) << b.end_detail;

@@ -65,6 +65,36 @@ int branch_column(const std::string& name) {
   return 4 + static_cast<int>(it - obs.begin());  // after index, p, arclength
 }
 
+// branch.json's special points: each with its error, state and spin mode.
+nlohmann::json special_points_json(const ContinuationRequest& request, const ContinuationResult& result) {
+  const std::string& pname = request.parameter.name;
+  const auto& br = result.branch;
+  nlohmann::json special = nlohmann::json::array();
+  for (size_t i = 0; i < br.special.size(); ++i) {
+    const auto& s = br.special[i];
+    const BranchPointReport& r = result.special_reports[i];
+    const std::string type(analysis::special_point_type_name(s.type));
+    const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
+    special.push_back({{"type", type},
+                       {pname, s.p},
+                       {pname + "_error", estimate_json(s.error)},
+                       {"path_error", estimate_json(s.path_error)},
+                       {"located", s.located},
+                       {"arclength", s.arclength},
+                       {"eigenvalue", complex_json(s.eigenvalue)},
+                       {"frequency_hz", f},
+                       {"precision", s.precision},
+                       {"refined", s.refined},
+                       {"iterations", s.iterations},
+                       {"after_point", s.after_point},
+                       {"balance_residual", r.balance_residual},
+                       {"state", configuration_json(s.X)},
+                       {"spectral_abscissa", r.stability.spectral_abscissa},
+                       {"spin_mode", spin_json(r.stability.spin)}});
+  }
+  return special;
+}
+
 }  // namespace
 
 const std::vector<std::string>& branch_observables() {
@@ -137,29 +167,6 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
 
   io::AtomicFile& sp = set.add(dir / "special_points.csv");
   sp << special_points_csv(request, result, &special_non_finite);
-  nlohmann::json special = nlohmann::json::array();
-  for (size_t i = 0; i < br.special.size(); ++i) {
-    const auto& s = br.special[i];
-    const BranchPointReport& r = result.special_reports[i];
-    const std::string type(analysis::special_point_type_name(s.type));
-    const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
-    special.push_back({{"type", type},
-                       {pname, s.p},
-                       {pname + "_error", estimate_json(s.error)},
-                       {"path_error", estimate_json(s.path_error)},
-                       {"located", s.located},
-                       {"arclength", s.arclength},
-                       {"eigenvalue", complex_json(s.eigenvalue)},
-                       {"frequency_hz", f},
-                       {"precision", s.precision},
-                       {"refined", s.refined},
-                       {"iterations", s.iterations},
-                       {"after_point", s.after_point},
-                       {"balance_residual", r.balance_residual},
-                       {"state", configuration_json(s.X)},
-                       {"spectral_abscissa", r.stability.spectral_abscissa},
-                       {"spin_mode", spin_json(r.stability.spin)}});
-  }
   files.special_csv = &sp;
   files.csv_non_finite = branch_non_finite + num.non_finite() + special_non_finite;
 
@@ -202,7 +209,7 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                  {"max_zero_ratio", worst_zero},
                  {"points_with_zero_check_failed", zeros_failed},
                  {"unstable_points", unstable}};
-  j["special_points"] = special;
+  j["special_points"] = special_points_json(request, result);
   // The tolerance the branch kept on its own path error, and what it reached.
   j["path_error"] = {{"tolerance", br.path_tolerance},
                      {"estimated", br.path_error_estimated},

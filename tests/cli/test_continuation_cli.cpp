@@ -42,13 +42,18 @@ TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
   const nlohmann::json& h = j["special_points"][0];
   EXPECT_EQ(h["type"], "hopf");
   EXPECT_LE(h["precision"].get<double>(), 1e-10);
-  // The undamped branch's Hopf point (measured: k = 34964.071 N/m², f = 1.9262869 Hz). It is
-  // refined to 1e-10 relative in k and its frequency is a smooth function of k, so both are
+  // The undamped branch's Hopf point (measured: k = 34968.189 N/m², f = 1.9262846 Hz, k_error
+  // 0.11: the path-error control puts it on the converged path to that; at these steps
+  // without it, 34964.071). It is located to 1e-10 relative in k and its frequency is a
+  // smooth function of k, so both are
   // the same deterministic numbers up to rounding and the start's solver tolerance; 1e-6
   // relative leaves room for another libm or FMA, and is 1e5 times finer than the old
   // 1.5-2.5 Hz band.
-  EXPECT_NEAR(h["k"].get<double>(), 34964.071, 1e-6 * 34964.071);
-  EXPECT_NEAR(h["frequency_hz"].get<double>(), 1.9262869, 1e-6 * 1.9262869);
+  EXPECT_NEAR(h["k"].get<double>(), 34968.189, 1e-6 * 34968.189);
+  EXPECT_NEAR(h["frequency_hz"].get<double>(), 1.9262846, 1e-6 * 1.9262846);
+  EXPECT_TRUE(h["refined"].get<bool>());
+  EXPECT_GT(h["k_error"].get<double>(), 0);
+  EXPECT_LE(j["path_error"]["max_estimate"].get<double>(), j["path_error"]["tolerance"].get<double>());
   EXPECT_LE(j["checks"]["max_balance_residual"].get<double>(), 1e-10);
   EXPECT_EQ(j["checks"]["points_with_zero_check_failed"], 0);
   // One row per branch point (plus the header), ten eigenvalues each.
@@ -65,12 +70,15 @@ TEST(ContinuationCli, BranchWithHopfPointAndCurve) {
     std::string header, row;
     std::getline(zin, header);
     std::getline(zin, row);
-    EXPECT_EQ(header, "k,low,high,refined,iterations,re_low,re_high");
+    EXPECT_EQ(header, "k,low,high,refined,iterations,re_low,re_high,k_error,located");
     std::vector<std::string> f;
     std::stringstream ss(row);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 7u) << row;
+    ASSERT_EQ(f.size(), 9u) << row;
     EXPECT_EQ(f[3], "true") << row;
+    EXPECT_EQ(f[8], "true") << row;
+    // Its error covers the distance to the branch's own Hopf point, found apart.
+    EXPECT_GE(std::stod(f[7]), std::abs(std::stod(f[0]) - h["k"].get<double>())) << row;
     const double root = std::stod(f[0]), low = std::stod(f[1]), high = std::stod(f[2]);
     EXPECT_LE(high - low, 1e-8 * root) << row;
     EXPECT_NEAR(root, h["k"].get<double>(), 1e-6 * root) << row;
@@ -119,6 +127,8 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
       {"--param k=1e3:3e5", "START"},
       {"--param k=3e5:2e5 --ds 0", "--ds = 0"},
       {"--param k=3e5:2e5 --max-steps 0", "--max-steps = 0"},
+      {"--param k=3e5:2e5 --path-tol -1e-6", "--path-tol = -1e-6: allowed is a finite number > 0"},
+      {"--param k=3e5:2e5 --path-tol 0", "--path-tol = 0: allowed is a finite number > 0"},
       {"--param k=3e5:2e5 --observable speed", "--observable = speed"},
       {"--param k=3e5:2e5 --hopf-curve c1", "--hopf-curve c1"},
       {"--param k=3e5:2e5 --over somewhere", "needs --hopf-curve"},
@@ -143,6 +153,7 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--param"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("--hopf-curve"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--path-tol"), std::string::npos) << help.out;
 }
 
 }  // namespace

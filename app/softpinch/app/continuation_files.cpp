@@ -25,6 +25,11 @@ const char* kStateColumns =
 
 using Numbers = io::NumberWriter;  // %.17g: every digit of a double
 
+// An error estimate: every digit, or an empty field where there is none (not a non-finite
+// output: the estimate is unknown, the value it belongs to is not).
+std::string estimate(Numbers& num, double v) { return std::isfinite(v) ? num(v) : std::string(); }
+nlohmann::json estimate_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 std::string state_columns(const BranchPointReport& r, Numbers& num) {
   std::ostringstream o;
   for (int i = 0; i < 3; ++i) o << num(r.q[i]) << ",";
@@ -80,6 +85,36 @@ int branch_column(const std::string& name) {
   return 4 + static_cast<int>(it - obs.begin());  // after index, p, arclength
 }
 
+// branch.json's special points: each with its error, state and spin mode.
+nlohmann::json special_points_json(const ContinuationRequest& request, const ContinuationResult& result) {
+  const std::string& pname = request.parameter.name;
+  const auto& br = result.branch;
+  nlohmann::json special = nlohmann::json::array();
+  for (size_t i = 0; i < br.special.size(); ++i) {
+    const auto& s = br.special[i];
+    const BranchPointReport& r = result.special_reports[i];
+    const std::string type(analysis::special_point_type_name(s.type));
+    const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
+    special.push_back({{"type", type},
+                       {pname, s.p},
+                       {pname + "_error", estimate_json(s.error)},
+                       {"path_error", estimate_json(s.path_error)},
+                       {"located", s.located},
+                       {"arclength", s.arclength},
+                       {"eigenvalue", complex_json(s.eigenvalue)},
+                       {"frequency_hz", f},
+                       {"precision", s.precision},
+                       {"refined", s.refined},
+                       {"iterations", s.iterations},
+                       {"after_point", s.after_point},
+                       {"balance_residual", r.balance_residual},
+                       {"state", configuration_json(s.X)},
+                       {"spectral_abscissa", r.stability.spectral_abscissa},
+                       {"spin_mode", spin_json(r.stability.spin)}});
+  }
+  return special;
+}
+
 }  // namespace
 
 const std::vector<std::string>& branch_observables() {
@@ -90,12 +125,12 @@ const std::vector<std::string>& branch_observables() {
 
 std::string branch_csv(const ContinuationRequest& request, const ContinuationResult& result, long* non_finite) {
   return points_csv(
-      "index", request.parameter.name, "stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step",
+      "index", request.parameter.name, "stable,zeros_ok,zero_ratio,tangent_p,newton_iterations,step,path_error",
       result.branch.points, result.reports, [](size_t i, const Point&) { return std::to_string(i); },
       [](const Point& pt, Numbers& num) {
         return std::string(pt.stable ? "1" : "0") + "," + (pt.zeros_ok ? "1" : "0") + "," + num(pt.zero_ratio) + "," +
                num(pt.tangent.size() > 0 ? pt.tangent[pt.tangent.size() - 1] : std::nan("")) + "," +
-               std::to_string(pt.newton_iterations) + "," + num(pt.step);
+               std::to_string(pt.newton_iterations) + "," + num(pt.step) + "," + estimate(num, pt.path_error);
       },
       non_finite);
 }
@@ -104,14 +139,16 @@ std::string special_points_csv(const ContinuationRequest& request, const Continu
                                long* non_finite) {
   return points_csv(
       "type", request.parameter.name,
-      "eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point", result.branch.special,
-      result.special_reports,
+      "eigenvalue_re,eigenvalue_im,frequency_hz,precision,refined,iterations,after_point," + request.parameter.name +
+          "_error,path_error,located",
+      result.branch.special, result.special_reports,
       [](size_t, const auto& s) { return analysis::special_point_type_name(s.type); },
       [](const auto& s, Numbers& num) {
         const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
         return num(s.eigenvalue.real()) + "," + num(s.eigenvalue.imag()) + "," + num(f) + "," + num(s.precision) +
                "," + (s.refined ? "1" : "0") + "," + std::to_string(s.iterations) + "," +
-               std::to_string(s.after_point);
+               std::to_string(s.after_point) + "," + estimate(num, s.error) + "," + estimate(num, s.path_error) + "," +
+               (s.located ? "1" : "0");
       },
       non_finite);
 }
@@ -140,26 +177,6 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
 
   io::AtomicFile& sp = set.add(dir / "special_points.csv");
   sp << special_points_csv(request, result, &special_non_finite);
-  nlohmann::json special = nlohmann::json::array();
-  for (size_t i = 0; i < br.special.size(); ++i) {
-    const auto& s = br.special[i];
-    const BranchPointReport& r = result.special_reports[i];
-    const std::string type(analysis::special_point_type_name(s.type));
-    const double f = std::abs(s.eigenvalue.imag()) / (2 * std::numbers::pi);
-    special.push_back({{"type", type},
-                       {pname, s.p},
-                       {"arclength", s.arclength},
-                       {"eigenvalue", complex_json(s.eigenvalue)},
-                       {"frequency_hz", f},
-                       {"precision", s.precision},
-                       {"refined", s.refined},
-                       {"iterations", s.iterations},
-                       {"after_point", s.after_point},
-                       {"balance_residual", r.balance_residual},
-                       {"state", configuration_json(s.X)},
-                       {"spectral_abscissa", r.stability.spectral_abscissa},
-                       {"spin_mode", spin_json(r.stability.spin)}});
-  }
   files.special_csv = &sp;
   files.csv_non_finite = branch_non_finite + num.non_finite() + special_non_finite;
 
@@ -184,6 +201,7 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                   {"residual_tolerance", o.residual_tolerance},
                   {"refine_tolerance", o.refine_tolerance},
                   {"zero_tolerance", o.zero_tolerance},
+                  {"path_tolerance", o.path_tolerance},
                   {"parameter_scale", br.parameter_scale},
                   {"phase", std::string(analysis::branch_phase_name(request.phase))},
                   {"phase_taken_at", std::string(analysis::phase_condition_name(o.phase))}};
@@ -201,7 +219,14 @@ ContinuationFiles write_continuation_files(io::OutputSet& set, const std::filesy
                  {"max_zero_ratio", worst_zero},
                  {"points_with_zero_check_failed", zeros_failed},
                  {"unstable_points", unstable}};
-  j["special_points"] = special;
+  j["special_points"] = special_points_json(request, result);
+  // The tolerance the branch kept on its own path error, and what it reached.
+  j["path_error"] = {{"tolerance", br.path_tolerance},
+                     {"estimated", br.path_error_estimated},
+                     {"max_estimate", estimate_json(br.max_path_error)},
+                     {"kept", br.path_error_estimated && br.max_path_error <= br.path_tolerance},
+                     {"estimator", "step doubling, local order " +
+                                       std::to_string(analysis::local_error_order(o.phase)) + ", accumulated with sign"}};
   j["timing"] = {{"wall_seconds", result.wall_seconds},
                  {"branch_seconds", result.branch_seconds},
                  {"start_seconds", result.start.wall_seconds}};

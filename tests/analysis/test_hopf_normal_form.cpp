@@ -163,6 +163,31 @@ SpinWindow spin_window(const std::vector<double>& t, const std::vector<double>& 
   return s;
 }
 
+// The closed loop of m from the chart point x0 at X (dop853 at RTOL), its spin rate ω_X every
+// DT_OUT seconds up to T.
+constexpr int kSpin = 9 + 4;  // ω_X, the last free velocity, in the chart
+struct SpinRun {
+  Status status = Status::integration_failed;
+  std::vector<double> t, spin;
+};
+SpinRun spin_run(const Model& m, const Configuration<double>& X, const Eigen::VectorXd& x0, double T, double dt_out,
+                 double rtol) {
+  SimulationOptions opt;
+  opt.t_end = T;
+  opt.dt_out = dt_out;
+  opt.method = Method::dop853;
+  opt.control.rtol = rtol;
+  opt.control.atol = 1e-2 * rtol;
+  SpinRun out;
+  out.status = simulate(m, make_state(retract(X, Vec9<double>(x0.head<9>())), Vec5<double>(x0.tail<5>())), opt,
+                        [&](double t, const StateVector<double>& y) {
+                          out.t.push_back(t);
+                          out.spin.push_back(y[StateIndex::nu + 4]);
+                        })
+                   .status;
+  return out;
+}
+
 TEST(HopfNormalForm, PredictsTheAmplitudeAndFrequencyOfASmallSpin) {
   const test::PaperEquilibrium& e = test::paper();
   const DampingHopf& h = test::paper_hopf();
@@ -170,22 +195,9 @@ TEST(HopfNormalForm, PredictsTheAmplitudeAndFrequencyOfASmallSpin) {
   ASSERT_TRUE(r.computed) << r.message;
   const double eps = 0.03, T = 200;
   const Eigen::VectorXd x0 = 2 * eps * r.q.real();  // z(0) = ε
-  const Model mc = with_spin_damping(e.model, h.c_star);
-  SimulationOptions opt;
-  opt.t_end = T;
-  opt.dt_out = 0.002;
-  opt.method = Method::dop853;
-  opt.control.rtol = 1e-10;
-  opt.control.atol = 1e-12;
-  constexpr int kSpin = 9 + 4;  // ω_X, the last free velocity
-  std::vector<double> ts, spin;
-  const SimulationResult run =
-      simulate(mc, make_state(retract(e.X, Vec9<double>(x0.head<9>())), Vec5<double>(x0.tail<5>())), opt,
-               [&](double t, const StateVector<double>& y) {
-                 ts.push_back(t);
-                 spin.push_back(y[StateIndex::nu + 4]);
-               });
-  ASSERT_EQ(run.status, Status::held);
+  SpinRun sr = spin_run(with_spin_damping(e.model, h.c_star), e.X, x0, T, 0.002, 1e-10);
+  ASSERT_EQ(sr.status, Status::held);
+  const std::vector<double>&ts = sr.t, &spin = sr.spin;
   // The normal form, by RK4 at the samples' spacing (its error is far below the comparison's),
   // as ω_X = 2 Re(z q_ω).
   auto rhs = [&](const Eigen::Vector2cd& s) {
@@ -228,20 +240,9 @@ TEST(HopfNormalForm, AnUndampedSmallSpinAtXdGrowsToTheEllipsesTopThenDecays) {
   const double eps = 0.005, T = 6000;
   const double a_top = std::sqrt(eps * eps + r0.re_lambda * r0.re_lambda / -r0.drift_coupling);
   const Eigen::VectorXd x0 = 2 * eps * r0.q.real();
-  const Model m0 = with_spin_damping(e.model, 0.0);
-  SimulationOptions opt;
-  opt.t_end = T;
-  opt.dt_out = 0.01;
-  opt.method = Method::dop853;
-  constexpr int kSpin = 9 + 4;
-  std::vector<double> ts, spin;
-  const SimulationResult run =
-      simulate(m0, make_state(retract(e.X, Vec9<double>(x0.head<9>())), Vec5<double>(x0.tail<5>())), opt,
-               [&](double t, const StateVector<double>& y) {
-                 ts.push_back(t);
-                 spin.push_back(y[StateIndex::nu + 4]);
-               });
-  ASSERT_EQ(run.status, Status::held);
+  SpinRun sr = spin_run(with_spin_damping(e.model, 0.0), e.X, x0, T, 0.01, 1e-8);
+  ASSERT_EQ(sr.status, Status::held);
+  const std::vector<double>&ts = sr.t, &spin = sr.spin;
   double top = 0, t_top = 0;
   for (size_t k = 0; k < ts.size(); ++k)
     if (std::abs(spin[k]) > top) top = std::abs(spin[k]), t_top = ts[k];

@@ -117,7 +117,7 @@ Command add_continuation_command(CLI::App& app) {
   sub->add_option("--ds", args->text.ds, "first step, in scaled arclength (setting / |START|, angles in rad, lengths / 1 cm)")
       ->type_name("S");
   sub->add_option("--ds-max", args->text.ds_max, "largest step, same units")->type_name("S");
-  sub->add_option("--max-steps", args->text.max_steps, "most accepted steps (default 200)")->type_name("N");
+  sub->add_option("--max-steps", args->text.max_steps, "most accepted steps (default 2000)")->type_name("N");
   sub->add_option("--path-tol", args->text.path_tol,
                   "largest error of the branch's own path, estimated by step doubling: the distance from the "
                   "converged path in scaled units, kept over a range of scaled length 1 (default " +

@@ -186,7 +186,7 @@ struct ContinuationOptions {
   double ds = 0.02;                  // first step, scaled arclength
   double ds_min = 1e-7;              // a step below this ends the branch
   double ds_max = 0.2;
-  int max_steps = 200;               // accepted steps
+  int max_steps = 2000;              // accepted steps (a first-order phase under path control needs ~1000 for a decade)
   double parameter_scale = 0;        // σ; 0: |p_start|, or 1 when p_start = 0
   int max_newton = 10;               // corrector iterations per solve
   double newton_tolerance = 1e-9;    // ‖Δ(u, π)‖∞, scaled

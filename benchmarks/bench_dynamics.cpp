@@ -40,12 +40,30 @@ void BM_RightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_RightHandSide);
 
-// The exact state Jacobian the stiff method takes at each step (one dual pass per column).
+// The exact state Jacobian the stiff method takes at each step: one Jet<15> pass.
 void BM_StateJacobian(benchmark::State& state) {
-  time_at_moving_state<Workspace<Dual<double>>, StateMatrix>(
+  time_at_moving_state<JacobianWorkspace, StateMatrix>(
       state, [](auto&... a) { closed_loop_state_jacobian(a...); });
 }
 BENCHMARK(BM_StateJacobian);
+
+// The same Jacobian as it was taken before, one Dual<double> pass per column (the same bits):
+// what the Jet pass saves.
+void BM_StateJacobianDualPasses(benchmark::State& state) {
+  time_at_moving_state<Workspace<Dual<double>>, StateMatrix>(
+      state, [](const Model& m, const StateVector<double>& y, Workspace<Dual<double>>& ws, StateMatrix& J) {
+        StateVector<Dual<double>> yd, fd;
+        for (int i = 0; i < kNy; ++i) yd[i] = Dual<double>(y[i], 0.0);
+        for (int j = 0; j < StateIndex::dissipated; ++j) {
+          yd[j].der = 1;
+          closed_loop_rhs(m, yd, ws, fd);
+          for (int i = 0; i < kNy; ++i) J(i, j) = fd[i].der;
+          yd[j].der = 0;
+        }
+        J.col(StateIndex::dissipated).setZero();
+      });
+}
+BENCHMARK(BM_StateJacobianDualPasses);
 
 // MuJoCo-style: restore a saved state, then time a batch of accepted steps of STEPPER.
 template <class Stepper>
@@ -80,7 +98,7 @@ BENCHMARK(BM_Dop853Step);
 void BM_Rodas4Step(benchmark::State& state) {
   const bench::PaperFixture& f = bench::paper_fixture();
   Workspace<double> ws;
-  Workspace<Dual<double>> dual_ws;
+  JacobianWorkspace dual_ws;
   Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(
       ClosedLoopOde{&f.model, &ws}, ClosedLoopJacobian{&f.model, &dual_ws}, {}, StepControl{});
   accepted_steps(state, stepper);

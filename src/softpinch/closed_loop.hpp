@@ -13,6 +13,7 @@
 #include "softpinch/dual.hpp"
 #include "softpinch/dynamics.hpp"
 #include "softpinch/energy.hpp"
+#include "softpinch/jet.hpp"
 #include "softpinch/rotation.hpp"
 
 namespace softpinch {
@@ -76,16 +77,19 @@ struct ClosedLoopOde {
   }
 };
 
-// ∂f/∂y of closed_loop_rhs at y, exact: one Dual<double> pass per state component, through
-// the caller's dual workspace. The last column (∫D dt) is zero, as nothing depends on it.
+// ∂f/∂y of closed_loop_rhs at y, exact: one pass of Jet<15> (the value and the derivatives
+// along the 15 components the right-hand side reads, jet.hpp), bit for bit the 15
+// Dual<double> passes it replaces, through the caller's workspace. The last column (∫D dt)
+// is zero, as nothing depends on it.
 using StateMatrix = Eigen::Matrix<double, kNy, kNy>;
-void closed_loop_state_jacobian(const Model& m, const StateVector<double>& y, Workspace<Dual<double>>& ws,
-                                StateMatrix& J);
+using JacobianScalar = Jet<StateIndex::dissipated>;
+using JacobianWorkspace = Workspace<JacobianScalar>;
+void closed_loop_state_jacobian(const Model& m, const StateVector<double>& y, JacobianWorkspace& ws, StateMatrix& J);
 
 // The Jacobian in the form the Rosenbrock stepper takes (rodas4.hpp).
 struct ClosedLoopJacobian {
   const Model* model;
-  Workspace<Dual<double>>* ws;
+  JacobianWorkspace* ws;
   void operator()(double, const StateVector<double>& y, StateMatrix& J) const {
     closed_loop_state_jacobian(*model, y, *ws, J);
   }

@@ -3,17 +3,14 @@
 
 namespace softpinch {
 
-void closed_loop_state_jacobian(const Model& m, const StateVector<double>& y, Workspace<Dual<double>>& ws,
-                                StateMatrix& J) {
-  using D = Dual<double>;
-  StateVector<D> yd, fd;
-  for (int i = 0; i < kNy; ++i) yd[i] = D(y[i], 0.0);
-  for (int j = 0; j < StateIndex::dissipated; ++j) {
-    yd[j].der = 1;
-    closed_loop_rhs(m, yd, ws, fd);
-    for (int i = 0; i < kNy; ++i) J(i, j) = fd[i].der;
-    yd[j].der = 0;
-  }
+void closed_loop_state_jacobian(const Model& m, const StateVector<double>& y, JacobianWorkspace& ws, StateMatrix& J) {
+  constexpr int kSeeded = StateIndex::dissipated;
+  StateVector<JacobianScalar> yj, fj;
+  for (int i = 0; i < kNy; ++i) yj[i] = JacobianScalar(y[i]);
+  for (int j = 0; j < kSeeded; ++j) yj[j].der[static_cast<size_t>(j)] = 1;
+  closed_loop_rhs(m, yj, ws, fj);
+  for (int i = 0; i < kNy; ++i)
+    for (int j = 0; j < kSeeded; ++j) J(i, j) = fj[i].der[static_cast<size_t>(j)];
   J.col(StateIndex::dissipated).setZero();
 }
 

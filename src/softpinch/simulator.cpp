@@ -404,7 +404,7 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
     DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
-  Workspace<Dual<double>> dual_ws;
+  JacobianWorkspace dual_ws;
   if (opt.method == Method::rodas4) {
     Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(rhs, {&m, &dual_ws}, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);

@@ -21,7 +21,7 @@ double stability_boundary(Method method) {
 double stable_step(const Model& m, Method method, const StateVector<double>& y) {
   const double boundary = stability_boundary(method);
   if (!std::isfinite(boundary)) return boundary;
-  Workspace<Dual<double>> ws;
+  JacobianWorkspace ws;
   StateMatrix J;
   closed_loop_state_jacobian(m, y, ws, J);
   const double rho = spectral_radius(J);

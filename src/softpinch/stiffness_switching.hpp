@@ -1,6 +1,6 @@
 // method = "auto": Dormand–Prince 5(4) while the problem is not stiff, RODAS4 while it is.
 //
-// A RODAS4 step costs about ten dopri5 steps (kStiffStepCost: 13.7 µs against 1.35 µs on the
+// A RODAS4 step costs about ten dopri5 steps (kStiffStepCost: 11.0 µs against 1.35 µs on the
 // closed loop, its Jacobian most of it), so the choice weighs step sizes, not stiffness alone:
 //  - to RODAS4 when dopri5's own stiffness test fires (its steps are held by its stability
 //    boundary, dopri5.hpp) and h_max allows steps at least kStiffStepCost times its own;

@@ -22,7 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "softpinch/analysis/equilibrium.hpp"
-#include "softpinch/analysis/jet.hpp"
+#include "softpinch/jet.hpp"
 #include "softpinch/pose.hpp"
 #include "softpinch/simulator.hpp"
 

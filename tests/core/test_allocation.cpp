@@ -130,7 +130,7 @@ TEST(Allocation, ClosedLoopRhsAllocatesNothing) {
 }
 
 template <template <int, class, class> class Stepper>
-auto make_stepper(const Model& m, Workspace<double>& ws, Workspace<Dual<double>>& dual_ws) {
+auto make_stepper(const Model& m, Workspace<double>& ws, JacobianWorkspace& dual_ws) {
   using S = Stepper<kNy, ClosedLoopOde, NormaliseQuaternion>;
   if constexpr (std::is_constructible_v<S, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion, StepControl>)
     return S(ClosedLoopOde{&m, &ws}, ClosedLoopJacobian{&m, &dual_ws}, {}, StepControl{});
@@ -144,7 +144,7 @@ template <template <int, class, class> class Stepper>
 void expect_steps_allocate_nothing() {
   const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
   Workspace<double> ws;
-  Workspace<Dual<double>> dual_ws;
+  JacobianWorkspace dual_ws;
   auto stepper = make_stepper<Stepper>(sc.model, ws, dual_ws);
   stepper.reset(0.0, sc.y0);
   ASSERT_TRUE(stepper.step(1.0));  // warm-up
@@ -190,7 +190,7 @@ TEST(Allocation, AutoThroughASwitchAllocatesNothing) {
   p.c_phi = 10;
   const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
   Workspace<double> ws;
-  Workspace<Dual<double>> dual_ws;
+  JacobianWorkspace dual_ws;
   StiffnessSwitching<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(
       ClosedLoopOde{&sc.model, &ws}, ClosedLoopJacobian{&sc.model, &dual_ws}, {}, StepControl{});
   stepper.reset(0.0, sc.y0);

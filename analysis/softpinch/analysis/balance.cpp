@@ -9,7 +9,7 @@
 #include <Eigen/QR>
 
 #include "softpinch/analysis/equilibrium_internal.hpp"
-#include "softpinch/analysis/jet.hpp"
+#include "softpinch/jet.hpp"
 
 namespace softpinch::analysis {
 

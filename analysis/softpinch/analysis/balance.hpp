@@ -93,7 +93,7 @@ BalanceLinearisation balance_linearisation(const Model& m, const Configuration<d
 //   (J N)_ab = (Nᵀ H N)_ab + ∇Vᵀ ∂_b N_a + ½ ∇_θV · (N_θb × N_θa),
 // ∂_b the derivative along N_b and N_θ the rotation rows of N: the last term is the
 // second-order part of two body-frame increments, (X ⊞ u) ⊞ w = X ⊞ (u + w + ½ (0, 0, u_θ × w_θ))
-// + O(3). One second-order pass of V along N and one first-order pass of N (jet.hpp).
+// + O(3). One second-order pass of V along N and one first-order pass of N (src/softpinch/jet.hpp).
 struct AdmissibleLinearisation {
   Vec5<double> r = Vec5<double>::Zero();
   Eigen::Matrix<double, 5, 5> NHN = Eigen::Matrix<double, 5, 5>::Zero();

@@ -44,7 +44,7 @@
 // and `paper`'s 1197 steps seconds. What a step needs of X_k whatever τ (N_k, ∇V, the metric's
 // Cholesky factor, Nᵀ H N and, once the contraction limit applies, J N of
 // admissible_linearisation) is computed once per X_k, in single passes of multi-direction
-// jets (jet.hpp), and shared with balance_residual at X_k.
+// jets (src/softpinch/jet.hpp), and shared with balance_residual at X_k.
 // StepSolve::solver sends every step to the solver and recomputes everything per step: the
 // reference that the tests and benchmarks compare with.
 //

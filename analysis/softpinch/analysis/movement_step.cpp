@@ -13,7 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "softpinch/analysis/equilibrium_internal.hpp"
-#include "softpinch/analysis/jet.hpp"
+#include "softpinch/jet.hpp"
 
 namespace softpinch::analysis {
 

@@ -1,4 +1,5 @@
-// Forward-mode numbers with several derivative directions at once, for the analyses.
+// Forward-mode numbers with several derivative directions at once: the stiff stepper's
+// Jacobian (closed_loop_jacobian.cpp) and the analyses.
 //
 //   Jet<N>:  a + Σ_i b_i ε_i with ε_i ε_j = 0: a value and its N first directional
 //            derivatives, what N passes of Dual<double> give, in one pass.
@@ -24,7 +25,7 @@
 #define SOFTPINCH_JET_INLINE inline
 #endif
 
-namespace softpinch::analysis {
+namespace softpinch {
 
 struct JetUninitialised {};  // a result whose every field the operation writes
 
@@ -277,41 +278,41 @@ Eigen::Matrix<J, R, 1> jet_along(const Eigen::Matrix<double, R, 1>& d0, const Ei
   return out;
 }
 
-}  // namespace softpinch::analysis
+}  // namespace softpinch
 
 // The costs are Dual<double>'s and Dual<Dual<double>>'s: Eigen then takes the same evaluation
 // paths (unrolling, the order of reductions) as for the duals, so Jet<N> gives Dual's bits.
 namespace Eigen {
 template <int N>
-struct NumTraits<softpinch::analysis::Jet<N>> : NumTraits<double> {
-  using Real = softpinch::analysis::Jet<N>;
-  using NonInteger = softpinch::analysis::Jet<N>;
-  using Nested = softpinch::analysis::Jet<N>;
-  using Literal = softpinch::analysis::Jet<N>;
+struct NumTraits<softpinch::Jet<N>> : NumTraits<double> {
+  using Real = softpinch::Jet<N>;
+  using NonInteger = softpinch::Jet<N>;
+  using Nested = softpinch::Jet<N>;
+  using Literal = softpinch::Jet<N>;
   enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 2, AddCost = 2, MulCost = 3 };
 };
 template <int N>
-struct NumTraits<softpinch::analysis::Jet2<N>> : NumTraits<double> {
-  using Real = softpinch::analysis::Jet2<N>;
-  using NonInteger = softpinch::analysis::Jet2<N>;
-  using Nested = softpinch::analysis::Jet2<N>;
-  using Literal = softpinch::analysis::Jet2<N>;
+struct NumTraits<softpinch::Jet2<N>> : NumTraits<double> {
+  using Real = softpinch::Jet2<N>;
+  using NonInteger = softpinch::Jet2<N>;
+  using Nested = softpinch::Jet2<N>;
+  using Literal = softpinch::Jet2<N>;
   enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 4, AddCost = 4, MulCost = 9 };
 };
 template <int N, typename BinaryOp>
-struct ScalarBinaryOpTraits<softpinch::analysis::Jet<N>, double, BinaryOp> {
-  using ReturnType = softpinch::analysis::Jet<N>;
+struct ScalarBinaryOpTraits<softpinch::Jet<N>, double, BinaryOp> {
+  using ReturnType = softpinch::Jet<N>;
 };
 template <int N, typename BinaryOp>
-struct ScalarBinaryOpTraits<double, softpinch::analysis::Jet<N>, BinaryOp> {
-  using ReturnType = softpinch::analysis::Jet<N>;
+struct ScalarBinaryOpTraits<double, softpinch::Jet<N>, BinaryOp> {
+  using ReturnType = softpinch::Jet<N>;
 };
 template <int N, typename BinaryOp>
-struct ScalarBinaryOpTraits<softpinch::analysis::Jet2<N>, double, BinaryOp> {
-  using ReturnType = softpinch::analysis::Jet2<N>;
+struct ScalarBinaryOpTraits<softpinch::Jet2<N>, double, BinaryOp> {
+  using ReturnType = softpinch::Jet2<N>;
 };
 template <int N, typename BinaryOp>
-struct ScalarBinaryOpTraits<double, softpinch::analysis::Jet2<N>, BinaryOp> {
-  using ReturnType = softpinch::analysis::Jet2<N>;
+struct ScalarBinaryOpTraits<double, softpinch::Jet2<N>, BinaryOp> {
+  using ReturnType = softpinch::Jet2<N>;
 };
 }  // namespace Eigen

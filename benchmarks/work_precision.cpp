@@ -1,17 +1,18 @@
 // Work-precision diagram of the integrators on the closed loop of the paper's scenario:
 // final-state error at t = 10 s against a very tight reference run, versus cost (right-hand
-// side evaluations and CPU time), for softpinch's dopri5 and dop853 (rtol 1e-5 … 1e-11),
-// rk4 at several steps, Boost.Odeint's runge_kutta_dopri5 and runge_kutta_fehlberg78
+// side evaluations and CPU time), for softpinch's dopri5, dop853, rodas4 and auto (rtol
+// 1e-5 … 1e-11), rk4 at several steps, Boost.Odeint's runge_kutta_dopri5 and runge_kutta_fehlberg78
 // (controlled, the same tolerances) and SUNDIALS CVODE, Adams (functional iteration) and
-// BDF (Newton, dense difference-quotient Jacobian), on the damped run (Parameters{}) and
-// the undamped one (c_φ = 0). Every method integrates the same right-hand side,
+// BDF (Newton, dense difference-quotient Jacobian), on the damped run (Parameters{}), the
+// undamped one (c_φ = 0) and a stiff one (c_φ = 10). RODAS4's exact Jacobians are counted
+// apart (column jacobians; each is 15 dual-number passes of the right-hand side). Every method integrates the same right-hand side,
 // closed_loop_rhs; softpinch's steppers project the quaternion after each step, the others
 // do not (the drift of |quat| is part of their error).
 //
 // The error is max_i |y_i(10) − y_ref,i(10)| / s_i with s_i the largest |y_ref,i(t)| over
 // the reference run (sampled every 1 ms), so that components that decay to 0 are measured
 // against their own size. The reference: dop853 at rtol 1e-14, atol 1e-16, h_max 1 ms.
-// CPU time is the least of 3 runs (CLOCK_PROCESS_CPUTIME_ID).
+// CPU time is the least of 3 runs (one for a run over 1 s; CLOCK_PROCESS_CPUTIME_ID).
 //
 // Usage: work_precision [OUT.csv]   (default work_precision.csv). Draw it with
 // gnuplot -e "csv='OUT.csv'; png='OUT.png'" benchmarks/work_precision.gp
@@ -76,15 +77,23 @@ struct CountingRhs {
 
 struct Outcome {
   Vec y = Vec::Zero();
-  long rhs = 0, steps = 0;
+  long rhs = 0, steps = 0, jacobians = 0;
   bool ok = true;
 };
 
-template <template <int, class, class> class Stepper>
-Outcome run_softpinch(const Problem& pb, const StepControl& ctl) {
-  Outcome o;
-  Workspace<double> ws;
-  Stepper<kNy, CountingRhs, NormaliseQuaternion> s(CountingRhs{&pb.model, &ws, &o.rhs}, {}, ctl);
+// The exact Jacobian (closed_loop_state_jacobian) with a counter, for RODAS4 and auto.
+struct CountingJacobian {
+  const Model* model;
+  JacobianWorkspace* ws;
+  long* count;
+  void operator()(double, const Vec& y, StateMatrix& J) const {
+    closed_loop_state_jacobian(*model, y, *ws, J);
+    ++*count;
+  }
+};
+
+template <class Stepper>
+void run_to_end(Stepper& s, const Problem& pb, Outcome& o) {
   s.reset(0.0, pb.y0);
   while (s.t() < kTEnd)
     if (!s.step(kTEnd)) {
@@ -93,6 +102,26 @@ Outcome run_softpinch(const Problem& pb, const StepControl& ctl) {
     }
   o.y = s.y();
   o.steps = s.accepted() + s.rejected();
+}
+
+template <template <int, class, class> class Stepper>
+Outcome run_softpinch(const Problem& pb, const StepControl& ctl) {
+  Outcome o;
+  Workspace<double> ws;
+  Stepper<kNy, CountingRhs, NormaliseQuaternion> s(CountingRhs{&pb.model, &ws, &o.rhs}, {}, ctl);
+  run_to_end(s, pb, o);
+  return o;
+}
+
+// RODAS4, or auto (dopri5 and RODAS4 as stiffness_switching.hpp chooses).
+template <template <int, class, class, class> class Stepper>
+Outcome run_softpinch_jacobian(const Problem& pb, const StepControl& ctl) {
+  Outcome o;
+  Workspace<double> ws;
+  JacobianWorkspace dual_ws;
+  Stepper<kNy, CountingRhs, CountingJacobian, NormaliseQuaternion> s(
+      CountingRhs{&pb.model, &ws, &o.rhs}, CountingJacobian{&pb.model, &dual_ws, &o.jacobians}, {}, ctl);
+  run_to_end(s, pb, o);
   return o;
 }
 
@@ -207,10 +236,12 @@ Reference reference(const Problem& pb) {
 int main(int argc, char** argv) {
   const std::string out = argc > 1 ? argv[1] : "work_precision.csv";
   std::ofstream csv(out);
-  csv << "problem,method,setting,rhs_evaluations,steps,cpu_seconds,error,ok\n";
-  Parameters undamped;
+  csv << "problem,method,setting,rhs_evaluations,steps,cpu_seconds,error,ok,jacobians\n";
+  Parameters undamped, stiff;
   undamped.c_phi = 0;
-  const std::vector<Problem> problems{Problem("damped", Parameters{}), Problem("undamped", undamped)};
+  stiff.c_phi = 10;
+  const std::vector<Problem> problems{Problem("damped", Parameters{}), Problem("undamped", undamped),
+                                      Problem("stiff", stiff)};
   const std::vector<double> rtols{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11};
   const std::vector<double> rk4_steps{4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4};
   for (const Problem& pb : problems) {
@@ -218,15 +249,15 @@ int main(int argc, char** argv) {
     auto record = [&](const std::string& method, double setting, const std::function<Outcome()>& run) {
       double best = 1e300;
       Outcome o;
-      for (int rep = 0; rep < 3; ++rep) {
+      for (int rep = 0; rep < 3 && best > 0.0 && !(rep > 0 && best > 1.0); ++rep) {  // one run of those over 1 s
         const double t0 = cpu_seconds();
         o = run();
         best = std::min(best, cpu_seconds() - t0);
       }
       const double err = ((o.y - ref.y_end).cwiseAbs().cwiseQuotient(ref.scale)).maxCoeff();
       char line[256];
-      std::snprintf(line, sizeof line, "%s,%s,%.3g,%ld,%ld,%.6g,%.4g,%d\n", pb.name.c_str(), method.c_str(), setting,
-                    o.rhs, o.steps, best, err, o.ok ? 1 : 0);
+      std::snprintf(line, sizeof line, "%s,%s,%.3g,%ld,%ld,%.6g,%.4g,%d,%ld\n", pb.name.c_str(), method.c_str(),
+                    setting, o.rhs, o.steps, best, err, o.ok ? 1 : 0, o.jacobians);
       csv << line;
       csv.flush();
       std::fputs(line, stdout);
@@ -235,6 +266,11 @@ int main(int argc, char** argv) {
       StepControl ctl;
       ctl.rtol = rtol;
       ctl.atol = kAtolRatio * rtol;
+      record("softpinch-rodas4", rtol, [&] { return run_softpinch_jacobian<Rodas4>(pb, ctl); });
+      record("softpinch-auto", rtol, [&] { return run_softpinch_jacobian<StiffnessSwitching>(pb, ctl); });
+      // On the stiff run stability holds the explicit methods' steps at every tolerance
+      // (seconds a run): three tolerances show it.
+      if (pb.name == "stiff" && rtol != 1e-6 && rtol != 1e-8 && rtol != 1e-10) continue;
       record("softpinch-dopri5", rtol, [&] { return run_softpinch<DormandPrince5>(pb, ctl); });
       record("softpinch-dop853", rtol, [&] { return run_softpinch<DormandPrince853>(pb, ctl); });
       namespace ode = boost::numeric::odeint;

@@ -14,7 +14,9 @@ target_compile_definitions(softpinch_python PRIVATE SOFTPINCH_VERSION="${PROJECT
 set(SOFTPINCH_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/softpinch)
 set_target_properties(softpinch_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${SOFTPINCH_PYTHON_PACKAGE_DIR})
-configure_file(softpinch/__init__.py ${SOFTPINCH_PYTHON_PACKAGE_DIR}/__init__.py COPYONLY)
+foreach(_file __init__.py _arguments.py)
+  configure_file(softpinch/${_file} ${SOFTPINCH_PYTHON_PACKAGE_DIR}/${_file} COPYONLY)
+endforeach()
 
 # The prefix's site directory in the interpreter's own layout (lib/python3.X/site-packages).
 execute_process(
@@ -23,4 +25,4 @@ execute_process(
   OUTPUT_VARIABLE _site OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(SOFTPINCH_PYTHON_INSTALL_DIR ${_site} CACHE STRING "Where the Python package is installed, under the prefix")
 install(TARGETS softpinch_python LIBRARY DESTINATION ${SOFTPINCH_PYTHON_INSTALL_DIR}/softpinch)
-install(FILES softpinch/__init__.py DESTINATION ${SOFTPINCH_PYTHON_INSTALL_DIR}/softpinch)
+install(FILES softpinch/__init__.py softpinch/_arguments.py DESTINATION ${SOFTPINCH_PYTHON_INSTALL_DIR}/softpinch)

@@ -18,6 +18,8 @@ Errors: InputError (a ValueError) for bad input, OSError for files; an analysis 
 not converge returns its status. docs/python.md describes every function.
 """
 
+from . import _core
+from ._arguments import checked
 from ._core import (  # noqa: F401
     __version__,
     InputError,
@@ -26,18 +28,20 @@ from ._core import (  # noqa: F401
     Stability,
     Branch,
     Study,
-    parameters,
-    parameter_info,
-    desired_compression,
-    simulate,
-    equilibrium,
-    stability,
-    continuation,
-    study as _study,
-    track,
-    view,
-    stop,
 )
+
+# The compiled functions with their signatures (inspect.signature) and one-line type errors.
+parameters = checked(_core.parameters, "parameters")
+parameter_info = checked(_core.parameter_info, "parameter_info")
+desired_compression = checked(_core.desired_compression, "desired_compression")
+simulate = checked(_core.simulate, "simulate")
+equilibrium = checked(_core.equilibrium, "equilibrium")
+stability = checked(_core.stability, "stability")
+continuation = checked(_core.continuation, "continuation")
+track = checked(_core.track, "track")
+view = checked(_core.view, "view")
+stop = checked(_core.stop, "stop")
+_study = checked(_core.study, "study")
 
 __all__ = [
     "InputError",
@@ -58,7 +62,6 @@ __all__ = [
     "view",
     "stop",
 ]
-
 
 
 def _tqdm_bar():

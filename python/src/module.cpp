@@ -1,4 +1,5 @@
 // The Python module softpinch._core; softpinch/__init__.py re-exports it.
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <string>
@@ -23,7 +24,8 @@ PyObject* g_input_error = nullptr;
 
 // The command's one-line messages name its flags (--max-steps); from Python they name the
 // keyword that does the same (max_steps). Only flags that are keywords of the module's
-// functions are renamed; the others (e.g. --plot-only) are the command's alone.
+// functions are renamed, and not inside a command quoted in backquotes; the others (e.g.
+// --plot-only) are the command's alone.
 std::string with_python_keywords(std::string m) {
   static constexpr const char* kKeywords[] = {
       "t_end",  "dt_out", "max_steps", "max_rows", "max_samples", "threads", "out",      "fresh",     "set",
@@ -34,7 +36,9 @@ std::string with_python_keywords(std::string m) {
     for (std::size_t at = m.find(flag); at != std::string::npos; at = m.find(flag, at)) {
       const std::size_t end = at + flag.size();
       const bool whole = end == m.size() || !(std::isalnum(static_cast<unsigned char>(m[end])) || m[end] == '-');
-      if (!whole) {
+      // A command quoted in backquotes (`softpinch simulate --out DIR`) keeps its flags.
+      const bool quoted = std::count(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(at), '`') % 2 == 1;
+      if (!whole || quoted) {
         at = end;
         continue;
       }
@@ -45,7 +49,12 @@ std::string with_python_keywords(std::string m) {
   return m;
 }
 
-void set_input_error(const char* message) { PyErr_SetString(g_input_error, with_python_keywords(message).c_str()); }
+// One line, as the command's: a newline inside a value the message shows is written \n.
+void set_input_error(const char* message) {
+  std::string line = with_python_keywords(message);
+  for (std::size_t at = line.find('\n'); at != std::string::npos; at = line.find('\n', at + 2)) line.replace(at, 1, "\\n");
+  PyErr_SetString(g_input_error, line.c_str());
+}
 
 // OSError(errno, message, filename) becomes the subclass of that errno (FileNotFoundError,
 // PermissionError, ...), so `except FileNotFoundError` and e.errno, e.filename work.

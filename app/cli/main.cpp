@@ -22,7 +22,7 @@ namespace {
 constexpr const char* kExitCodeHelp =
     "Exit codes: 0 done; 1 an analysis did not converge (its outputs say so); 2 bad input or an I/O failure "
     "(one line names it; nothing written); 3 integration failed (the run's own checks failed; the outputs say "
-    "where); 130 interrupted by SIGINT or SIGTERM (earlier outputs kept).";
+    "where); 130 interrupted by SIGINT, SIGTERM or SIGHUP (earlier outputs kept).";
 
 int bad_input(const std::string& what) {
   // Under mpirun every rank reads the same input and meets the same error: rank 0 says it.
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
   for (const auto& c : commands)
     if (c.app->parsed())
       if (const std::string m = empty_option(c.app, "softpinch"); !m.empty()) return bad_input(m);
-  // SIGINT and SIGTERM ask every computation to stop (stop_request.hpp): the command ends
+  // SIGINT, SIGTERM and SIGHUP ask every computation to stop (stop_request.hpp): the command ends
   // within a second with 130, keeping earlier outputs.
   io::install_interrupt_handlers();
   try {

@@ -194,6 +194,12 @@ TEST(Interrupt, DuringTheSimulation) {
                      "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs);
 }
 
+// SIGHUP (a closed terminal, a dropped ssh session) as SIGTERM: outputs and lock cleaned up.
+TEST(Interrupt, SighupAsSigterm) {
+  expect_interrupted("interrupt_sighup", {"simulate", "paper", "--t-end", "20000", "--dt-out", "1"},
+                     "softpinch: simulate paper t = ", SIGHUP, kSimulateOutputs);
+}
+
 // The family track, simulating and following the envelope (each prints a row's progress).
 TEST(Interrupt, DuringAFamilyTrack) {
   const std::vector<std::string> outputs = {"family_track.csv", "track.json", "family_track.png"};

@@ -66,6 +66,7 @@ std::vector<Case> cases() {
       {"stability paper --sweep c_phi=1e-3:1e-2:1 --out OUT", "N = 1 is the one value START"},
       {"continuation paper --set k1=1e5 --param k=3e5:2e4 --out OUT", "--set k1=1e5 beside --param k=3e5:2e4"},
       {"continuation paper --param k=3e5:2e4 --max-steps 0 --out OUT", "--max-steps"},
+      {"continuation paper --param k=3e5:2e4 --ds-max 1e-12 --out OUT", "--ds-max = 1e-12: allowed is at least the smallest step 1e-07"},
       {"view ''", "DIR ''"},
       {"continuation paper --param g=0:9.81 --out OUT", "START = 0: a branch does not start where its setting vanishes"},
       // Messages that name what was given.
@@ -91,8 +92,8 @@ TEST_P(Refused, OneErrorLineAndNothingCreated) {
   EXPECT_TRUE(fs::is_empty(cwd)) << args << ": left " << fs::directory_iterator(cwd)->path();
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 31));
+INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 33));
 
-TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 32u); }
+TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 33u); }
 
 }  // namespace

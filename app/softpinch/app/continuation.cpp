@@ -24,6 +24,13 @@ double positive_option(const std::string& name, const std::string& text) {
 // --ds, --ds-max, --path-tol and --max-steps into OPTIONS.
 void step_options(const ContinuationOptionsText& a, analysis::ContinuationOptions& options) {
   if (!a.ds_max.empty()) options.ds_max = positive_option("--ds-max", a.ds_max);
+  // Below the smallest step the branch takes, it would end before its first point.
+  if (!a.ds_max.empty() && options.ds_max < options.ds_min)
+    throw io::ScenarioError("--ds-max = " + io::shown(a.ds_max) + ": allowed is at least the smallest step " +
+                            io::format_number(options.ds_min));
+  if (!a.ds.empty() && positive_option("--ds", a.ds) < options.ds_min)
+    throw io::ScenarioError("--ds = " + io::shown(a.ds) + ": allowed is at least the smallest step " +
+                            io::format_number(options.ds_min));
   if (!a.ds.empty()) {
     options.ds = positive_option("--ds", a.ds);
     if (!a.ds_max.empty() && options.ds > options.ds_max)

@@ -18,6 +18,9 @@ void install_interrupt_handlers() {
   sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // A closed terminal or a dropped ssh session: stop as for SIGTERM (outputs cleaned up, the
+  // lock released), not die at once with .partial files and the lock left behind.
+  sigaction(SIGHUP, &sa, nullptr);
 }
 
 }  // namespace softpinch::io

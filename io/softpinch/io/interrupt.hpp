@@ -1,4 +1,4 @@
-// SIGINT and SIGTERM for the command line: handlers that ask every long computation to stop
+// SIGINT, SIGTERM and SIGHUP for the command line: handlers that ask every long computation to stop
 // (stop_request.hpp), so a command ends within a second, keeps what is finished, and exits
 // 130 (exit_codes.hpp). Libraries poll the request; only a program installs the handlers.
 #pragma once
@@ -7,10 +7,10 @@
 
 namespace softpinch::io {
 
-// Installs handlers for SIGINT and SIGTERM that only request a stop (async-signal-safe).
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that only request a stop (async-signal-safe).
 void install_interrupt_handlers();
 
-// True once SIGINT or SIGTERM arrived (or another stop was requested); the signal's number.
+// True once SIGINT, SIGTERM or SIGHUP arrived (or another stop was requested); the signal's number.
 inline bool interrupted() { return stop_requested(); }
 inline int interrupt_signal() { return stop_reason(); }
 
@@ -18,7 +18,7 @@ using softpinch::Interrupted;
 
 inline void throw_if_interrupted() { throw_if_stop_requested(); }
 
-// The line printed when SIGINT or SIGTERM ends a command (exit 130 for both).
+// The line printed when SIGINT, SIGTERM or SIGHUP ends a command (exit 130 for each).
 inline constexpr const char* kInterruptedMessage = "softpinch: interrupted; earlier outputs kept";
 
 }  // namespace softpinch::io

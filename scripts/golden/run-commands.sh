@@ -39,6 +39,8 @@ run() {
 for sc in paper centred; do
   run "simulate-$sc" simulate "$sc" --out files
   run "simulate-$sc-rk4" simulate "$sc" --set method=rk4 --t-end 2 --out files
+  # A stiff run: auto hands it to RODAS4 (the exact Jacobian, the switch's record).
+  run "simulate-$sc-stiff" simulate "$sc" --set c_phi=10 --t-end 2 --out files
   run "desired-compression-$sc" desired-compression "$sc"
   run "parameters-$sc" parameters "$sc"
   run "equilibrium-$sc-ipopt" equilibrium "$sc" --out files

@@ -181,6 +181,11 @@ Branch continuation(const py::object& scenario_arg, const std::string& param, do
     io::throw_if_interrupted();
     return r;
   });
+  // Refused as the command refuses them (exit 2): a setting that does not move X_d, a start
+  // that is not a grasp.
+  if (b.result.status == app::ContinuationStatus::setting_not_in_balance)
+    throw io::ScenarioError("param " + param + ": " + b.result.message);
+  if (b.result.status == app::ContinuationStatus::start_not_physical) throw io::ScenarioError(b.result.message);
   return b;
 }
 

@@ -123,3 +123,11 @@ def test_path_tolerance_reaches_the_branch_as_the_flag_does(tmp_path):
     assert np.all(b.points["path_error"] <= 1e-5)
     with pytest.raises(softpinch.InputError, match="path-tol"):
         softpinch.continuation("paper", param="k", start=3e5, stop=2.6e5, path_tol=0.0)
+
+
+def test_continuation_refuses_as_the_command_refuses():
+    # c_phi does not enter the balance: the command exits 2, Python raises InputError.
+    with pytest.raises(softpinch.InputError, match="^param c_phi: "):
+        softpinch.continuation(param="c_phi", start=1e-3, stop=1e-2)
+    r = cli("continuation", "paper", "--param", "c_phi=1e-3:1e-2", check=False)
+    assert r.returncode == 2

@@ -14,7 +14,9 @@ target_compile_definitions(softpinch_python PRIVATE SOFTPINCH_VERSION="${PROJECT
 set(SOFTPINCH_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/softpinch)
 set_target_properties(softpinch_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${SOFTPINCH_PYTHON_PACKAGE_DIR})
-foreach(_file __init__.py _arguments.py)
+# The type stubs (written by make_stubs.py from the module, checked by tests/python/test_stubs.py)
+# and PEP 561's marker travel with the package.
+foreach(_file __init__.py _arguments.py __init__.pyi py.typed)
   configure_file(softpinch/${_file} ${SOFTPINCH_PYTHON_PACKAGE_DIR}/${_file} COPYONLY)
 endforeach()
 
@@ -25,4 +27,5 @@ execute_process(
   OUTPUT_VARIABLE _site OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(SOFTPINCH_PYTHON_INSTALL_DIR ${_site} CACHE STRING "Where the Python package is installed, under the prefix")
 install(TARGETS softpinch_python LIBRARY DESTINATION ${SOFTPINCH_PYTHON_INSTALL_DIR}/softpinch)
-install(FILES softpinch/__init__.py softpinch/_arguments.py DESTINATION ${SOFTPINCH_PYTHON_INSTALL_DIR}/softpinch)
+install(FILES softpinch/__init__.py softpinch/_arguments.py softpinch/__init__.pyi softpinch/py.typed
+        DESTINATION ${SOFTPINCH_PYTHON_INSTALL_DIR}/softpinch)

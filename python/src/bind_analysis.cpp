@@ -294,7 +294,14 @@ sweep(name, values) linearises with one setting changed; as_dict(): stability.js
       .def("sweep", &sweep, py::arg("name"), py::arg("values"),
            R"(The linearisation with setting NAME at each of VALUES (a setting that leaves X_d where it
 is, e.g. c_phi): a dict of arrays, stability_sweep.csv's columns.)")
-      .def("as_dict", [](const Stability& s) { return file_json(s.result.json); }, "stability.json, as a dict.");
+      .def("as_dict", [](const Stability& s) { return file_json(s.result.json); }, "stability.json, as a dict.")
+      .def("__repr__", [](const Stability& s) {
+        if (!s.result.report) return "<softpinch.Stability " + s.scenario.name + ": no converged equilibrium>";
+        const analysis::StabilityReport& r = *s.result.report;
+        return "<softpinch.Stability " + s.scenario.name + ": " + std::string(analysis::verdict_name(r.verdict)) +
+               ", spectral abscissa " + number_text(r.spectral_abscissa) + " /s, spin " +
+               number_text(r.spin.frequency_hz) + " Hz>";
+      });
   m.def("stability", &stability, py::arg("at") = "paper", py::arg("set") = py::none(),
         R"(Linearises the closed loop at an equilibrium (`softpinch stability`).
 
@@ -329,7 +336,14 @@ points as dicts (special_points.csv's rows); save(dir): the files of `softpinch 
           [](const Branch& b) { return csv_rows(app::special_points_csv(b.request, b.result), kBranchIntegers); },
           "The folds and Hopf points, as dicts (special_points.csv's rows).")
       .def("save", &save_branch, py::arg("dir"), py::arg("plot") = true, py::arg("hopf_curve") = false,
-           "Writes the branch's files into DIR (with hopf_curve, the curve c_phi*(setting) too). Returns DIR.");
+           "Writes the branch's files into DIR (with hopf_curve, the curve c_phi*(setting) too). Returns DIR.")
+      .def("__repr__", [](const Branch& b) {
+        return "<softpinch.Branch " + b.request.parameter.name + ": " +
+               std::string(app::continuation_status_name(b.result.status)) + ", " +
+               std::to_string(b.result.branch.points.size()) + " points, " +
+               std::to_string(b.result.branch.special.size()) + " special, ended " +
+               std::string(analysis::branch_end_name(b.result.branch.end)) + ">";
+      });
   m.def("continuation", &continuation, py::arg("scenario") = "paper", py::arg("param") = "k", py::arg("start"),
         py::arg("stop"), py::arg("set") = py::none(), py::arg("phase") = "rolling", py::arg("phase_at") = "midpoint",
         py::arg("ds") = py::none(), py::arg("ds_max") = py::none(), py::arg("max_steps") = py::none(),

@@ -125,7 +125,11 @@ Sobol' S1 and ST with their bootstrap intervals (S1_low, S1_high, ...), or Morri
           "replay",
           [](const Study& s, std::int64_t i) { return run_scenario(app::replay_scenario(s.design, i)); },
           py::arg("i"),
-          "Sample I run again as a simulation of its scenario (as `softpinch study --sample I`): a Run.");
+          "Sample I run again as a simulation of its scenario (as `softpinch study --sample I`): a Run.")
+      .def("__repr__", [](const Study& s) {
+        return "<softpinch.Study " + s.design.name + ": " + std::to_string(s.design.sample_count()) + " samples in " +
+               s.dir.string() + ">";
+      });
   m.def("study", &study, py::arg("study"), py::arg("set") = py::none(), py::arg("threads") = py::none(),
         py::arg("out") = py::none(), py::arg("fresh") = false, py::arg("plot") = true, py::arg("progress") = false,
         py::arg("max_samples") = py::none(), py::arg("max_steps") = py::none(),

@@ -99,3 +99,13 @@ def test_paths_are_accepted_wherever_a_scenario_or_study_is(tmp_path, small_stud
     assert st.samples["sample"].size == 4  # 2 c_phi x 2 k
     with pytest.raises(softpinch.InputError, match=r"scenario = 3: allowed is a name or a path"):
         softpinch.parameters(3)
+
+
+def test_every_class_says_what_it_holds(tmp_path, small_study):
+    assert repr(softpinch.simulate(t_end=0.1)).startswith("<softpinch.Run paper: held at t = 0.1")
+    st = softpinch.stability("paper")
+    assert repr(st).startswith(f"<softpinch.Stability paper: {st.verdict}, spectral abscissa ")
+    b = softpinch.continuation(param="k", start=3e5, stop=2.9e5)
+    assert repr(b) == f"<softpinch.Branch k: done, {len(b.points['index'])} points, 0 special, ended {b.end}>"
+    s = softpinch.study(small_study, out=tmp_path / "s", plot=False)
+    assert repr(s) == f"<softpinch.Study {s.name}: 4 samples in {tmp_path / 's'}>"

@@ -150,6 +150,14 @@ TEST(StabilitySweep, RefusalsNameTheOptionAndTheRule) {
   EXPECT_FALSE(sw.log);
   EXPECT_EQ(sw.value(0), 0.0);
   EXPECT_EQ(sw.value(2), 1e-3);
+  // A log range whose ratio overflows a double (1e310) is taken through the logarithms.
+  const app::Sweep wide = app::parse_sweep("c_phi=1e-300:1e10:3:log", s);
+  EXPECT_EQ(wide.value(0), 1e-300);
+  EXPECT_NEAR(std::log10(wide.value(1)), -145.0, 1e-12);
+  EXPECT_EQ(wide.value(2), 1e10);
+  // Where the ratio is finite the values are those of START · ratio^(k/(N−1)), as before.
+  const app::Sweep usual = app::parse_sweep("c_phi=1e-5:1e-2:31:log", s);
+  for (int k = 0; k < 31; ++k) EXPECT_EQ(usual.value(k), 1e-5 * std::pow(1e-2 / 1e-5, k / 30.0)) << k;
 }
 
 }  // namespace

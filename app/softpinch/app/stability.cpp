@@ -131,7 +131,12 @@ void stage_sweep(const StabilityRequest& req, const Model& model, const Configur
 double Sweep::value(int k) const {
   if (count == 1) return start;
   const double s = static_cast<double>(k) / (count - 1);
-  return log ? start * std::pow(stop / start, s) : start + (stop - start) * s;
+  if (!log) return start + (stop - start) * s;
+  // STOP/START can overflow (1e-300 to 1e10): then through the logarithms, which cannot.
+  const double ratio = stop / start;
+  if (std::isfinite(ratio) && ratio > 0) return start * std::pow(ratio, s);
+  if (k == 0 || k == count - 1) return k == 0 ? start : stop;
+  return std::exp(std::log(start) + s * (std::log(stop) - std::log(start)));
 }
 
 const std::vector<std::string>& sweepable_settings() {

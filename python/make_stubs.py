@@ -66,7 +66,7 @@ def stubs():
                 continue
             if isinstance(value, property):
                 m = re.search(r"->\s*(.*)$", (value.fget.__doc__ or "").splitlines()[0])
-                out.append(f"    @property\n    def {attr}(self) -> {_clean(m.group(1)) if m else 'Any'}: ...")
+                out.append(f"    {attr}: {_clean(m.group(1)) if m else 'Any'}  # read-only")
             else:
                 line = _signature_line(attr, getattr(value, "__doc__", None), method=True)
                 if line:

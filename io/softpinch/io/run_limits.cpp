@@ -51,11 +51,9 @@ void check_stable_steps(const Model& m, const StateVector<double>& y0, const Sim
   const double steps = std::ceil(sim.t_end / h);
   if (steps <= limits.max_steps) return;
   const std::string name(method_name(sim.method));
-  char step[32];
-  std::snprintf(step, sizeof step, "%.3g", h);
   throw ScenarioError(in.t_end + " with method = \"" + name + "\": about " + count_text(steps) +
                       " integration steps (its stable step " + format_number(stability_boundary(sim.method)) +
-                      "/rho(J) = " + step + " s at the start: the run is stiff), more than the limit of " +
+                      "/rho(J) = " + format_digits(h, 3) + " s at the start: the run is stiff), more than the limit of " +
                       count_text(limits.max_steps) +
                       "; use method = \"auto\" or \"rodas4\", lower t_end, or raise the limit with --max-steps");
 }

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
@@ -27,6 +30,20 @@ struct Case {
   std::string args;  // after the executable; OUT stands for an --out folder inside the run's folder
   std::string says;  // a part of the one line
 };
+
+// A named pipe nobody writes to, shared by the test processes (made by the first; another's
+// EEXIST is fine): opening it for reading would block.
+std::string fifo() {
+  static const std::string path = [] {
+    const fs::path p = fs::temp_directory_path() / "softpinch_refused_cases.fifo";
+    if (!fs::is_fifo(p)) {
+      fs::remove(p);
+      ::mkfifo(p.c_str(), 0600);
+    }
+    return p.string();
+  }();
+  return path;
+}
 
 std::vector<Case> cases() {
   const std::string empty = study("empty", "# only a comment\n");
@@ -74,6 +91,9 @@ std::vector<Case> cases() {
       {"simulate " + (fs::path(empty).parent_path()).string() + " --out OUT", "is a folder"},
       {"study " + (fs::path(empty).parent_path()).string() + " --out OUT", "is a folder"},
       {"simulate paper --out OUT/" + std::string(300, 'a') + "/x", "characters)"},
+      // A FIFO as the stored equilibrium: refused at once, not a blocked open.
+      {"stability paper --at " + fifo() + " --out OUT", "not a regular file"},
+      {"continuation paper --at " + fifo() + " --param k=3e5:2e5 --out OUT", "not a regular file"},
   };
 }
 
@@ -92,8 +112,8 @@ TEST_P(Refused, OneErrorLineAndNothingCreated) {
   EXPECT_TRUE(fs::is_empty(cwd)) << args << ": left " << fs::directory_iterator(cwd)->path();
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 33));
+INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 35));
 
-TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 33u); }
+TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 35u); }
 
 }  // namespace

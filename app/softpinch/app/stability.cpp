@@ -228,6 +228,10 @@ Configuration<double> read_configuration(const std::filesystem::path& given) {
     throw io::ScenarioError(at + ": is a folder; allowed is a file, an equilibrium.json (or a summary.json, "
                             "its final state)");
   if (!std::filesystem::exists(path, ec)) throw io::ScenarioError(at + ": no such file");
+  // A FIFO (or a device) would block the open or never end: refused before it is opened.
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw io::ScenarioError(at + ": not a regular file (a FIFO, a device or a socket); allowed is a file, an "
+                            "equilibrium.json (or a summary.json, its final state)");
   std::ifstream in(path);
   if (!in) throw io::ScenarioError(at + ": cannot read the file: " + std::strerror(errno));
   nlohmann::json j;

@@ -19,6 +19,8 @@ softpinch_add_library(analysis SOURCES
   softpinch/analysis/family_track.cpp
   softpinch/analysis/section_return.cpp
   softpinch/analysis/spin_envelope.cpp
+  softpinch/analysis/orbit_shooting.cpp
+  softpinch/analysis/closed_loop_orbit.cpp
   EXCLUDE "*_internal.hpp")
 target_link_libraries(softpinch_analysis PUBLIC softpinch::core PRIVATE PkgConfig::IPOPT NLopt::nlopt)
 

@@ -8,6 +8,7 @@ softpinch_add_library(app SOURCES
   softpinch/app/equilibrium.cpp softpinch/app/stability.cpp softpinch/app/hopf_criticality.cpp
   softpinch/app/continuation.cpp softpinch/app/study_replay.cpp
   softpinch/app/sensitivity_pictures.cpp softpinch/app/track.cpp softpinch/app/track_files.cpp
+  softpinch/app/orbit.cpp softpinch/app/orbit_files.cpp
   softpinch/app/study.cpp)
 target_link_libraries(softpinch_app PUBLIC softpinch::studies softpinch::analysis softpinch::io)
 # The 3-D run viewer's page template (viewer/viewer.cmake: option SOFTPINCH_BUILD_VIEWER).
@@ -26,7 +27,8 @@ add_executable(softpinch
   cli/cmd_study_merge.cpp
   cli/study_printing.cpp
   cli/cmd_view.cpp
-  cli/cmd_track.cpp)
+  cli/cmd_track.cpp
+  cli/cmd_orbit.cpp)
 # MPI first on the link line (studies/CMakeLists.txt says why).
 if(TARGET softpinch::studies_mpi)
   target_link_libraries(softpinch PRIVATE softpinch::studies_mpi)

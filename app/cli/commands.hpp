@@ -73,5 +73,6 @@ Command add_study_merge_command(CLI::App* study);  // `study merge`, added by ad
 Command add_view_command(CLI::App& app);
 Command add_continuation_command(CLI::App& app);
 Command add_track_command(CLI::App& app);
+Command add_orbit_command(CLI::App& app);
 
 }  // namespace softpinch::cli

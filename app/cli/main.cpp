@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
                                               cli::add_parameters_command(app),
                                               cli::add_stability_command(app), cli::add_equilibrium_command(app),
                                               cli::add_study_command(app), cli::add_view_command(app),
-                                              cli::add_continuation_command(app), cli::add_track_command(app)};
+                                              cli::add_continuation_command(app), cli::add_track_command(app),
+                                              cli::add_orbit_command(app)};
   std::vector<std::string> names;
   std::string name_list;
   for (const auto& c : commands) {

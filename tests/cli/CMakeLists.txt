@@ -5,7 +5,7 @@
 # the Hopf point of the analysis (softpinch::analysis), test_study_shards the study engine
 # (softpinch::studies), test_view_cli whether this build has the viewer (softpinch::app).
 foreach(t cli outputs_cli interrupt_cli continuation_cli study_cli sensitivity_cli refusals_cli study_folder_cli
-          track_cli)
+          track_cli orbit_cli)
   softpinch_add_cli_test(test_${t} nlohmann_json::nlohmann_json test_${t}.cpp)
 endforeach()
 softpinch_add_cli_test(test_hopf_cli softpinch::analysis test_hopf_cli.cpp)

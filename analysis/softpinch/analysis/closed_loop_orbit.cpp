@@ -4,6 +4,7 @@
 
 #include "softpinch/analysis/balance.hpp"
 #include "softpinch/analysis/family_member.hpp"
+#include "softpinch/analysis/section_return.hpp"
 #include "softpinch/analysis/stability.hpp"
 
 namespace softpinch::analysis {
@@ -132,8 +133,27 @@ Eigen::MatrixXd ClosedLoopOrbitProblem::pin_gradient(const Point& y) const {
   return G;
 }
 
+FamilyMember period_member(const Model& m, const StateVector<double>& y) {
+  const Configuration<double> X0 = configuration_of(y);
+  Vec9<double> sum = Vec9<double>::Zero(), prev = Vec9<double>::Zero();
+  double t_prev = 0, span = 0;
+  bool first = true;
+  next_return(m, y, ReturnOptions{}, [&](double t, const StateVector<double>& z) {
+    const Vec9<double> d = local_difference(X0, configuration_of(z));
+    if (!first && t > t_prev) {
+      sum += 0.5 * (t - t_prev) * (d + prev);
+      span += t - t_prev;
+    }
+    first = false;
+    prev = d;
+    t_prev = t;
+  });
+  if (!(span > 0)) return member_of(m, X0);
+  return member_of(m, analysis::retract(X0, Vec9<double>(sum / span)));
+}
+
 Eigen::MatrixXd ClosedLoopOrbitProblem::family(const Point& y) const {
-  const FamilyMember member = member_of(*m_, configuration_of(y));
+  const FamilyMember member = period_member(*m_, y);
   if (!member.found) return Eigen::MatrixXd(14, 0);
   const BalanceLinearisation b = balance_linearisation(*m_, member.X);
   const Eigen::FullPivLU<Eigen::Matrix<double, 5, 9>> lu(b.J);

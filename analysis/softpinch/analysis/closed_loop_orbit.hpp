@@ -13,11 +13,12 @@
 // contacts leaves them), the spin angle (the member's plus the swing) and the energy E. Their
 // change over a period is the drift: the member's, and the energy the period dissipates. The
 // family's four directions (the trivial multipliers' eigenvectors in the limit of a small
-// swing) are the tangent of the family at the member of the turning point.
+// swing) are the tangent of the family at the point's member (period_member).
 #pragma once
 
 #include <optional>
 
+#include "softpinch/analysis/family_member.hpp"
 #include "softpinch/analysis/orbit_shooting.hpp"
 #include "softpinch/analysis/variational_return.hpp"
 #include "softpinch/simulator.hpp"
@@ -48,6 +49,10 @@ class ClosedLoopOrbitProblem {
   const Model* m_;
   VariationalControl control_;
 };
+
+// The member a motion from Y on Σ swings about (docs/spin_fate.md): the member of the mean
+// configuration over its period to the next return, the time average taken in the chart at Y.
+FamilyMember period_member(const Model& m, const StateVector<double>& y);
 
 // E = K + V of a state [J].
 double state_energy(const Model& m, const StateVector<double>& y);

@@ -13,7 +13,7 @@ the main thread; softpinch.stop() stops calls in other threads).
     softpinch.stability(eq).hopf("c_phi")      # the Hopf point c_phi* of the spin mode
 
 Functions: parameters, parameter_info, desired_compression, simulate, equilibrium,
-stability, continuation, study, track, view, stop. Classes: Run, Equilibrium, Stability, Branch, Study.
+stability, continuation, study, track, orbit, view, stop. Classes: Run, Equilibrium, Stability, Branch, Study.
 Errors: InputError (a ValueError) for bad input, OSError for files; an analysis that does
 not converge returns its status. docs/python.md describes every function.
 """
@@ -39,6 +39,7 @@ equilibrium = checked(_core.equilibrium, "equilibrium")
 stability = checked(_core.stability, "stability")
 continuation = checked(_core.continuation, "continuation")
 track = checked(_core.track, "track")
+orbit = checked(_core.orbit, "orbit")
 view = checked(_core.view, "view")
 stop = checked(_core.stop, "stop")
 _study = checked(_core.study, "study")
@@ -59,6 +60,7 @@ __all__ = [
     "continuation",
     "study",
     "track",
+    "orbit",
     "view",
     "stop",
 ]

@@ -29,5 +29,6 @@ void bind_run(py::module_& m);
 void bind_analysis(py::module_& m);
 void bind_study(py::module_& m);
 void bind_track(py::module_& m);
+void bind_orbit(py::module_& m);
 
 }  // namespace softpinch::python

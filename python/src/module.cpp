@@ -29,7 +29,8 @@ PyObject* g_input_error = nullptr;
 std::string with_python_keywords(std::string m) {
   static constexpr const char* kKeywords[] = {
       "t_end",  "dt_out", "max_steps", "max_rows", "max_samples", "threads", "out",      "fresh",     "set",
-      "method", "at",     "param",     "ds_max",   "ds",          "phase",   "window",   "tolerance", "envelope"};
+      "method", "at",     "param",     "ds_max",   "ds",          "phase",   "window",   "tolerance", "envelope",
+      "from_simulation", "amplitude"};
   for (const char* keyword : kKeywords) {
     std::string flag = std::string("--") + keyword;
     for (char& c : flag) c = c == '_' ? '-' : c;
@@ -115,4 +116,5 @@ nothing, when no call runs. Ctrl-C does the same only while the main thread is i
   python::bind_analysis(m);
   python::bind_study(m);
   python::bind_track(m);
+  python::bind_orbit(m);
 }

@@ -30,6 +30,8 @@ SWEEP = textwrap.dedent(
                              ds=None, ds_max=None, max_steps=None, path_tol=None),
         "track": dict(scenario="paper", set=None, t_end=1.0, window=None, dt_out=None, envelope=False,
                       tolerance=None, out=None, plot=False),
+        "orbit": dict(scenario="paper", set={"c_phi": 0}, from_simulation=None, at=None, amplitude=0.05,
+                      tolerance=None, out=None, plot=False),
         "study": dict(study="nonexistent_study", set=None, threads=None, out=tmp / "s", fresh=False, plot=False,
                       progress=False, max_samples=None, max_steps=None),
         "view": dict(run_dir=str(tmp), out=None),

@@ -29,13 +29,14 @@ std::string verdict_of(const analysis::OrbitSolve<StateVector<double>>& o) {
 }
 
 void write_period(io::AtomicFile& csv, const OrbitReport& rep) {
-  csv << "t,q11,q20,q21,x,y,z,qw,qx,qy,qz,nu1,nu2,nu3,nu4,nu5,dissipated,spin_angle,energy\n";
+  std::string header;
+  for (const auto& c : orbit_period_columns()) header += (header.empty() ? "" : ",") + c;
+  csv << header << "\n";
   io::NumberWriter num;
   for (const auto& [t, y] : rep.period) {
-    csv << num(t);
-    for (int i = 0; i < kNy; ++i) csv << "," << num(y[i]);
-    csv << "," << num(analysis::spin_angle_of(configuration_of(y))) << "," << num(analysis::state_energy(*rep.model, y))
-        << "\n";
+    const std::vector<double> v = orbit_period_values(*rep.model, y, t);
+    for (size_t i = 0; i < v.size(); ++i) csv << (i ? "," : "") << num(v[i]);
+    csv << "\n";
   }
 }
 
@@ -59,6 +60,21 @@ io::PlotResult plot_orbit(io::OutputSet& set, io::AtomicFile& period, io::Atomic
 }
 
 }  // namespace
+
+const std::vector<std::string>& orbit_period_columns() {
+  static const std::vector<std::string> columns = {"t",   "q11", "q20", "q21", "x",   "y",   "z",
+                                                   "qw",  "qx",  "qy",  "qz",  "nu1", "nu2", "nu3",
+                                                   "nu4", "nu5", "dissipated", "spin_angle", "energy"};
+  return columns;
+}
+
+std::vector<double> orbit_period_values(const Model& m, const StateVector<double>& y, double t) {
+  std::vector<double> v = {t};
+  for (int i = 0; i < kNy; ++i) v.push_back(y[i]);
+  v.push_back(analysis::spin_angle_of(configuration_of(y)));
+  v.push_back(analysis::state_energy(m, y));
+  return v;
+}
 
 nlohmann::json orbit_json(const OrbitInputs& in, const OrbitReport& rep) {
   const auto& o = rep.solve;

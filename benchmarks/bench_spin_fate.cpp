@@ -1,9 +1,12 @@
 // The spin's fate (docs/spin_fate.md): one return to the spin section Σ of the undamped paper
 // motion (a period of dop853 at rtol 1e-10 with the crossing located), and the envelope
-// followed from the paper's pose over 1e5 s (the command `softpinch track --envelope`).
+// followed from the paper's pose over 1e5 s (the command `softpinch track --envelope`); one
+// return with its monodromy (the variational equations) and one orbit solve from the same
+// turning point (`softpinch orbit paper --set c_phi=0`, without its check at tighter tolerances).
 #include <benchmark/benchmark.h>
 
 #include "paper_fixture.hpp"
+#include "softpinch/analysis/closed_loop_orbit.hpp"
 #include "softpinch/analysis/section_return.hpp"
 #include "softpinch/analysis/spin_envelope.hpp"
 
@@ -54,5 +57,30 @@ void BM_Envelope1e5s(benchmark::State& state) {
   state.counters["periods_covered"] = static_cast<double>(e.periods_covered);
 }
 BENCHMARK(BM_Envelope1e5s)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_ReturnWithMonodromy(benchmark::State& state) {
+  const Undamped& u = undamped();
+  const analysis::ClosedLoopOrbitProblem problem(u.model, analysis::VariationalControl{});
+  analysis::ReturnStep st;
+  for (auto _ : state) {
+    st = problem.step(u.on_section);
+    benchmark::DoNotOptimize(st.monodromy.data());
+  }
+  state.counters["period_s"] = st.period;
+}
+BENCHMARK(BM_ReturnWithMonodromy)->Unit(benchmark::kMillisecond);
+
+void BM_OrbitSolve(benchmark::State& state) {
+  const Undamped& u = undamped();
+  const analysis::ClosedLoopOrbitProblem problem(u.model, analysis::VariationalControl{});
+  analysis::OrbitSolve<StateVector<double>> o;
+  for (auto _ : state) {
+    o = analysis::solve_orbit(problem, u.on_section, analysis::OrbitOptions{});
+    benchmark::DoNotOptimize(o.period);
+  }
+  state.counters["newton_steps"] = o.iterations;
+  state.counters["search_steps"] = o.search_iterations;
+}
+BENCHMARK(BM_OrbitSolve)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

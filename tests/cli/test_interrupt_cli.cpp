@@ -210,6 +210,22 @@ TEST(Interrupt, DuringAFamilyTrack) {
                      "softpinch: track paper t = ", SIGTERM, outputs);
 }
 
+// In an orbit solve (the centred scenario's slow swing: a period of 10 s, tens of seconds of
+// returns with their variational equations; it prints nothing while it works): exit 130
+// within a second, nothing written.
+TEST(Interrupt, DuringAnOrbitSolve) {
+  const fs::path dir = fresh_path("interrupt_orbit");
+  Child c({"orbit", "centred", "--set", "c_phi=0", "--amplitude", "0.3", "--no-plot", "--out", dir.string()}, {});
+  ASSERT_GT(c.pid, 0);
+  usleep(1500000);
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(c.pid, SIGINT);
+  EXPECT_EQ(c.finish(), 130) << c.text;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 1.0) << seconds << " s from the signal to the exit";
+  for (const char* f : {"orbit.json", "orbit.csv", "orbit_multipliers.csv"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+}
+
 // And in an equilibrium's simulation, which writes nothing of its own.
 TEST(Interrupt, DuringAnEquilibriumSimulation) {
   expect_interrupted("interrupt_equilibrium", {"equilibrium", "paper", "--from-simulation", "20000"},

@@ -1,7 +1,7 @@
 // Envelope following on the return map (analysis/spin_envelope.hpp) against the direct
 // simulation it stands for: the spin's rms and the member's growth rate along a 400 s run of
 // the undamped paper pose, the energy identity of every integrated period, the saving, and the
-// error falling with the tolerance.
+// error falling with the tolerance; and the centred scenario's small, slow swing.
 #include <cmath>
 #include <vector>
 
@@ -38,8 +38,8 @@ struct Runs {
   EnvelopeResult result;
 };
 
-Runs runs(double tolerance) {
-  const Scenario sc;
+Runs runs(double tolerance, const PoseSpec& pose = PoseSpec{}) {
+  const Scenario sc(Parameters{}, pose);
   const Model m = with_spin_damping(sc.model, 0.0);
   Runs r;
   SimulationOptions so;
@@ -73,6 +73,22 @@ TEST(SpinEnvelope, StandsForTheDirectSimulation) {
   // Every integrated period keeps the energy identity; fewer periods integrated than covered.
   EXPECT_LE(r.result.max_energy_identity_error, 1e-12);
   EXPECT_LT(2 * r.result.periods_integrated, r.result.periods_covered);
+}
+
+// The centred scenario's swing is small (0.008 rad) and slow (10.4 s) under the fast contact
+// modes of its start's transient, whose ripples on ω_X make the first return half a swing;
+// extrapolating that slope once left the motion's track (five times the simulated rms). A slope
+// whose period is not its healing period's is now integrated over, not extrapolated.
+TEST(SpinEnvelope, FollowsTheCentredScenariosSmallSlowSwing) {
+  PoseSpec centred;
+  centred.mean_Z = 0.0;
+  const Runs r = runs(0.02, centred);
+  ASSERT_EQ(r.result.status, EnvelopeStatus::reached_end) << r.result.message;
+  ASSERT_GE(r.sim.size(), 5u);
+  for (const TrackRow& w : r.sim) {
+    const double rms = envelope_rms(r.env, w.window.t_begin, w.window.t_end);
+    EXPECT_NEAR(rms / w.window.spin_rms, 1.0, 1e-2) << "window from " << w.window.t_begin;
+  }
 }
 
 TEST(SpinEnvelope, ErrorFallsWithTheTolerance) {

@@ -39,6 +39,9 @@ struct Integrated {
   bool ok = false;
 };
 
+// Two periods agree when they differ by at most this fraction.
+constexpr double kPeriodAgreement = 0.05;
+
 Integrated integrate_period(const Model& m, const Vec& z, const ReturnOptions& opt, const SampleSink& samples,
                             double t0, EnvelopeResult& res) {
   Integrated out;
@@ -97,11 +100,13 @@ EnvelopeResult follow_envelope(const Model& m, const StateVector<double>& y0, co
   while (t < opt.t_end) {
     // 1. Heal, 2. slope.
     bottom = -1;
+    double T_heal = 0;
     for (int k = 0; k < opt.heal_periods; ++k) {
       const Integrated h = integrate_period(m, z, opt.ret, k == opt.heal_periods - 1 ? find_bottom : SampleSink{}, t, res);
       if (!h.ok) { res.t_end = t; res.y_end = h.r.y; return res; }
       z = h.r.y;
       t += h.r.period;
+      T_heal = h.r.period;
       n += 1;
     }
     SpinWindows windows(m, 0.0);
@@ -128,6 +133,12 @@ EnvelopeResult follow_envelope(const Model& m, const StateVector<double>& y0, co
       H = std::min({static_cast<double>(opt.max_stride), opt.growth * H, h_error});
     }
     H = std::max(1.0, std::floor(H));
+    // A slope is trusted only when its period is the healing period's: a return caught by a
+    // ripple of a start's transient (a small slow swing under fast contact modes, the centred
+    // scenario) is half a swing, and extrapolating it would leave the motion's track. Such a
+    // slope is integrated over, not extrapolated, and the differences start again.
+    const bool consistent = opt.heal_periods == 0 || std::abs(T - T_heal) <= kPeriodAgreement * T;
+    if (!consistent) H = 0;
     // Land on t_end rather than past it.
     const double remaining = (opt.t_end - t) / T;
     if (remaining < H + opt.heal_periods + 1) H = std::max(0.0, std::floor(remaining - opt.heal_periods - 1));
@@ -149,7 +160,7 @@ EnvelopeResult follow_envelope(const Model& m, const StateVector<double>& y0, co
     g_prev = g;
     T_prev = T;
     n_prev = n;
-    have_prev = true;
+    have_prev = consistent;
     if (H >= 1) {
       z += H * g + 0.5 * H * H * dg;
       z[StateIndex::nu + 4] = 0;

@@ -188,15 +188,21 @@ SpinRun spin_run(const Model& m, const Configuration<double>& X, const Eigen::Ve
   return out;
 }
 
-TEST(HopfNormalForm, PredictsTheAmplitudeAndFrequencyOfASmallSpin) {
+// At c = c* + DC, the normal form's linear rate is λ(c*) + (dλ/dc) DC (the transversality of
+// the Hopf point); its cubic and drift terms are those at c*.
+struct Prediction {
+  SpinWindow first, last, nf_first, nf_last;
+  double lin_amplitude = 0, omega = 0, im_c1_shift = 0;
+};
+Prediction predict_small_spin(double dc) {
   const test::PaperEquilibrium& e = test::paper();
   const DampingHopf& h = test::paper_hopf();
   const HopfNormalForm r = spin_hopf_normal_form(e.model, e.X, h.c_star, h.eigenvalue);
-  ASSERT_TRUE(r.computed) << r.message;
+  EXPECT_TRUE(r.computed) << r.message;
   const double eps = 0.03, T = 200;
   const Eigen::VectorXd x0 = 2 * eps * r.q.real();  // z(0) = ε
-  SpinRun sr = spin_run(with_spin_damping(e.model, h.c_star), e.X, x0, T, 0.002, 1e-10);
-  ASSERT_EQ(sr.status, Status::held);
+  SpinRun sr = spin_run(with_spin_damping(e.model, h.c_star + dc), e.X, x0, T, 0.002, 1e-10);
+  EXPECT_EQ(sr.status, Status::held);
   const std::vector<double>&ts = sr.t, &spin = sr.spin;
   // The normal form, by RK4 at the samples' spacing (its error is far below the comparison's),
   // as ω_X = 2 Re(z q_ω).
@@ -206,7 +212,10 @@ TEST(HopfNormalForm, PredictsTheAmplitudeAndFrequencyOfASmallSpin) {
   };
   // The start's member: w0 = −Re(P0 h20) ε² (kernel coordinates), so λ(0) = λ0 + ∇λ · w0.
   const Eigen::VectorXd w0 = -(r.kernel.transpose() * r.h20.real()) * eps * eps;
-  const cplx lambda0 = cplx(r.re_lambda, r.omega) +
+  // d Im λ/dc from λ at 0 and at c* (λ is analytic in c and J affine in it; over ±c*/4 the
+  // secant's error is far below the comparison's).
+  const double im_derivative = (h.eigenvalue.imag() - h.im_at_zero) / h.c_star;
+  const cplx lambda0 = cplx(r.re_lambda + h.re_derivative * dc, r.omega + im_derivative * dc) +
                        (r.eigenvalue_gradient.transpose() * w0.cast<cplx>())(0);
   Eigen::Vector2cd s(eps, lambda0);
   std::vector<double> nf_spin{2 * (s[0] * r.q[kSpin]).real()};
@@ -216,17 +225,51 @@ TEST(HopfNormalForm, PredictsTheAmplitudeAndFrequencyOfASmallSpin) {
     s += dt / 6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     nf_spin.push_back(2 * (s[0] * r.q[kSpin]).real());
   }
-  const SpinWindow first = spin_window(ts, spin, 0, 10), last = spin_window(ts, spin, T - 10, T);
-  const SpinWindow nf_first = spin_window(ts, nf_spin, 0, 10), nf_last = spin_window(ts, nf_spin, T - 10, T);
-  const double lin_amplitude = 2 * eps * std::abs(r.q[kSpin]) * std::exp(r.re_lambda * T);
-  EXPECT_LT(std::abs(last.amplitude - nf_last.amplitude), 0.2 * std::abs(last.amplitude - lin_amplitude));
-  EXPECT_LT(std::abs(first.frequency - nf_first.frequency), 0.2 * std::abs(first.frequency - r.omega));
-  EXPECT_LT(std::abs(last.frequency - nf_last.frequency), 0.2 * std::abs(last.frequency - r.omega));
-  // Without the family (the member frozen at x*), the frequency shift would be Im c1 ε²: less
-  // than a third of the one measured. The start's member and the drift make the rest.
-  EXPECT_LT(r.c1.imag() * eps * eps, 0.35 * (first.frequency - r.omega));
+  Prediction p;
+  p.first = spin_window(ts, spin, 0, 10);
+  p.last = spin_window(ts, spin, T - 10, T);
+  p.nf_first = spin_window(ts, nf_spin, 0, 10);
+  p.nf_last = spin_window(ts, nf_spin, T - 10, T);
+  p.lin_amplitude = 2 * eps * std::abs(r.q[kSpin]) * std::exp((r.re_lambda + h.re_derivative * dc) * T);
+  p.omega = r.omega + im_derivative * dc;
+  p.im_c1_shift = r.c1.imag() * eps * eps;
+  return p;
 }
 
+// The closed loop departs from the linear motion as the normal form says, within a fifth of
+// the departure: in amplitude at the end, in frequency at the start and (LAST_FREQUENCY) at the
+// end.
+void expect_the_normal_forms_departure(const Prediction& p, bool last_frequency = true) {
+  EXPECT_LT(std::abs(p.last.amplitude - p.nf_last.amplitude), 0.2 * std::abs(p.last.amplitude - p.lin_amplitude));
+  EXPECT_LT(std::abs(p.first.frequency - p.nf_first.frequency), 0.2 * std::abs(p.first.frequency - p.omega));
+  if (last_frequency)
+    EXPECT_LT(std::abs(p.last.frequency - p.nf_last.frequency), 0.2 * std::abs(p.last.frequency - p.omega));
+}
+
+TEST(HopfNormalForm, PredictsTheAmplitudeAndFrequencyOfASmallSpin) {
+  const Prediction p = predict_small_spin(0.0);
+  expect_the_normal_forms_departure(p);
+  // Without the family (the member frozen at x*), the frequency shift would be Im c1 ε²: less
+  // than a third of the one measured. The start's member and the drift make the rest.
+  EXPECT_LT(p.im_c1_shift, 0.35 * (p.first.frequency - p.omega));
+}
+
+// Slightly below and above c_φ* (±1e-8 N m s, a quarter of c_φ*: the linear rate moves by
+// ∓4e-4 /s, eight times the cubic term's effect over the run), the same prediction holds:
+// the spin grows below and decays above as the linear rate says, and departs from that as
+// the normal form says (measured: amplitude 0.406153 against 0.406146 below, 0.347450 against
+// 0.347450 above, where the linear motion ends at 0.4106 and 0.3491). Below c_φ*, where the
+// spin grows and carries its member further, the last window's frequency shift is met only
+// to 30 % (1.33e-3 against 1.73e-3 rad/s): the truncated form carries the member's drift to
+// first order only, so that window is not held there.
+TEST(HopfNormalForm, PredictsASmallSpinJustBelowAndAboveTheHopfPoint) {
+  for (const double dc : {-1e-8, 1e-8}) {
+    const Prediction p = predict_small_spin(dc);
+    expect_the_normal_forms_departure(p, dc > 0);
+    const Prediction& at = p;
+    EXPECT_EQ(at.last.amplitude > at.first.amplitude, dc < 0) << "dc = " << dc;
+  }
+}
 
 // The elliptic case at c_φ = 0, where the paper's X_d is on the unstable side (σ0 = Re λ_spin
 // = +1.85e-3 /s): a small spin grows until the drift has carried the member to the neutral

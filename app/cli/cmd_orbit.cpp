@@ -64,15 +64,11 @@ Command add_orbit_command(CLI::App& app) {
   add_limit_options(sub, args->limits, false);
   return {sub, [args] {
             app::OrbitRequest req;
-            req.scenario = args->scenario.scenario;
-            req.sets = args->scenario.sets;
+            fill_common_request(req, *args);
             req.from_simulation = args->from_simulation;
             req.at = args->at;
             req.amplitude = args->amplitude;
             req.tolerance = args->tolerance;
-            req.plot = !args->no_plot;
-            req.quiet = args->quiet;
-            req.limits = resolve_limits(args->limits);
             const app::OrbitInputs in = app::orbit_inputs(req);
             const app::OrbitReport report = app::orbit_into(in, req, output_directory(args->out, in.scenario));
             const bool failed = report.solve.status == analysis::OrbitStatus::failed;

@@ -66,16 +66,12 @@ Command add_track_command(CLI::App& app) {
   add_limit_options(sub, args->limits, false);
   return {sub, [args] {
             app::TrackRequest req;
-            req.scenario = args->scenario.scenario;
-            req.sets = args->scenario.sets;
+            fill_common_request(req, *args);
             req.t_end = args->t_end;
             req.window = args->window;
             req.dt_out = args->dt_out;
             req.tolerance = args->tolerance;
             req.envelope = args->envelope;
-            req.plot = !args->no_plot;
-            req.quiet = args->quiet;
-            req.limits = resolve_limits(args->limits);
             const app::TrackInputs in = app::track_inputs(req);
             const app::TrackReport report = app::track_into(in, req, output_directory(args->out, in.scenario));
             // A grasp failure or a swing that stopped is a result; only failed numerics exit 3.

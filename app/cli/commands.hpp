@@ -58,6 +58,17 @@ struct LimitArgs {
 void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows);
 io::RunLimits resolve_limits(const LimitArgs& args);
 
+// The fields a scenario command's request shares with the others, from its arguments (a
+// scenario, --set, --no-plot, --quiet and the limit flags).
+template <class Request, class Args>
+void fill_common_request(Request& req, const Args& args) {
+  req.scenario = args.scenario.scenario;
+  req.sets = args.scenario.sets;
+  req.plot = !args.no_plot;
+  req.quiet = args.quiet;
+  req.limits = resolve_limits(args.limits);
+}
+
 // The report of a finished simulate run on stdout, then its view.html when VIEW (written
 // after the report, as `softpinch view DIR` would); returns the exit code. QUIET: the report
 // only when the run failed. Shared by `simulate` and `study --sample I`.

@@ -15,12 +15,17 @@ namespace {
 using namespace softpinch;
 using namespace softpinch::app;
 
-TEST(Orbit, ASmallSwingsReportAgreesWithItsOwnPeriod) {
+// The paper scenario undamped, with one option set.
+OrbitRequest undamped(std::string OrbitRequest::*option, const std::string& value) {
   OrbitRequest req;
   req.sets = {"c_phi=0"};
-  req.amplitude = "0.05";
+  req.*option = value;
   req.quiet = true;
-  const OrbitReport rep = orbit_run(req);
+  return req;
+}
+
+TEST(Orbit, ASmallSwingsReportAgreesWithItsOwnPeriod) {
+  const OrbitReport rep = orbit_run(undamped(&OrbitRequest::amplitude, "0.05"));
   ASSERT_EQ(rep.solve.status, analysis::OrbitStatus::drifts) << rep.solve.message;
   const nlohmann::json& j = rep.summary;
   EXPECT_EQ(j["verdict"], "no_orbit");
@@ -44,11 +49,7 @@ TEST(Orbit, ASmallSwingsReportAgreesWithItsOwnPeriod) {
 }
 
 TEST(Orbit, StartsFromTheScenariosRunAtItsNextTurningPoint) {
-  OrbitRequest req;
-  req.sets = {"c_phi=0"};
-  req.from_simulation = "2";
-  req.quiet = true;
-  const OrbitReport rep = orbit_run(req);
+  const OrbitReport rep = orbit_run(undamped(&OrbitRequest::from_simulation, "2"));
   EXPECT_NE(rep.start.find("t = 2 s"), std::string::npos) << rep.start;
   ASSERT_NE(rep.solve.status, analysis::OrbitStatus::failed) << rep.solve.message;
   EXPECT_EQ(rep.solve.point[StateIndex::nu + 4], 0.0);  // on Σ

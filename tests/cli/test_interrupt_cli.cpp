@@ -160,6 +160,19 @@ TEST(Interrupt, InsideAStiffSimulationBetweenSamples) {
                      "softpinch: simulate paper t = ", SIGTERM, kSimulateOutputs, 0.5);
 }
 
+// A command that prints nothing while it works, sent SIGINT 1.5 s after its start: it exits
+// 130 within a second.
+void expect_sigint_exit_within_a_second(const std::vector<std::string>& args) {
+  Child c(args, {});
+  ASSERT_GT(c.pid, 0);
+  usleep(1500000);
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(c.pid, SIGINT);
+  EXPECT_EQ(c.finish(), 130) << c.text;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 1.0) << seconds << " s from the signal to the exit";
+}
+
 // Inside a study's settling run (a stiff c_phi = 10 N m s for 100 s, minutes of tiny dopri5
 // steps; method = "auto" would take them in a second): exit 130 within a second, and the
 // sample it was in is not recorded.
@@ -170,14 +183,8 @@ TEST(Interrupt, InsideAStudysSettlingRun) {
   std::ofstream(study) << "scenario = \"paper\"\n[set]\nmethod = \"dopri5\"\nt_end = 0.5\nc_phi = 0.0\n[[axis]]\nname = \"spin_rate0\"\n"
                           "values = [5.0]\n[evaluate]\nstability = true\nequilibrium = \"simulation\"\n"
                           "settle_c_phi = 10.0\nsettle_time = 100.0\n";
-  Child c({"study", study.string(), "--threads", "1", "--no-plot", "--out", (dir / "out").string()}, {});
-  ASSERT_GT(c.pid, 0);
-  usleep(1500000);
-  const auto t0 = std::chrono::steady_clock::now();
-  kill(c.pid, SIGINT);
-  EXPECT_EQ(c.finish(), 130) << c.text;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(seconds, 1.0) << seconds << " s from the signal to the exit";
+  expect_sigint_exit_within_a_second({"study", study.string(), "--threads", "1", "--no-plot", "--out",
+                                      (dir / "out").string()});
   EXPECT_EQ(data_rows(dir / "out" / "samples.csv"), 0) << "the interrupted sample was recorded";
 }
 
@@ -215,14 +222,8 @@ TEST(Interrupt, DuringAFamilyTrack) {
 // within a second, nothing written.
 TEST(Interrupt, DuringAnOrbitSolve) {
   const fs::path dir = fresh_path("interrupt_orbit");
-  Child c({"orbit", "centred", "--set", "c_phi=0", "--amplitude", "0.3", "--no-plot", "--out", dir.string()}, {});
-  ASSERT_GT(c.pid, 0);
-  usleep(1500000);
-  const auto t0 = std::chrono::steady_clock::now();
-  kill(c.pid, SIGINT);
-  EXPECT_EQ(c.finish(), 130) << c.text;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(seconds, 1.0) << seconds << " s from the signal to the exit";
+  expect_sigint_exit_within_a_second(
+      {"orbit", "centred", "--set", "c_phi=0", "--amplitude", "0.3", "--no-plot", "--out", dir.string()});
   for (const char* f : {"orbit.json", "orbit.csv", "orbit_multipliers.csv"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
 }
 

@@ -20,6 +20,7 @@ softpinch_add_library(analysis SOURCES
   softpinch/analysis/section_return.cpp
   softpinch/analysis/spin_envelope.cpp
   softpinch/analysis/orbit_shooting.cpp
+  softpinch/analysis/orbit_continuation.cpp
   softpinch/analysis/closed_loop_orbit.cpp
   EXCLUDE "*_internal.hpp")
 target_link_libraries(softpinch_analysis PUBLIC softpinch::core PRIVATE PkgConfig::IPOPT NLopt::nlopt)

@@ -5,6 +5,6 @@
 foreach(t equilibrium ipopt_threads stability equilibrium_branch continuation continuation_ends continuation_path_error
           hopf hopf_normal_form stop_request
           family_member spin_windows section_return spin_envelope family_track paper_claims
-          orbit_shooting closed_loop_orbit)
+          orbit_shooting closed_loop_orbit orbit_continuation)
   softpinch_add_test(test_${t} softpinch::analysis test_${t}.cpp)
 endforeach()

@@ -80,6 +80,10 @@ ClosedLoopOrbitProblem::Point ClosedLoopOrbitProblem::retract(const Point& y, co
   return out;
 }
 
+Eigen::VectorXd ClosedLoopOrbitProblem::difference(const Point& y, const Point& z) const {
+  return state_difference(y, z);
+}
+
 ReturnStep ClosedLoopOrbitProblem::step(const Point& y) const {
   const Model& m = *m_;
   Workspace<double> ws, probe;

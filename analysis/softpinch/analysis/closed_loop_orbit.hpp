@@ -37,6 +37,7 @@ class ClosedLoopOrbitProblem {
   int section_coordinate() const { return 13; }
   Eigen::VectorXd scale() const;  // rad, m / 0.01, rad, and 1 for ν
   Point retract(const Point& y, const Eigen::VectorXd& delta) const;
+  Eigen::VectorXd difference(const Point& y, const Point& z) const;  // state_difference
   ReturnStep step(const Point& y) const;
   Eigen::VectorXd pins(const Point& y) const;
   Eigen::MatrixXd pin_gradient(const Point& y) const;  // central differences, step 1e-6 scaled

@@ -130,6 +130,7 @@ std::optional<typename Problem::Point> search_orbit(const Problem& problem, type
 //   int section_coordinate() const;                      s
 //   Eigen::VectorXd scale() const;                       typical sizes of δ's coordinates
 //   Point retract(const Point& y, const Eigen::VectorXd& delta) const;      y ⊞ δ
+//   Eigen::VectorXd difference(const Point& y, const Point& z) const;       z ⊟ y (continuation)
 //   ReturnStep step(const Point& y) const;
 //   Eigen::VectorXd pins(const Point& y) const;          k values (k may be 0)
 //   Eigen::MatrixXd pin_gradient(const Point& y) const;  k×n

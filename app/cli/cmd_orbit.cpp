@@ -54,7 +54,9 @@ Command add_orbit_command(CLI::App& app) {
   sub->add_option("--from-simulation", args->from_simulation,
                   "start from the scenario's run at time T, at its next turning point [s] (default 0)")
       ->type_name("T");
-  sub->add_option("--at", args->at, "start from this stored equilibrium (with --amplitude)")->type_name("FILE");
+  sub->add_option("--at", args->at,
+                  "start from a run's final state (its summary.json), or with --amplitude from this stored equilibrium")
+      ->type_name("FILE");
   sub->add_option("--amplitude", args->amplitude,
                   "start from a swing of A along the spin mode of --at, or of the scenario's X_d [rad]")
       ->type_name("A");

@@ -70,7 +70,7 @@ TEST(Orbit, InputsAreCheckedBeforeAnyWork) {
   EXPECT_NE(refused(r).find("--amplitude"), std::string::npos);
   r = OrbitRequest{};
   r.at = "eq.json";
-  EXPECT_NE(refused(r).find("needs --amplitude"), std::string::npos);
+  EXPECT_NE(refused(r).find("no such file"), std::string::npos);
   r = OrbitRequest{};
   r.tolerance = "0";
   EXPECT_NE(refused(r).find("--tolerance"), std::string::npos);

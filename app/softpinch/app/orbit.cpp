@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 
+#include "softpinch/analysis/chart.hpp"
 #include "softpinch/analysis/equilibrium.hpp"
 #include "softpinch/analysis/section_return.hpp"
 #include "softpinch/app/orbit_files.hpp"
@@ -28,6 +30,37 @@ double number_option(const char* option, const std::string& text, double lo, dou
   return *v;
 }
 
+// The velocities v (9) of a simulate run's final state in the summary.json PATH (already read
+// as a configuration by read_configuration), or nullopt when the file holds none.
+std::optional<Vec9<double>> final_velocity(const fs::path& path) {
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_object() || !j.contains("final") || !j["final"].is_object() || !j["final"].contains("v")) return std::nullopt;
+  const nlohmann::json& v = j["final"]["v"];
+  if (!v.is_array() || v.size() != 9) return std::nullopt;
+  Vec9<double> out;
+  for (int i = 0; i < 9; ++i) {
+    if (!v[i].is_number()) return std::nullopt;
+    out[i] = v[i].get<double>();
+  }
+  return out;
+}
+
+// The state of a run's final configuration and velocities: ν from v = N(X) ν, refused when v
+// is not admissible there (the file is not a final state of this scenario).
+StateVector<double> run_state(const Model& m, const std::string& at) {
+  const Configuration<double> X = read_configuration(at);
+  const Vec9<double> v = *final_velocity(at);
+  const Mat95<double> N = analysis::null_space_at(m, X);
+  const Vec5<double> nu = N.colPivHouseholderQr().solve(v);
+  if (!((N * nu - v).cwiseAbs().maxCoeff() <= 1e-9 * std::max(1.0, v.cwiseAbs().maxCoeff())))
+    throw io::ScenarioError("--at " + io::shown(at) + ": its final velocities are not rolling-admissible for this "
+                            "scenario's model (another scenario's run?)");
+  StateVector<double> y = make_state(X, nu, 0.0);
+  y.segment<4>(StateIndex::quat).normalize();
+  return y;
+}
+
 // The state the solve starts from, on Σ, and where it came from in words.
 std::pair<StateVector<double>, std::string> start_state(const OrbitInputs& in, const Model& m,
                                                         const io::InitialState& init) {
@@ -48,6 +81,9 @@ std::pair<StateVector<double>, std::string> start_state(const OrbitInputs& in, c
     y = *s;
     from = "a swing of " + io::format_number(*in.amplitude) + " rad along the spin mode of " +
            (in.at.empty() ? std::string("the scenario's X_d") : in.at);
+  } else if (!in.at.empty()) {
+    y = run_state(m, in.at);
+    from = "the final state of the run " + in.at;
   } else if (in.from_simulation > 0) {
     SimulationOptions sim = in.scenario.sim;
     sim.t_end = in.from_simulation;
@@ -141,14 +177,17 @@ OrbitInputs orbit_inputs(const OrbitRequest& r) {
                                        "a number from 0 to 1e6 [s]");
   if (!r.amplitude.empty())
     in.amplitude = number_option("--amplitude", r.amplitude, 0, 1.5, true, "a number in (0, 1.5] [rad]");
-  if (!r.at.empty() && !in.amplitude)
-    throw io::ScenarioError("--at " + io::shown(r.at) + ": needs --amplitude A, the swing to start along its spin mode");
-  if (in.amplitude && in.from_simulation > 0)
+  if ((in.amplitude || !r.at.empty()) && in.from_simulation > 0)
     throw io::ScenarioError("--from-simulation " + io::shown(r.from_simulation) +
-                            ": allowed is one start, --from-simulation or --amplitude");
+                            ": allowed is one start, --from-simulation, --at or --amplitude");
   if (!r.tolerance.empty())
     in.tolerance = number_option("--tolerance", r.tolerance, 0, 1e-3, true, "a number in (0, 1e-3]");
-  if (!r.at.empty()) read_configuration(r.at);  // a bad file is refused before any work
+  if (!r.at.empty()) {
+    read_configuration(r.at);  // a bad file is refused before any work
+    if (!in.amplitude && !final_velocity(r.at))
+      throw io::ScenarioError("--at " + io::shown(r.at) + ": without --amplitude it needs a run's summary.json (its "
+                              "final state with its velocities v); an equilibrium needs --amplitude A");
+  }
   in.at = r.at;
   if (in.from_simulation > 0) {
     SimulationOptions sim = s.sim;

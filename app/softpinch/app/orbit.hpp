@@ -25,7 +25,7 @@ struct OrbitRequest {
   std::vector<std::string> sets;
   // Texts of the options as the user gave them; empty: the default.
   std::string from_simulation;  // --from-simulation T [s]: the scenario's run to T, then its next turning point
-  std::string at;               // --at FILE: a stored equilibrium (polished), with --amplitude
+  std::string at;               // --at FILE: a run's summary.json (its final state), or with --amplitude an equilibrium
   std::string amplitude;        // --amplitude A [rad]: a swing of A along the spin mode of --at or of X_d
   std::string tolerance;        // --tolerance E: Newton's, scaled coordinates (default 1e-10)
   bool plot = true;

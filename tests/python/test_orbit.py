@@ -31,5 +31,5 @@ def test_the_orbit_equals_the_commands(tmp_path):
 def test_the_orbit_refuses_bad_input():
     with pytest.raises(softpinch.InputError, match="amplitude 2: allowed"):
         softpinch.orbit(amplitude=2)
-    with pytest.raises(softpinch.InputError, match="at 'eq.json': no such file"):
+    with pytest.raises(softpinch.InputError, match="at eq.json: no such file"):
         softpinch.orbit(at="eq.json")

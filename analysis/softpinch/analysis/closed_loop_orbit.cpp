@@ -53,12 +53,6 @@ Eigen::VectorXd tangent_field(const Model& m, const StateVector<double>& y) {
 
 }  // namespace
 
-double state_energy(const Model& m, const StateVector<double>& y) {
-  Workspace<double> ws;
-  evaluate_state(m, y, ws);
-  return kinetic_energy(ws.mass, ws.v) + potential_energy(m, configuration_of(y), ws);
-}
-
 Eigen::VectorXd state_difference(const StateVector<double>& y, const StateVector<double>& z) {
   Eigen::VectorXd d(14);
   d.head<9>() = local_difference(configuration_of(y), configuration_of(z));

@@ -20,6 +20,7 @@
 
 #include "softpinch/analysis/family_member.hpp"
 #include "softpinch/analysis/orbit_shooting.hpp"
+#include "softpinch/analysis/section_return.hpp"
 #include "softpinch/analysis/variational_return.hpp"
 #include "softpinch/simulator.hpp"
 
@@ -54,9 +55,6 @@ class ClosedLoopOrbitProblem {
 // The member a motion from Y on Σ swings about (docs/spin_fate.md): the member of the mean
 // configuration over its period to the next return, the time average taken in the chart at Y.
 FamilyMember period_member(const Model& m, const StateVector<double>& y);
-
-// E = K + V of a state [J].
-double state_energy(const Model& m, const StateVector<double>& y);
 
 // δ with y ⊞ δ = z (configuration through the chart's logarithm, ν by difference).
 Eigen::VectorXd state_difference(const StateVector<double>& y, const StateVector<double>& z);

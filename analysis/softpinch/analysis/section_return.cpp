@@ -15,21 +15,22 @@ constexpr Named<ReturnStatus> kReturnStatusNames[] = {{ReturnStatus::returned, "
 
 std::string_view return_status_name(ReturnStatus s) { return name_in(kReturnStatusNames, s); }
 
-namespace {
-
-constexpr int kOmegaX = StateIndex::nu + 4;
-
-double energy_of(const Model& m, const StateVector<double>& y, Workspace<double>& ws) {
+double state_energy(const Model& m, const StateVector<double>& y) {
+  Workspace<double> ws;
   evaluate_state(m, y, ws);
   return kinetic_energy(ws.mass, ws.v) + potential_energy(m, configuration_of(y), ws);
 }
+
+namespace {
+
+constexpr int kOmegaX = StateIndex::nu + 4;
 
 // The integration to the next upward crossing of ω_X = 0; NEED_DOWN: a downward crossing
 // must come first (y0 on Σ itself).
 SectionReturn integrate_to_section(const Model& m, const StateVector<double>& y0, const ReturnOptions& opt,
                                    bool need_down, const SampleSink& samples, double t0) {
   SectionReturn res;
-  Workspace<double> ws, probe;
+  Workspace<double> ws;
   StepControl ctl;
   ctl.rtol = opt.rtol;
   ctl.atol = opt.atol;
@@ -37,7 +38,7 @@ SectionReturn integrate_to_section(const Model& m, const StateVector<double>& y0
   const ClosedLoopOde rhs{&m, &ws};
   DormandPrince853<kNy, ClosedLoopOde, NormaliseQuaternion> stepper(rhs, {}, ctl);
   stepper.reset(0.0, y0);
-  const double e0 = energy_of(m, y0, probe);
+  const double e0 = state_energy(m, y0);
   if (samples) samples(t0, y0);
   bool down = !need_down;
   res.y = y0;
@@ -86,7 +87,7 @@ SectionReturn integrate_to_section(const Model& m, const StateVector<double>& y0
   if (res.status == ReturnStatus::step_failed && stepper.t() >= opt.max_time) res.status = ReturnStatus::no_return;
   res.steps = stepper.accepted();
   res.rhs_evaluations = stepper.evaluations();
-  res.energy_identity_error = std::abs(energy_of(m, res.y, probe) - e0 + res.y[StateIndex::dissipated] -
+  res.energy_identity_error = std::abs(state_energy(m, res.y) - e0 + res.y[StateIndex::dissipated] -
                                        y0[StateIndex::dissipated]);
   return res;
 }

@@ -36,6 +36,9 @@ struct SectionReturn {
   double energy_identity_error = 0;  // |E(P) − E(y0) + ∫D dt| over the period [J]
 };
 
+// E = K + V of a state [J].
+double state_energy(const Model& m, const StateVector<double>& y);
+
 // P(y0) for y0 on Σ (its ω_X is taken as 0). SAMPLES, when given, receives y0, every accepted
 // step's state, the return state and then the state at the end of the return's step (so
 // that a SpinWindows fed with them closes its window at the return), at times from T0.

@@ -8,7 +8,8 @@ pybind11_add_module(softpinch_python MODULE
   src/bind_run.cpp
   src/bind_analysis.cpp
   src/bind_study.cpp
-  src/bind_track.cpp)
+  src/bind_track.cpp
+  src/state.cpp)
 target_link_libraries(softpinch_python PRIVATE softpinch::app)
 target_compile_definitions(softpinch_python PRIVATE SOFTPINCH_VERSION="${PROJECT_VERSION}")
 set(SOFTPINCH_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/softpinch)

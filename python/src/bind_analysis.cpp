@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "interruptible.hpp"
+#include "state.hpp"
 #include "softpinch/app/hopf_criticality.hpp"
 #include "softpinch/app/continuation.hpp"
 #include "softpinch/app/equilibrium.hpp"
@@ -46,6 +47,22 @@ Equilibrium equilibrium(const py::object& scenario_arg, const py::object& set, c
   req.quiet = true;
   Equilibrium e{req.scenario, {}};
   e.report = interruptible([&] { return app::compute_equilibrium(req); });
+  return e;
+}
+
+// Its state: the scenario and the search's result, with equilibrium.json (which holds the
+// observables at rest, the claims and the comparison, as Python reads them).
+py::bytes equilibrium_state(const Equilibrium& e) {
+  StateWriter w("Equilibrium");
+  w(e.scenario, e.report.dir, e.report.equilibrium, e.report.starting_point, e.report.non_finite, e.report.json);
+  return w.bytes();
+}
+
+Equilibrium equilibrium_from_state(const py::bytes& state) {
+  Equilibrium e;
+  StateReader in(state, "Equilibrium");
+  in(e.scenario, e.report.dir, e.report.equilibrium, e.report.starting_point, e.report.non_finite, e.report.json)
+      .finish();
   return e;
 }
 
@@ -88,6 +105,27 @@ Stability stability(const py::object& at, const py::object& set) {
   st.result = interruptible([&] { return app::analyse_request(req); });
   const Pose pose = io::initial_pose(req.scenario);
   st.model = Model(req.scenario.params, pose.X.q);
+  return st;
+}
+
+// Its state: the scenario, the equilibrium and its linearisation, stability.json; the model
+// is the scenario's at its pose, made again as stability() makes it.
+py::bytes stability_state(const Stability& st) {
+  StateWriter w("Stability");
+  const app::StabilityResult& r = st.result;
+  w(st.scenario, r.dir, r.equilibrium, r.equilibrium_source, r.report, r.sweep_files, r.json_non_finite,
+    r.sweep_non_finite, r.json);
+  return w.bytes();
+}
+
+Stability stability_from_state(const py::bytes& state) {
+  Stability st;
+  StateReader in(state, "Stability");
+  app::StabilityResult& r = st.result;
+  in(st.scenario, r.dir, r.equilibrium, r.equilibrium_source, r.report, r.sweep_files, r.json_non_finite,
+     r.sweep_non_finite, r.json)
+      .finish();
+  st.model = Model(st.scenario.params, io::initial_pose(st.scenario).X.q);
   return st;
 }
 
@@ -150,11 +188,31 @@ py::dict sweep(const Stability& st, const std::string& name, const std::vector<d
 
 // ---- Branch ----------------------------------------------------------------------------
 
+// What a Branch read back from a pickle holds of its result: branch.csv's and
+// special_points.csv's text and their row counts (its result keeps status, message and end).
+struct BranchRows {
+  std::string points_csv, special_csv;
+  std::uint64_t points = 0, special = 0;
+};
+
 struct Branch {
   app::ContinuationRequest request;
+  app::ContinuationOptionsText text;  // what the request was made from
   app::ContinuationOutputOptions outputs;
   app::ContinuationResult result;
+  std::optional<BranchRows> restored;
 };
+
+std::string points_csv(const Branch& b) {
+  return b.restored ? b.restored->points_csv : app::branch_csv(b.request, b.result);
+}
+std::string special_csv(const Branch& b) {
+  return b.restored ? b.restored->special_csv : app::special_points_csv(b.request, b.result);
+}
+std::uint64_t point_count(const Branch& b) { return b.restored ? b.restored->points : b.result.branch.points.size(); }
+std::uint64_t special_count(const Branch& b) {
+  return b.restored ? b.restored->special : b.result.branch.special.size();
+}
 
 const std::set<std::string> kBranchIntegers = {"index", "stable", "zeros_ok", "newton_iterations",
                                                "refined", "iterations", "after_point", "located"};
@@ -174,6 +232,7 @@ Branch continuation(const py::object& scenario_arg, const std::string& param, do
   text.phase = phase;
   text.phase_at = phase_at;
   Branch b;
+  b.text = text;
   b.outputs.quiet = true;
   b.request = app::continuation_request(s, text, b.outputs);
   b.result = interruptible([&] {
@@ -189,10 +248,21 @@ Branch continuation(const py::object& scenario_arg, const std::string& param, do
   return b;
 }
 
-std::string save_branch(const Branch& b, const fs::path& dir, bool plot, bool hopf_curve) {
+std::string save_branch(Branch& b, const fs::path& dir, bool plot, bool hopf_curve) {
   if (b.result.status != app::ContinuationStatus::done)
     throw std::runtime_error("the continuation did not run (" + std::string(app::continuation_status_name(b.result.status)) +
                              ": " + b.result.message + "): nothing to save");
+  if (b.restored) {  // read back from a pickle: the branch again (the same numbers), checked against its rows
+    app::ContinuationResult r = interruptible([&] {
+      app::ContinuationResult out = app::run_continuation(b.request);
+      io::throw_if_interrupted();
+      return out;
+    });
+    if (app::branch_csv(b.request, r) != b.restored->points_csv)
+      throw std::runtime_error("the branch computed again to save it differs from the pickled one: nothing saved");
+    b.result = std::move(r);
+    b.restored.reset();
+  }
   app::ContinuationOutputOptions opt = b.outputs;
   opt.plot = plot;
   opt.hopf_curve = hopf_curve;
@@ -200,13 +270,46 @@ std::string save_branch(const Branch& b, const fs::path& dir, bool plot, bool ho
   return dir.string();
 }
 
+template <class A, class T>
+void text_fields(A& a, T& t) {
+  a(t.param, t.ds, t.ds_max, t.max_steps, t.path_tol, t.solver, t.phase, t.phase_at, t.observable, t.hopf_curve,
+    t.over, t.at);
+}
+
+// Its state: the scenario and the options' texts (the request is made from them again), the
+// status, message and end, and the two files' rows.
+py::bytes branch_state(const Branch& b) {
+  StateWriter w("Branch");
+  w(b.request.scenario);
+  text_fields(w, b.text);
+  w(b.result.status, b.result.message, b.result.branch.end, points_csv(b), special_csv(b), point_count(b),
+    special_count(b));
+  return w.bytes();
+}
+
+Branch branch_from_state(const py::bytes& state) {
+  Branch b;
+  StateReader in(state, "Branch");
+  io::Scenario s;
+  in(s);
+  text_fields(in, b.text);
+  BranchRows& rows = b.restored.emplace();
+  in(b.result.status, b.result.message, b.result.branch.end, rows.points_csv, rows.special_csv, rows.points,
+     rows.special)
+      .finish();
+  b.outputs.quiet = true;
+  b.request = app::continuation_request(s, b.text, b.outputs);
+  return b;
+}
+
 void bind_equilibrium(py::module_& m) {
-  py::class_<Equilibrium>(m, "Equilibrium", R"(X_d, the rest point the closed loop reaches (softpinch.equilibrium).
+  py::class_<Equilibrium> equilibrium_class(m, "Equilibrium", R"(X_d, the rest point the closed loop reaches (softpinch.equilibrium).
 
 q, x, quaternion: the joint angles [rad], the object's centre [m] and its orientation (w, x, y, z).
 status: "converged", "not_converged" or "failed"; failure names why; balance_residual |N^T grad V|.
-claims: the paper's claims at X_d; as_dict(): equilibrium.json; save(dir) writes it.)")
-      .def_property_readonly("q", [](const Equilibrium& e) { return float_array(e.report.equilibrium.X.q); },
+claims: the paper's claims at X_d; as_dict(): equilibrium.json; save(dir) writes it.
+Pickled (and copied) with its data; a copy is an Equilibrium to linearise at as the original.)");
+  equilibrium_class.def_property_readonly("q", [](const Equilibrium& e) { return float_array(e.report.equilibrium.X.q); },
                              "Joint angles q11, q20, q21 [rad].")
       .def_property_readonly("x", [](const Equilibrium& e) { return float_array(e.report.equilibrium.X.x); },
                              "Object centre of mass, frame [m].")
@@ -246,6 +349,7 @@ claims: the paper's claims at X_d; as_dict(): equilibrium.json; save(dir) writes
                std::string(analysis::equilibrium_status_name(e.report.equilibrium.status)) + ", balance residual " +
                number_text(e.report.equilibrium.balance_residual) + ">";
       });
+  add_pickling(equilibrium_class, &equilibrium_state, &equilibrium_from_state);
   m.def("equilibrium", &equilibrium, py::arg("scenario") = "paper", py::arg("set") = py::none(),
         py::arg("solver") = "ipopt",
         R"(X_d by the minimising movement from the scenario's pose, polished (`softpinch equilibrium`).
@@ -255,12 +359,13 @@ not raise. Raises InputError for bad input and KeyboardInterrupt on Ctrl-C.)");
 }
 
 void bind_stability(py::module_& m) {
-  py::class_<Stability>(m, "Stability", R"(The linearised closed loop at an equilibrium (softpinch.stability).
+  py::class_<Stability> stability_class(m, "Stability", R"(The linearised closed loop at an equilibrium (softpinch.stability).
 
 eigenvalues (complex, by descending real part), eigenvectors (columns), verdict,
 spectral_abscissa, spin_mode (dict); hopf("c_phi") locates the Hopf point c_phi*;
-sweep(name, values) linearises with one setting changed; as_dict(): stability.json.)")
-      .def_property_readonly(
+sweep(name, values) linearises with one setting changed; as_dict(): stability.json.
+Pickled (and copied) with its data; hopf() and sweep() work on a copy as on the original.)");
+  stability_class.def_property_readonly(
           "equilibrium_status",
           [](const Stability& s) { return std::string(analysis::equilibrium_status_name(s.result.equilibrium.status)); },
           "The equilibrium's status; without convergence there is no linearisation.")
@@ -302,6 +407,7 @@ is, e.g. c_phi): a dict of arrays, stability_sweep.csv's columns.)")
                ", spectral abscissa " + number_text(r.spectral_abscissa) + " /s, spin " +
                number_text(r.spin.frequency_hz) + " Hz>";
       });
+  add_pickling(stability_class, &stability_state, &stability_from_state);
   m.def("stability", &stability, py::arg("at") = "paper", py::arg("set") = py::none(),
         R"(Linearises the closed loop at an equilibrium (`softpinch stability`).
 
@@ -310,11 +416,13 @@ equilibrium's .json (equilibrium.json or a simulation's summary.json, polished; 
 }
 
 void bind_continuation(py::module_& m) {
-  py::class_<Branch>(m, "Branch", R"(An equilibrium branch along one setting (softpinch.continuation).
+  py::class_<Branch> branch_class(m, "Branch", R"(An equilibrium branch along one setting (softpinch.continuation).
 
 status, message, end; points: branch.csv's columns as arrays; special_points: folds and Hopf
-points as dicts (special_points.csv's rows); save(dir): the files of `softpinch continuation`.)")
-      .def_property_readonly(
+points as dicts (special_points.csv's rows); save(dir): the files of `softpinch continuation`.
+Pickled (and copied) with its data: points, special points, status; save() on an unpickled
+Branch runs the continuation again (the same numbers) to write every file.)");
+  branch_class.def_property_readonly(
           "status", [](const Branch& b) { return std::string(app::continuation_status_name(b.result.status)); },
           "done, or why the branch did not run.")
       .def_property_readonly("message", [](const Branch& b) { return b.result.message; }, "Why, when not done.")
@@ -323,27 +431,27 @@ points as dicts (special_points.csv's rows); save(dir): the files of `softpinch 
           "How the branch ended (reached_end, max_steps, ...).")
       .def_property_readonly(
           "points",
-          [](const Branch& b) { return csv_columns(app::branch_csv(b.request, b.result), kBranchIntegers); },
+          [](const Branch& b) { return csv_columns(points_csv(b), kBranchIntegers); },
           "branch.csv's columns, as arrays.")
       .def(
           "to_pandas",
           [](const Branch& b) {
-            return data_frame(csv_columns(app::branch_csv(b.request, b.result), kBranchIntegers));
+            return data_frame(csv_columns(points_csv(b), kBranchIntegers));
           },
           "branch.csv as a pandas DataFrame, one row per branch point (pandas must be installed).")
       .def_property_readonly(
           "special_points",
-          [](const Branch& b) { return csv_rows(app::special_points_csv(b.request, b.result), kBranchIntegers); },
+          [](const Branch& b) { return csv_rows(special_csv(b), kBranchIntegers); },
           "The folds and Hopf points, as dicts (special_points.csv's rows).")
       .def("save", &save_branch, py::arg("dir"), py::arg("plot") = true, py::arg("hopf_curve") = false,
            "Writes the branch's files into DIR (with hopf_curve, the curve c_phi*(setting) too). Returns DIR.")
       .def("__repr__", [](const Branch& b) {
         return "<softpinch.Branch " + b.request.parameter.name + ": " +
                std::string(app::continuation_status_name(b.result.status)) + ", " +
-               std::to_string(b.result.branch.points.size()) + " points, " +
-               std::to_string(b.result.branch.special.size()) + " special, ended " +
+               std::to_string(point_count(b)) + " points, " + std::to_string(special_count(b)) + " special, ended " +
                std::string(analysis::branch_end_name(b.result.branch.end)) + ">";
       });
+  add_pickling(branch_class, &branch_state, &branch_from_state);
   m.def("continuation", &continuation, py::arg("scenario") = "paper", py::arg("param") = "k", py::arg("start"),
         py::arg("stop"), py::arg("set") = py::none(), py::arg("phase") = "rolling", py::arg("phase_at") = "midpoint",
         py::arg("ds") = py::none(), py::arg("ds_max") = py::none(), py::arg("max_steps") = py::none(),

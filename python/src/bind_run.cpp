@@ -9,9 +9,13 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "interruptible.hpp"
+#include "state.hpp"
 #include "softpinch/app/view.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/trajectory_csv.hpp"
+#include "softpinch/model.hpp"
+#include "softpinch/observables.hpp"
+#include "softpinch/workspace.hpp"
 
 namespace softpinch::python {
 
@@ -77,10 +81,24 @@ Run simulate(const py::object& scenario_arg, const py::object& set, std::optiona
   return run_scenario(app::simulate_scenario(scenario, sets, text_or_empty(t_end), text_or_empty(dt_out), limits));
 }
 
+// The columns of trajectory.csv as read-only 1-D views of the recorded rows (strided, one
+// value every io::kTrajectoryColumns), whose base owns a share of the recording: no copy,
+// and no reference back to the Run (which holds the dict).
 py::dict trajectory(const Run& r) {
   if (!r.trajectory_arrays) {
-    py::dict columns = column_arrays(io::trajectory_columns(), r.recorded.trajectory);
-    for (const auto& [name, array] : columns) array.attr("setflags")(py::arg("write") = false);
+    const std::vector<std::string>& names = io::trajectory_columns();
+    const auto nc = static_cast<py::ssize_t>(names.size());
+    const auto nr = static_cast<py::ssize_t>(r.recorded->trajectory.size()) / nc;
+    constexpr auto w = static_cast<py::ssize_t>(sizeof(double));
+    const py::capsule owner(new std::shared_ptr<const app::RecordedRun>(r.recorded), [](void* p) {
+      delete static_cast<std::shared_ptr<const app::RecordedRun>*>(p);
+    });
+    py::array_t<double> rows({nr, nc}, {nc * w, w}, r.recorded->trajectory.data(), owner);
+    rows.attr("setflags")(py::arg("write") = false);  // the columns take its flags
+    py::dict columns;
+    for (py::ssize_t c = 0; c < nc; ++c)
+      columns[py::str(names[static_cast<std::size_t>(c)])] =
+          py::array_t<double>({nr}, {nc * w}, r.recorded->trajectory.data() + c, rows);
     r.trajectory_arrays = std::move(columns);
   }
   return r.trajectory_arrays.cast<py::dict>();
@@ -91,7 +109,7 @@ std::string save(const Run& r, const fs::path& dir, bool plot, bool view) {
   opt.plot = plot;
   opt.view = view;
   interruptible([&] {
-    app::save_recorded_run(r.scenario, r.recorded, dir, opt);
+    app::save_recorded_run(r.scenario, *r.recorded, dir, opt);
     if (view) app::write_view(dir);
   });
   return dir.string();
@@ -122,11 +140,32 @@ std::vector<double> time_simulate_in_cpp(const std::string& scenario, int repeat
   return work();
 }
 
+// A Run's state: its scenario and what the run recorded (its final observables and Δx_d are
+// those of the run's model, computed again when read back).
+py::bytes run_state(const Run& r) {
+  StateWriter w("Run");
+  w(r.scenario, r.recorded->run, r.recorded->pose, r.recorded->trajectory, r.recorded->summary);
+  return w.bytes();
+}
+
+Run run_from_state(const py::bytes& state) {
+  Run r;
+  app::RecordedRun rec;
+  StateReader in(state, "Run");
+  in(r.scenario, rec.run, rec.pose, rec.trajectory, rec.summary).finish();
+  const Model model(r.scenario.params, rec.pose.X.q);
+  Workspace<double> ws;
+  rec.final_state = observe(model, rec.run.final_state, ws);
+  rec.dxd = model.dxd;
+  r.recorded = std::make_shared<const app::RecordedRun>(std::move(rec));
+  return r;
+}
+
 }  // namespace
 
 Run run_scenario(const io::Scenario& s) {
-  Run r{s, {}};
-  r.recorded = interruptible([&] { return app::record_run(s, true); });
+  Run r{s, {}, {}};
+  r.recorded = std::make_shared<const app::RecordedRun>(interruptible([&] { return app::record_run(s, true); }));
   return r;
 }
 
@@ -142,19 +181,20 @@ Raises InputError for an unknown scenario, setting or value.)");
   m.def("desired_compression", &desired_compression, py::arg("scenario") = "paper", py::arg("set") = py::none(),
         R"(The desired tip compressions of Eq. 35: a dict {"F", "dx_d1", "dx_d2"} [N, m, m].)");
 
-  py::class_<Run>(m, "Run", R"(One closed-loop run held in memory (softpinch.simulate, Study.replay).
+  py::class_<Run> run(m, "Run", R"(One closed-loop run held in memory (softpinch.simulate, Study.replay).
 
 status: "held", "contact_lost", "tip_crushed", "off_face", "past_rim" or "integration_failed".
 t_stop: when the run stopped [s].
 summary: summary.json of the run, as a dict.
 trajectory: trajectory.csv's columns (in order) as 1-D float64 arrays, unrounded (the file
     rounds t to 9 and the other columns to 12 significant digits).
-save(dir): the files of `softpinch simulate --out dir`.)")
+save(dir): the files of `softpinch simulate --out dir`.
+Pickled (and copied) with its data: scenario, status, summary, trajectory.)");
+  run.def_property_readonly(
+          "status", [](const Run& r) { return std::string(status_name(r.recorded->run.status)); }, "How the run ended.")
+      .def_property_readonly("t_stop", [](const Run& r) { return r.recorded->run.t_end; }, "When the run stopped [s].")
       .def_property_readonly(
-          "status", [](const Run& r) { return std::string(status_name(r.recorded.run.status)); }, "How the run ended.")
-      .def_property_readonly("t_stop", [](const Run& r) { return r.recorded.run.t_end; }, "When the run stopped [s].")
-      .def_property_readonly(
-          "summary", [](const Run& r) { return file_json(r.recorded.summary); }, "summary.json of the run, as a dict.")
+          "summary", [](const Run& r) { return file_json(r.recorded->summary); }, "summary.json of the run, as a dict.")
       .def_property_readonly("trajectory", &trajectory,
                              "trajectory.csv's columns, in order, as 1-D float64 arrays (unrounded).")
       .def(
@@ -167,9 +207,12 @@ save(dir): the files of `softpinch simulate --out dir`.)")
 the files of `softpinch simulate --out DIR`, byte for byte but for summary.json's wall_seconds.
 Returns DIR. Raises OSError when DIR cannot be written.)")
       .def("__repr__", [](const Run& r) {
-        return "<softpinch.Run " + r.scenario.name + ": " + std::string(status_name(r.recorded.run.status)) +
-               " at t = " + number_text(r.recorded.run.t_end) + " s>";
+        return "<softpinch.Run " + r.scenario.name + ": " + std::string(status_name(r.recorded->run.status)) +
+               " at t = " + number_text(r.recorded->run.t_end) + " s>";
       });
+  add_pickling(run, &run_state, &run_from_state, [](const Run& r) {
+    return Run{r.scenario, r.recorded, {}};  // the same recording (it never changes), arrays of its own
+  });
 
   m.def("simulate", &simulate, py::arg("scenario") = "paper", py::arg("set") = py::none(),
         py::arg("t_end") = py::none(), py::arg("dt_out") = py::none(), py::arg("method") = py::none(),

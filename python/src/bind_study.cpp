@@ -14,6 +14,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "interruptible.hpp"
+#include "state.hpp"
 #include "softpinch/app/study.hpp"
 #include "softpinch/app/study_replay.hpp"
 #include "softpinch/io/interrupt.hpp"
@@ -28,6 +29,8 @@ namespace fs = std::filesystem;
 
 struct Study {
   studies::StudyDesign design;
+  fs::path study_file;            // the design's file, absolute, and
+  std::vector<std::string> sets;  // the settings on top: what a pickle loads the design from
   fs::path dir;
   studies::StudyRunSummary run;
   app::StudyMaps maps;
@@ -81,11 +84,42 @@ Study study(const py::object& study_arg, const py::object& set, std::optional<in
     if (raised) std::rethrow_exception(raised);
     if (r.summary.outcome == studies::StudyOutcome::interrupted) throw Interrupted();  // the folder is resumable
     if (r.summary.outcome == studies::StudyOutcome::failed) throw std::runtime_error(r.summary.message);
+    st.study_file = fs::absolute(r.design.source);
+    st.sets = req.sets;
     st.design = std::move(r.design);
     st.dir = std::move(r.dir);
     st.run = std::move(r.summary);
     if (r.maps) st.maps = std::move(*r.maps);
   });
+  return st;
+}
+
+// Its state: the design's file, settings and hash (the design is loaded again from them, and
+// refused if the file now gives another), the folder (the rows stay there), the run's summary
+// and the maps drawn.
+py::bytes study_state(const Study& st) {
+  StateWriter w("Study");
+  const studies::StudyRunSummary& r = st.run;
+  w(st.study_file, st.sets, studies::design_hash(st.design), st.dir, r.outcome, r.total, r.resumed, r.evaluated,
+    r.threads, r.ranks, r.worker, r.abandoned, r.shard, r.wall_seconds, r.message, r.statistics, r.parallel,
+    st.maps.written, st.maps.images, st.maps.message);
+  return w.bytes();
+}
+
+Study study_from_state(const py::bytes& state) {
+  Study st;
+  StateReader in(state, "Study");
+  studies::StudyRunSummary& r = st.run;
+  std::string hash;
+  in(st.study_file, st.sets, hash, st.dir, r.outcome, r.total, r.resumed, r.evaluated, r.threads, r.ranks, r.worker,
+     r.abandoned, r.shard, r.wall_seconds, r.message, r.statistics, r.parallel, st.maps.written, st.maps.images,
+     st.maps.message)
+      .finish();
+  st.design = studies::load_study(st.study_file.string(), st.sets);
+  if (studies::design_hash(st.design) != hash)
+    throw studies::StudyError("a pickled study of " + st.study_file.string() + ": the file now gives design " +
+                              studies::design_hash(st.design) + ", the pickled study is of design " + hash +
+                              " (the study file or its scenario changed)");
   return st;
 }
 
@@ -96,11 +130,12 @@ py::dict samples(const Study& st) {
 }  // namespace
 
 void bind_study(py::module_& m) {
-  py::class_<Study>(m, "Study", R"(A parameter study run into a folder (softpinch.study).
+  py::class_<Study> study_class(m, "Study", R"(A parameter study run into a folder (softpinch.study).
 
 dir: the folder; samples: samples.csv's columns (numbers as float64, text as object arrays);
-to_pandas(): the same as a pandas DataFrame; summary: study.json; replay(i): sample i's Run.)")
-      .def_property_readonly("dir", [](const Study& s) { return s.dir.string(); }, "The study's folder.")
+to_pandas(): the same as a pandas DataFrame; summary: study.json; replay(i): sample i's Run.
+Pickled (and copied) as its design and folder: the rows stay in the folder, read from there.)");
+  study_class.def_property_readonly("dir", [](const Study& s) { return s.dir.string(); }, "The study's folder.")
       .def_property_readonly("name", [](const Study& s) { return s.design.name; }, "The study's name.")
       .def_property_readonly("samples", &samples, "samples.csv's columns, as arrays.")
       .def(
@@ -130,6 +165,7 @@ Sobol' S1 and ST with their bootstrap intervals (S1_low, S1_high, ...), or Morri
         return "<softpinch.Study " + s.design.name + ": " + std::to_string(s.design.sample_count()) + " samples in " +
                s.dir.string() + ">";
       });
+  add_pickling(study_class, &study_state, &study_from_state);
   m.def("study", &study, py::arg("study"), py::arg("set") = py::none(), py::arg("threads") = py::none(),
         py::arg("out") = py::none(), py::arg("fresh") = false, py::arg("plot") = true, py::arg("progress") = false,
         py::arg("max_samples") = py::none(), py::arg("max_steps") = py::none(),

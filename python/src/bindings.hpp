@@ -2,6 +2,7 @@
 // (equilibrium, stability, continuation) and studies. module.cpp calls the bind_ functions.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <pybind11/pybind11.h>
@@ -13,10 +14,12 @@ namespace softpinch::python {
 
 namespace py = pybind11;
 
-// A run held in memory (the value of softpinch.simulate and Study.replay).
+// A run held in memory (the value of softpinch.simulate and Study.replay). What it recorded
+// never changes once made, and is shared: by copies of the Run, and by the arrays of
+// Run.trajectory, which are views of its rows (no number copied) and keep them alive.
 struct Run {
   io::Scenario scenario;
-  app::RecordedRun recorded;
+  std::shared_ptr<const app::RecordedRun> recorded;
   // Run.trajectory, built on first use and kept (its arrays read-only, so the one copy stays
   // what the run recorded).
   mutable py::object trajectory_arrays;

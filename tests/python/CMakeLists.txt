@@ -3,7 +3,7 @@
 # notebook runs top to bottom headless (nbclient) and its plain-script twin runs too.
 set(_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "SOFTPINCH_EXE=$<TARGET_FILE:softpinch>"
          "SOFTPINCH_TEST_SCENARIOS=${PROJECT_SOURCE_DIR}/tests/scenarios" "MPLBACKEND=Agg")
-foreach(t api simulate analysis study threads interrupt track arguments stubs)
+foreach(t api simulate analysis study threads interrupt track arguments stubs pickle)
   add_test(NAME python.${t}
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    --basetemp=${CMAKE_CURRENT_BINARY_DIR}/tmp_${t} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py

@@ -109,3 +109,38 @@ def test_every_class_says_what_it_holds(tmp_path, small_study):
     assert repr(b) == f"<softpinch.Branch k: done, {len(b.points['index'])} points, 0 special, ended {b.end}>"
     s = softpinch.study(small_study, out=tmp_path / "s", plot=False)
     assert repr(s) == f"<softpinch.Study {s.name}: 4 samples in {tmp_path / 's'}>"
+
+
+def has_content(value):
+    """Whether VALUE says something: a non-empty array, text or container, a finite number."""
+    if isinstance(value, np.ndarray):
+        return value.size > 0
+    if isinstance(value, (str, list, dict, tuple)):
+        return len(value) > 0
+    if isinstance(value, bool):
+        return True
+    if isinstance(value, (int, float)):
+        return np.isfinite(value)
+    return value is not None
+
+
+def test_every_property_of_every_class_has_content(tmp_path, small_study):
+    # Cases where each holds something: a run, X_d and its linearisation, a branch through a
+    # Hopf point that stopped at its step limit (its message says so), a study with its maps.
+    eq = softpinch.equilibrium("paper")
+    branch = softpinch.continuation("paper", param="k", start=1e5, stop=3e4, set={"c_phi": 0}, ds_max=0.02,
+                                    max_steps=30)
+    cases = {
+        softpinch.Run: softpinch.simulate("paper", t_end=0.2),
+        softpinch.Equilibrium: eq,
+        softpinch.Stability: softpinch.stability(eq),
+        softpinch.Branch: branch,
+        softpinch.Study: softpinch.study(small_study, out=tmp_path / "s"),
+    }
+    for cls, obj in cases.items():
+        names = [name for name, v in vars(cls).items() if isinstance(v, property)]
+        assert names, cls
+        for name in names:
+            assert has_content(getattr(obj, name)), f"{cls.__name__}.{name} = {getattr(obj, name)!r:.200}"
+    assert branch.special_points[0]["type"] == "hopf" and branch.end == "max_steps"
+    assert branch.message == "max_steps: 30 steps"

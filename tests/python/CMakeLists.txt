@@ -19,3 +19,10 @@ add_test(NAME python.notebook
 add_test(NAME python.script COMMAND ${Python3_EXECUTABLE} ${_examples}/stability_map.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/script)
 set_tests_properties(python.notebook python.script PROPERTIES ENVIRONMENT "${_env}" LABELS python)
+
+# `pip install .` into a virtual environment (python3 -m venv --system-site-packages),
+# offline and without build isolation, reusing this build tree (pyproject.toml, setup.py).
+add_test(NAME python.pip_install
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pip_install.py ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip_install)
+set_tests_properties(python.pip_install PROPERTIES LABELS package)

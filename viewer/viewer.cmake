@@ -3,21 +3,28 @@
 # into softpinch_app (softpinch/app/view.hpp). Included from app/CMakeLists.txt,
 # in its scope, after softpinch_app is defined.
 #
-# SOFTPINCH_BUILD_VIEWER is on by default when npm and node are found. Without it, the
-# rest builds as before and `softpinch view` says what was missing.
+# SOFTPINCH_BUILD_VIEWER: ON, OFF or AUTO (the default): on when npm and node are found, and
+# looked for again at every configure, so that a tree first configured without them (README's
+# first command installs only what the main job needs) builds the viewer once they are there.
+# Without it, the rest builds as before and `softpinch view` says what was missing.
+# SOFTPINCH_VIEWER: what this configure decided (for tests/cli/viewer).
 find_program(SOFTPINCH_NPM_EXECUTABLE npm)
 find_program(SOFTPINCH_NODE_EXECUTABLE NAMES node nodejs)
-if(SOFTPINCH_NPM_EXECUTABLE AND SOFTPINCH_NODE_EXECUTABLE)
-  set(_softpinch_viewer_default ON)
+set(SOFTPINCH_BUILD_VIEWER AUTO CACHE STRING
+    "Build the 3-D run viewer page: ON, OFF or AUTO (when node and npm are found; needs the npm registry once)")
+set_property(CACHE SOFTPINCH_BUILD_VIEWER PROPERTY STRINGS ON OFF AUTO)
+if(NOT SOFTPINCH_BUILD_VIEWER STREQUAL "AUTO")
+  set(_viewer_on ${SOFTPINCH_BUILD_VIEWER})
+elseif(SOFTPINCH_NPM_EXECUTABLE AND SOFTPINCH_NODE_EXECUTABLE)
+  set(_viewer_on ON)
 else()
-  set(_softpinch_viewer_default OFF)
+  set(_viewer_on OFF)
 endif()
-option(SOFTPINCH_BUILD_VIEWER "Build the 3-D run viewer page (needs node and npm, and the npm registry once)"
-       ${_softpinch_viewer_default})
+set(SOFTPINCH_VIEWER ${_viewer_on} CACHE INTERNAL "Whether the viewer page is built")
 
 set(_viewer_src ${PROJECT_SOURCE_DIR}/viewer)
 set(SOFTPINCH_VIEWER_BUILD_DIR ${PROJECT_BINARY_DIR}/viewer)
-if(SOFTPINCH_BUILD_VIEWER)
+if(_viewer_on)
   if(NOT SOFTPINCH_NPM_EXECUTABLE OR NOT SOFTPINCH_NODE_EXECUTABLE)
     message(FATAL_ERROR "softpinch: SOFTPINCH_BUILD_VIEWER needs node and npm (scripts/install-deps.sh installs them); "
                         "configure with -DSOFTPINCH_BUILD_VIEWER=OFF to build without the viewer")

@@ -15,13 +15,19 @@ from softpinch import _core
 rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 30
 softpinch.simulate("paper")  # warm: the scenario file, the allocator
 py, cpp = [], []
-for _ in range(rounds):  # interleaved, so both see the same machine
+for k in range(rounds):  # interleaved, so both see the same machine
+    # Alternating which goes first, so that neither always follows the other.
+    if k % 2:
+        cpp.extend(_core._time_simulate_in_cpp("paper", 1))  # on the worker thread, as simulate's work
     t0 = time.perf_counter()
     run = softpinch.simulate("paper")
     columns = run.trajectory
     py.append(time.perf_counter() - t0)
-    cpp.extend(_core._time_simulate_in_cpp("paper", 1))  # on the worker thread, as simulate's work
-assert len(columns["t"]) == 3001 and run.status == "held"
+    if k % 2 == 0:
+        cpp.extend(_core._time_simulate_in_cpp("paper", 1))
+    assert len(columns["t"]) == 3001 and run.status == "held"
+    # Freed outside the timing, as the C++ call's run is freed after its clock stops.
+    del run, columns
 # The same C++ calls on the main thread, for comparison (a block of their own: interleaved,
 # they slow the calls after them).
 main = _core._time_simulate_in_cpp("paper", rounds, on_calling_thread=True)

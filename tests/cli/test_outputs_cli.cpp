@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +26,7 @@
 
 #include "cli_outputs.hpp"
 #include "cli_support.hpp"
+#include "study_files.hpp"
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -271,8 +273,7 @@ TEST(Outputs, ARunWithoutAPictureRetiresTheOldOne) {
 // A symbolic link planted at the folder's lock or at an output's name never lets simulate
 // write outside the folder: the link's target stays as it was; a link at the lock is refused
 // in one line naming it, and one at an output's own name is replaced by the new file, not
-// written through. (An output's .partial is still opened through a link: the full-disk tests
-// plant one to /dev/full.)
+// written through.
 TEST(Outputs, ALinkPlantedInTheFolderIsNeverWrittenThrough) {
   std::vector<std::string> names = {".softpinch.lock"};
   names.insert(names.end(), kSimulateOutputs.begin(), kSimulateOutputs.end());
@@ -296,6 +297,86 @@ TEST(Outputs, ALinkPlantedInTheFolderIsNeverWrittenThrough) {
     }
   }
 }
+
+// The lock's name (or an output's .partial) taken by a folder or a FIFO: refused in one line
+// that says what is in the way, not "Is a directory" about the output folder, and no block
+// on the FIFO.
+TEST(Outputs, ALockOrAPartialThatIsAFolderOrAFifoIsRefusedInOneLine) {
+  for (const char* name : {".softpinch.lock", "summary.json.partial"})
+    for (const bool folder : {true, false}) {
+      const fs::path dir = fresh_dir("lock_in_the_way");
+      if (folder) fs::create_directories(dir / name);
+      else ASSERT_EQ(::mkfifo((dir / name).c_str(), 0600), 0);
+      const CommandResult r = run("simulate paper --t-end 0.05 --no-plot --quiet --out " + dir.string());
+      EXPECT_EQ(r.exit_code, 2) << name << ": " << r.out;
+      EXPECT_EQ(lines(r.out), 1) << name << ": " << r.out;
+      const std::string says = std::string(name) == ".softpinch.lock"
+                                   ? std::string(" is ") + (folder ? "a folder" : "not a regular file") +
+                                         ", not softpinch's lock file: refused (remove it)"
+                                   : (folder ? "Is a directory" : (dir / name).string() + " is not a regular file");
+      EXPECT_NE(r.out.find(says), std::string::npos) << name << ": " << r.out;
+      EXPECT_FALSE(fs::exists(dir / "summary.json")) << name;
+    }
+}
+
+// Every command, a link planted at each name it writes (found from a clean run: its outputs,
+// their .partial files, the lock): the link's target is never written, and the run either
+// replaces the link with its own file (exit 0) or refuses it in one line (exit 2: the lock, a
+// .partial, a journal, a design.json that is no study's).
+struct LinkedCommand {
+  const char* name;
+  std::string args;  // OUT stands for the folder
+};
+class PlantedLink : public ::testing::TestWithParam<LinkedCommand> {};
+
+// ARGS with OUT the folder DIR, and STUDY a two-sample grid study.
+std::string with_out(std::string args, const fs::path& dir) {
+  for (size_t at; (at = args.find("OUT")) != std::string::npos;) args.replace(at, 3, dir.string());
+  if (const size_t at = args.find("STUDY"); at != std::string::npos)
+    args.replace(at, 5, write_study("linked", "[set]\nt_end = 0.05\n[[axis]]\nname = \"k1\"\nvalues = [1e5, 2e5]\n").string());
+  return args;
+}
+
+TEST_P(PlantedLink, NoFileOutsideTheFolderIsEverWritten) {
+  const LinkedCommand& c = GetParam();
+  const fs::path clean = fresh_path(std::string("clean_") + c.name);
+  const CommandResult first = run(with_out(c.args, clean));
+  ASSERT_EQ(first.exit_code, 0) << first.out;
+  std::vector<std::string> names = {".softpinch.lock"};
+  for (const auto& e : fs::directory_iterator(clean)) {
+    names.push_back(e.path().filename().string());
+    names.push_back(e.path().filename().string() + ".partial");
+  }
+  ASSERT_GT(names.size(), 2u);
+  for (const std::string& name : names) {
+    const fs::path dir = fresh_dir(std::string("planted_") + c.name);
+    const fs::path precious = dir.parent_path() / "precious.txt";
+    std::ofstream(precious) << "precious\n";
+    fs::create_symlink(precious, dir / name);
+    const CommandResult r = run(with_out(c.args, dir));
+    EXPECT_EQ(read_file(precious), "precious\n") << c.name << " " << name << ": " << r.out;
+    // (A .partial the run does not stage, samples.csv's when it is sorted, keeps the link.)
+    if (r.exit_code == 0) {
+      if (!name.ends_with(".partial")) EXPECT_FALSE(fs::is_symlink(dir / name)) << c.name << " " << name;
+    } else {
+      EXPECT_EQ(r.exit_code, 2) << c.name << " " << name << ": " << r.out;
+      EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.name << " " << name << ": " << r.out;
+    }
+    if (name == ".softpinch.lock" || (name.ends_with(".partial") && r.exit_code != 0))
+      EXPECT_NE(r.out.find(" is a symbolic link: refused"), std::string::npos) << c.name << " " << name << ": " << r.out;
+    if (name == ".softpinch.lock") EXPECT_EQ(r.exit_code, 2) << c.name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EachCommand, PlantedLink,
+    ::testing::Values(LinkedCommand{"simulate", "simulate paper --t-end 0.05 --quiet --out OUT"},
+                      LinkedCommand{"equilibrium", "equilibrium paper --quiet --out OUT"},
+                      LinkedCommand{"stability", "stability paper " + kAtEquilibrium +
+                                                     " --sweep c_phi=1e-3:2e-3:2 --no-plot --quiet --out OUT"},
+                      LinkedCommand{"continuation", "continuation paper --param k=3e5:2.9e5 --no-plot --quiet --out OUT"},
+                      LinkedCommand{"study", "study STUDY --no-plot --quiet --out OUT"}),
+    [](const ::testing::TestParamInfo<LinkedCommand>& i) { return std::string(i.param.name); });
 
 // gnuplot scripts quote their paths: a folder named it's works.
 TEST(Outputs, AFolderWithAQuoteInItsName) {

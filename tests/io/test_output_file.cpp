@@ -5,6 +5,8 @@
 #include <fstream>
 #include <string>
 
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 
 #include "command_support.hpp"
@@ -83,6 +85,32 @@ TEST(AtomicFile, AFolderInPlaceOfTheFileIsRefusedUpFront) {
   fs::create_directories(dir / "a.txt");
   EXPECT_THROW(AtomicFile(dir / "a.txt"), OutputError);
   EXPECT_FALSE(partial_left(dir));
+}
+
+// A .partial planted as a link to a file outside the folder, or as a FIFO: refused in one
+// line, the link's target untouched, no block on the FIFO; the journal likewise.
+TEST(AtomicFile, APartialThatIsALinkOrAFifoIsRefused) {
+  const fs::path dir = fresh_dir("planted");
+  put(dir.parent_path() / "precious.txt", "precious");
+  fs::create_symlink(dir.parent_path() / "precious.txt", dir / "a.txt.partial");
+  try {
+    AtomicFile f(dir / "a.txt");
+    FAIL() << "a link at the .partial was written through";
+  } catch (const OutputError& e) {
+    EXPECT_EQ(std::string(e.what()), symlink_refusal((dir / "a.txt.partial").string()));
+  }
+  EXPECT_EQ(read_file(dir.parent_path() / "precious.txt"), "precious");
+  fs::remove(dir / "a.txt.partial");
+  ASSERT_EQ(::mkfifo((dir / "a.txt.partial").c_str(), 0600), 0);
+  try {
+    AtomicFile f(dir / "a.txt");
+    FAIL() << "a FIFO at the .partial was opened";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a.txt.partial is not a regular file (a FIFO"), std::string::npos)
+        << e.what();
+  }
+  ASSERT_EQ(::mkfifo((dir / "samples.csv").c_str(), 0600), 0);
+  EXPECT_THROW(AppendFile(dir / "samples.csv", "i,x"), OutputError);
 }
 
 TEST(OutputSet, FilesChangeTogetherOrNotAtAll) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -102,6 +103,36 @@ TEST(OutputFolder, AKilledHolderLeavesNothingStuck) {
   EXPECT_TRUE(fs::exists(dir / kFolderLockName));  // left by the kill, and reused
   EXPECT_FALSE(output_folder_refusal(dir).has_value());
   EXPECT_EQ(claim_in_child(dir), 1);
+}
+
+// A folder name with a control character, and a lock's name taken by a folder or a FIFO:
+// refused in one line saying so, by the claim and by the dry run's check alike.
+TEST(OutputFolder, AControlCharacterOrALockInTheWayIsRefused) {
+  const fs::path base = fresh_dir("refusals");
+  const fs::path newline = base / "a\nb";
+  EXPECT_THROW(OutputFolder{newline}, OutputError);
+  ASSERT_TRUE(output_folder_refusal(newline).has_value());
+  EXPECT_NE(output_folder_refusal(newline)->find("a\\nb holds a control character: refused"), std::string::npos)
+      << *output_folder_refusal(newline);
+  EXPECT_FALSE(fs::exists(newline));
+  for (const bool folder : {true, false}) {
+    const fs::path dir = fresh_dir(folder ? "lock_folder" : "lock_fifo");
+    if (folder) fs::create_directories(dir / kFolderLockName);
+    else ASSERT_EQ(::mkfifo((dir / kFolderLockName).c_str(), 0600), 0);
+    // The path as messages show it (a long one shortened), then what is in the way.
+    const std::string says = std::string(" is ") + (folder ? "a folder" : "not a regular file") +
+                             ", not softpinch's lock file: refused (remove it)";
+    std::string claimed;
+    try {
+      const OutputFolder f(dir);
+      ADD_FAILURE() << "claimed";
+    } catch (const OutputError& e) {
+      claimed = e.what();
+    }
+    EXPECT_TRUE(claimed.ends_with(says)) << claimed;
+    EXPECT_EQ(claimed.rfind(dir.string().substr(0, 60), 0), 0u) << claimed;
+    EXPECT_EQ(output_folder_refusal(dir).value_or(""), claimed);
+  }
 }
 
 TEST(OutputFolder, TheDryRunCheckCreatesNothing) {

@@ -100,11 +100,12 @@ class OutputSet {
 // PATH written in one piece (AtomicFile, committed at once).
 void write_file_atomically(const std::filesystem::path& path, std::string_view text);
 
-// The one-line refusal of a file name that is a symbolic link. The folder's lock and the
-// journals (AppendFile) are opened with O_NOFOLLOW, so a link planted at their names never
-// lets softpinch write outside the folder; an output replaces a link at its own name (the
-// rename), and its .partial is still opened through one (the full-disk tests plant a link to
-// /dev/full there).
+// The one-line refusal of a file name that is a symbolic link. The folder's lock, the
+// journals (AppendFile) and the .partial files are opened with O_NOFOLLOW, so a link planted
+// at their names never lets softpinch write outside the folder, and a FIFO, a device or a
+// socket there is refused as not a regular file; an output replaces a link at its own name
+// (the rename). The one exception: a .partial that is a link to a character device is
+// written through (the full-disk tests plant one to /dev/full; a device holds no file's data).
 std::string symlink_refusal(const std::string& shown_path);
 
 class AppendFile {

@@ -44,6 +44,23 @@ std::optional<fs::path> file_in_the_way(const fs::path& dir) {
   return std::nullopt;
 }
 
+// A folder name with a control character (a newline, a tab): the pictures' gnuplot scripts
+// and every one-line message name the folder, and a newline would break both.
+std::optional<std::string> name_refusal(const fs::path& dir) {
+  for (const char c : dir.string())
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return "the folder name " + path_text(dir) + " holds a control character: refused; allowed is a name without "
+             "control characters (a newline or a tab would break the gnuplot scripts that name its files)";
+  return std::nullopt;
+}
+
+// The lock's name taken by something else than softpinch's lock file: a folder, a FIFO, a
+// device or a socket (a link is refused by O_NOFOLLOW).
+std::string lock_in_the_way(const fs::path& lock) {
+  return path_text(lock) + " is " + (is_folder(lock) ? "a folder" : "not a regular file") +
+         ", not softpinch's lock file: refused (remove it)";
+}
+
 std::string not_a_folder(const fs::path& dir, const fs::path& file) {
   return "cannot write into " + path_text(dir) + ": " +
          (file == dir ? std::string("it exists and is not a folder") : path_text(file) + " is a file, not a folder");
@@ -82,11 +99,17 @@ std::map<std::string, Claim>& claims() {
 // removed file would guard nothing.
 int take_lock(const fs::path& dir, const fs::path& lock) {
   for (;;) {
-    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0666);
     if (fd < 0) {
       if (errno == EINTR) continue;
       if (errno == ELOOP) fail("create", lock, errno);
+      if (errno == EISDIR) throw OutputError(lock_in_the_way(lock), errno, lock);
       fail("write into", dir, errno);
+    }
+    struct stat kind;
+    if (::fstat(fd, &kind) == 0 && !S_ISREG(kind.st_mode)) {
+      ::close(fd);
+      throw OutputError(lock_in_the_way(lock), EINVAL, lock);
     }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int e = errno;
@@ -118,6 +141,7 @@ int take_lock(const fs::path& dir, const fs::path& lock) {
 
 OutputFolder::OutputFolder(fs::path dir) : dir_(std::move(dir)) {
   if (dir_.empty()) throw OutputError("an output folder is required; allowed is a folder name, not ''");
+  if (const auto why = name_refusal(dir_)) throw OutputError(*why);
   if (const auto file = file_in_the_way(dir_)) throw OutputError(not_a_folder(dir_, *file));
   // Create the missing folders one by one, remembering which, to remove them if unused.
   fs::path p;
@@ -171,6 +195,7 @@ OutputFolder::~OutputFolder() {
 
 std::optional<std::string> output_folder_refusal(const fs::path& dir) {
   if (dir.empty()) return "an output folder is required; allowed is a folder name, not ''";
+  if (const auto why = name_refusal(dir)) return why;
   if (const auto file = file_in_the_way(dir)) return not_a_folder(dir, *file);
   // The nearest folder that exists must let a file (or the missing folders) be created.
   fs::path existing = dir;
@@ -180,9 +205,13 @@ std::optional<std::string> output_folder_refusal(const fs::path& dir) {
     return "cannot write into " + path_text(existing) + ": " + std::strerror(errno);
   if (existing != dir) return std::nullopt;
   const fs::path lock = dir / kFolderLockName;
-  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
   if (fd < 0 && errno == ELOOP) return symlink_refusal(path_text(lock));
   if (fd < 0) return std::nullopt;
+  if (struct stat kind; ::fstat(fd, &kind) == 0 && !S_ISREG(kind.st_mode)) {
+    ::close(fd);
+    return lock_in_the_way(lock);
+  }
   std::optional<std::string> refusal;
   {
     const std::lock_guard<std::mutex> guard(claims_mutex);

@@ -97,6 +97,19 @@ TEST(StudyFolder, AHandEditedDesignIsRefusedOnResumePlotOnlyAndSample) {
   EXPECT_EQ(run(study(s.file, s.dir, "--fresh --no-plot")).exit_code, 0);  // --fresh starts over
 }
 
+// design.json that is a folder: one line saying so (it once said "basic_filebuf::underflow
+// error"), on resume, --plot-only and --sample.
+TEST(StudyFolder, ADesignJsonThatIsAFolderIsRefusedSayingSo) {
+  const fs::path f = write_study("design_folder", kGrid);
+  const fs::path dir = fresh_path("design_folder");
+  ASSERT_EQ(run(study(f, dir, "--no-plot")).exit_code, 0);
+  fs::remove(dir / "design.json");
+  fs::create_directories(dir / "design.json");
+  for (const char* option : {"--no-plot", "--plot-only", "--sample 1 --no-plot", "--dry-run"})
+    expect_refused(run(study(f, dir, option)), (dir / "design.json").string() + " is a folder, not a study's design.json");
+  EXPECT_FALSE(fs::exists(dir / "sample_1"));
+}
+
 // samples.csv as a link to another study's journal: resume refuses it and writes nothing
 // into the other file.
 TEST(StudyFolder, AJournalThatIsALinkIsRefused) {
@@ -124,6 +137,30 @@ TEST(StudyFolder, ARowOfOtherInputsIsRefusedOnResumeAndPlotOnly) {
   expect_refused(run(study(s.file, s.dir, "--no-plot")), "sample 0 has k1 = 100001");
 }
 
+// Every field of a row is verified wherever a folder is read: a status outside the closed
+// set, a metric that is no number, or one beyond a double (which once ended in "stod"),
+// each named by file, row and column; nothing is replayed or drawn.
+TEST(StudyFolder, AFieldOfTheWrongKindIsRefusedOnResumePlotOnlySampleAndDryRun) {
+  struct Edit {
+    std::string from, to, says;
+  };
+  const Edit edits[] = {
+      {",held,", ",banana,", "column status = 'banana': allowed is held, contact_lost, tip_crushed, off_face, "
+                             "past_rim, failed"},
+      {",held,,0.2,", ",held,,notanumber,", "column t_stop = 'notanumber': allowed is a finite number, or empty"},
+      {",held,,0.2,", ",held,,1e999,", "column t_stop = '1e999': allowed is a finite number, or empty"},
+  };
+  for (const Edit& e : edits) {
+    EditedStudy s;
+    ASSERT_NO_FATAL_FAILURE(run_then_edit("fields", "samples.csv", "\n0,1e+05" + e.from, "\n0,1e+05" + e.to, s));
+    for (const char* option : {"--plot-only", "--sample 1 --no-plot", "--dry-run"})
+      expect_refused(run(study(s.file, s.dir, option)), "samples.csv:2: sample 0, " + e.says);
+    EXPECT_FALSE(fs::exists(s.dir / "sample_1"));
+    keep_only_sample_0(s.dir);  // an unfinished run: its rows are read back the same way
+    expect_refused(run(study(s.file, s.dir, "--no-plot")), "samples.csv:2: sample 0, " + e.says);
+  }
+}
+
 TEST(StudyFolder, AMergeRefusesAnEditedShard) {
   const fs::path f = write_study("shards", kGrid);
   const fs::path a = fresh_path("shard1"), b = fresh_path("shard2"), merged = fresh_path("merged");
@@ -133,6 +170,10 @@ TEST(StudyFolder, AMergeRefusesAnEditedShard) {
   expect_refused(run("study merge " + a.string() + " " + b.string() + " --no-plot --out " + merged.string()),
                  "sample 1 has k1 = 2.5e+05");
   replace_in(b / "samples.csv", "\n1,2.5e+05,", "\n1,2e+05,");
+  replace_in(b / "samples.csv", "\n1,2e+05,held,", "\n1,2e+05,banana,");
+  expect_refused(run("study merge " + a.string() + " " + b.string() + " --no-plot --out " + merged.string()),
+                 "sample 1, column status = 'banana'");
+  replace_in(b / "samples.csv", "\n1,2e+05,banana,", "\n1,2e+05,held,");
   replace_in(a / "design.json", "\"sample_count\": 2", "\"sample_count\": 3");
   expect_refused(run("study merge " + a.string() + " " + b.string() + " --no-plot --out " + merged.string()),
                  "does not record design");

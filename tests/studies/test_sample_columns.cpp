@@ -101,5 +101,42 @@ TEST(SampleColumns, AMapMayShowEveryNumericColumnAndOnlyThose) {
   EXPECT_EQ(numeric.back(), "balance_residual");
 }
 
+// What a row read back may hold: every word the run writes into a text column is in its
+// closed set and nothing else is; numbers read as finite numbers or are empty; a sensitivity
+// column is what the index gives.
+TEST(SampleColumns, AFieldIsOfItsColumnsKindOrRefused) {
+  const SampleColumn& status = *find_sample_column("status");
+  for (const char* word : {"held", "contact_lost", "tip_crushed", "off_face", "past_rim", "failed"})
+    EXPECT_EQ(sample_field_refusal(status, word, {}), "") << word;
+  EXPECT_EQ(sample_field_refusal(status, "banana", {}),
+            "allowed is held, contact_lost, tip_crushed, off_face, past_rim, failed");
+  EXPECT_NE(sample_field_refusal(status, "", {}), "");
+  const SampleColumn& failure = *find_sample_column("failure");
+  EXPECT_EQ(sample_field_refusal(failure, "", {}), "");
+  EXPECT_EQ(sample_field_refusal(failure, "bad_input", {}), "");
+  EXPECT_NE(sample_field_refusal(failure, "crashed", {}).find("allowed is empty, bad_input"), std::string::npos);
+  for (const char* v : {"own_run", "settled", "ipopt", "nlopt", ""})
+    EXPECT_EQ(sample_field_refusal(*find_sample_column("equilibrium_source"), v, {}), "") << v;
+  EXPECT_NE(sample_field_refusal(*find_sample_column("verdict"), "stable", {}), "");
+  const SampleColumn& t_stop = *find_sample_column("t_stop");
+  for (const char* v : {"", "0.2", "-1.5e-3", "5e-324"}) EXPECT_EQ(sample_field_refusal(t_stop, v, {}), "") << v;
+  for (const char* v : {"notanumber", "1e999", "nan", "inf", "0x1p3", " 1"})
+    EXPECT_EQ(sample_field_refusal(t_stop, v, {}), "allowed is a finite number, or empty for none") << v;
+  EXPECT_EQ(sample_field_refusal(*find_sample_column("error"), "anything, \"at all\"", {}), "");
+  SampleInputs in;
+  in.sobol_block = "A";
+  in.sobol_base = 3;
+  EXPECT_EQ(sample_field_refusal(*find_sample_column("sobol_block"), "A", in), "");
+  EXPECT_EQ(sample_field_refusal(*find_sample_column("sobol_block"), "B", in), "the design gives this sample A");
+  EXPECT_EQ(sample_field_refusal(*find_sample_column("sobol_base"), "4", in), "the design gives this sample 3");
+  // Every word a result can be written with is allowed.
+  for (Status s : {Status::held, Status::contact_lost, Status::tip_crushed, Status::off_face, Status::past_rim}) {
+    SampleResult r;
+    r.simulated = true;
+    r.status = s;
+    EXPECT_EQ(sample_field_refusal(status, std::string(r.status_text()), {}), "") << r.status_text();
+  }
+}
+
 }  // namespace
 }  // namespace softpinch::studies

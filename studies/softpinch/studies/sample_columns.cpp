@@ -1,7 +1,10 @@
 #include "softpinch/studies/sample_columns.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include "softpinch/io/input_text.hpp"
 
 namespace softpinch::studies {
 
@@ -37,16 +40,50 @@ std::string sobol_base(const SampleResult& r) { return std::to_string(r.inputs.s
 std::string morris_trajectory(const SampleResult& r) { return std::to_string(r.inputs.morris_trajectory); }
 std::string morris_step(const SampleResult& r) { return std::to_string(r.inputs.morris_step); }
 std::string morris_input(const SampleResult& r) { return r.inputs.morris_input; }
+// The closed sets of the text columns, from the names the run writes.
+const std::vector<std::string>& status_words() {
+  static const std::vector<std::string> w = [] {
+    std::vector<std::string> v;
+    for (Status s : {Status::held, Status::contact_lost, Status::tip_crushed, Status::off_face, Status::past_rim})
+      v.emplace_back(status_name(s));
+    v.emplace_back("failed");  // a run that never started, or whose integration failed
+    return v;
+  }();
+  return w;
+}
+const std::vector<std::string>& failure_words() {
+  static const std::vector<std::string> w = [] {
+    std::vector<std::string> v;
+    for (SampleFailure f : {SampleFailure::none, SampleFailure::bad_input, SampleFailure::pose_not_buildable,
+                            SampleFailure::integration_failed, SampleFailure::equilibrium_not_converged})
+      v.emplace_back(sample_failure_name(f));
+    return v;
+  }();
+  return w;
+}
+const std::vector<std::string>& equilibrium_source_words() {
+  static const std::vector<std::string> w = {"", "own_run", "settled",
+                                             std::string(equilibrium_source_name(EquilibriumSource::ipopt)),
+                                             std::string(equilibrium_source_name(EquilibriumSource::nlopt))};
+  return w;
+}
+const std::vector<std::string>& verdict_words() {
+  static const std::vector<std::string> w = {"", std::string(analysis::verdict_name(analysis::Verdict::stable_on_family)),
+                                             std::string(analysis::verdict_name(analysis::Verdict::marginal)),
+                                             std::string(analysis::verdict_name(analysis::Verdict::unstable))};
+  return w;
+}
+
 constexpr SensitivityMethod kSobol = SensitivityMethod::sobol, kMorris = SensitivityMethod::morris;
 
 using K = ColumnKind;
 const SampleColumn kColumns[] = {
     {"status", "", "the simulator's (`held`, `contact_lost`, `tip_crushed`, `off_face`, `past_rim`) or `failed`",
-     K::text, false, nullptr, status},
+     K::text, false, nullptr, status, SensitivityMethod::none, status_words},
     {"failure", "",
      "empty, or `bad_input` (a draw outside a setting's range), `pose_not_buildable`, `integration_failed`, "
      "`equilibrium_not_converged`",
-     K::text, false, nullptr, failure},
+     K::text, false, nullptr, failure, SensitivityMethod::none, failure_words},
     {"t_stop", "s", "end of the run (the failure time when the grasp failed)", K::number, false,
      of_run<&SampleResult::t_stop>, nullptr},
     {"spin_peak", "rad/s", "max of the frame spin rate's magnitude", K::number, false, of_spin<&SpinMetrics::peak>,
@@ -67,8 +104,9 @@ const SampleColumn kColumns[] = {
     {"max_constraint_residual", "m/s", "the largest rolling-constraint residual: max over the run of the magnitude of A v", K::number, false, of_run<&SampleResult::max_constraint_residual>,
      nullptr},
     {"equilibrium_source", "", "with stability: `own_run`, `settled`, `ipopt`, `nlopt`", K::text, true, nullptr,
-     equilibrium_source},
-    {"verdict", "", "`stable_on_family`, `marginal` or `unstable`", K::text, true, nullptr, verdict},
+     equilibrium_source, SensitivityMethod::none, equilibrium_source_words},
+    {"verdict", "", "`stable_on_family`, `marginal` or `unstable`", K::text, true, nullptr, verdict,
+     SensitivityMethod::none, verdict_words},
     {"spectral_abscissa", "1/s", "largest real part of the non-zero eigenvalues", K::number, true,
      of_stability<&SampleResult::spectral_abscissa>, nullptr},
     {"spin_frequency_hz", "Hz", "the spin mode's damped frequency", K::number, true,
@@ -111,6 +149,33 @@ const std::vector<std::string>& numeric_sample_columns() {
     return n;
   }();
   return names;
+}
+
+std::string sample_field_refusal(const SampleColumn& c, const std::string& field, const SampleInputs& in) {
+  switch (c.kind) {
+    case ColumnKind::number: {
+      if (field.empty()) return "";
+      const std::optional<double> v = io::parse_number(field);
+      if (v && std::isfinite(*v)) return "";
+      return "allowed is a finite number, or empty for none";
+    }
+    case ColumnKind::text: {
+      if (!c.words) {
+        SampleResult r;
+        r.inputs = in;
+        const std::string want = c.text(r);
+        return field == want ? "" : "the design gives this sample " + (want.empty() ? "none" : want);
+      }
+      const std::vector<std::string>& w = c.words();
+      if (std::find(w.begin(), w.end(), field) != w.end()) return "";
+      std::string list;
+      for (const std::string& word : w)
+        list += (list.empty() ? "" : ", ") + (word.empty() ? std::string("empty") : word);
+      return "allowed is " + list;
+    }
+    case ColumnKind::quoted: return "";
+  }
+  return "";
 }
 
 }  // namespace softpinch::studies

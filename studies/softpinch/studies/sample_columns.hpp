@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "softpinch/studies/study_sample.hpp"
 
@@ -29,6 +30,9 @@ struct SampleColumn {
   std::string (*text)(const SampleResult&);
   // Written only for a [sensitivity] design of this method (none: for every design).
   SensitivityMethod sensitivity = SensitivityMethod::none;
+  // A text column's closed set of words (empty included where the column may be empty);
+  // null: the column's text follows from the sample's index (the sensitivity columns).
+  const std::vector<std::string>& (*words)() = nullptr;
 };
 
 // Whether design D's samples.csv has column C.
@@ -42,5 +46,11 @@ const SampleColumn* find_sample_column(std::string_view name);
 
 // The numeric columns' names, in the file's order: what a map's metric may be.
 const std::vector<std::string>& numeric_sample_columns();
+
+// Why FIELD, as read from samples.csv, cannot be column C of the row of the sample whose
+// inputs are IN (the design's): a number that does not read as a finite number (empty is
+// none), a word outside the column's closed set, or a sensitivity column other than the
+// index gives; empty when it can. The error column may hold any text.
+std::string sample_field_refusal(const SampleColumn& c, const std::string& field, const SampleInputs& in);
 
 }  // namespace softpinch::studies

@@ -8,9 +8,11 @@
 #include <vector>
 
 #include "softpinch/io/csv.hpp"
+#include "softpinch/io/input_text.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/studies/parallel_for.hpp"
 #include "softpinch/studies/sensitivity_indices.hpp"
+#include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_run.hpp"
 
 namespace softpinch::studies {
@@ -39,18 +41,18 @@ std::vector<std::vector<double>> read_outputs(const StudyDesign& d, const fs::pa
   std::vector<std::uint8_t> seen(n, 0);
   std::int64_t rows = 0;
   std::string line;
-  while (std::getline(in, line)) {
+  for (long lineno = 2; std::getline(in, line); ++lineno) {
+    if (in.eof()) break;  // a last row cut short by a kill: not a finished sample
+    const std::int64_t i = check_sample_row(d, line, samples, lineno, "run the study again (--fresh starts over)");
     const std::vector<std::string> f = io::split_csv_line(line);
-    if (f.size() != header.size()) continue;  // a row cut short
-    const std::int64_t i = samples_csv_index(line);
-    if (i < 0 || i >= d.sample_count() || seen[static_cast<size_t>(i)]) continue;
+    if (seen[static_cast<size_t>(i)]) continue;
     seen[static_cast<size_t>(i)] = 1;
     ++rows;
     for (size_t o = 0; o < outputs.size(); ++o) {
       const std::string& field = f[static_cast<size_t>(column[o])];
       double& v = values[o][static_cast<size_t>(i)];
       if (outputs[o] == "held") v = field == "held" ? 1.0 : 0.0;
-      else if (!field.empty()) v = std::strtod(field.c_str(), nullptr);
+      else if (!field.empty()) v = io::parse_number(field).value_or(kMissing);  // checked: a finite number
     }
   }
   if (rows != d.sample_count())

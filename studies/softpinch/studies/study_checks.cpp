@@ -111,6 +111,21 @@ void check_study_design(const StudyDesign& d, const std::vector<std::string>& co
   }
 }
 
+nlohmann::json read_design_record(const fs::path& file, const std::string& remedy) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw StudyError(file.string() + " is a folder, not a study's design.json; " + remedy);
+  if (!fs::is_regular_file(file, ec))
+    throw StudyError(file.string() + " is not a regular file (a FIFO, a device or a socket), not a study's "
+                     "design.json; " + remedy);
+  std::ifstream in(file);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw StudyError(file.string() + " is not readable JSON; " + remedy);
+  }
+}
+
 void check_design_record(const nlohmann::json& recorded, const StudyDesign& d, const fs::path& file,
                          const std::string& remedy) {
   const std::string hash = design_hash(d);
@@ -218,6 +233,16 @@ std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const 
       throw StudyError(at + "sample " + std::to_string(i) + " has " + names[k] + " = " + io::shown(f[1 + k]) +
                        ", but the design gives it " + (want.empty() ? "none" : want) +
                        ": a row of another design; " + remedy);
+  }
+  // The results: each column's field of the kind the run writes.
+  std::size_t k = 1 + names.size();
+  for (const SampleColumn& c : sample_columns()) {
+    if (!has_sample_column(d, c)) continue;
+    const std::string why = sample_field_refusal(c, f[k], in);
+    if (!why.empty())
+      throw StudyError(at + "sample " + std::to_string(i) + ", column " + std::string(c.name) + " = '" +
+                       io::shown(f[k]) + "': " + why + "; " + remedy);
+    ++k;
   }
   return i;
 }

@@ -5,7 +5,7 @@
 //   an input or a tie;
 // - a folder's identity, wherever a folder is read (resume, --plot-only, --sample, merge):
 //   design.json records exactly this design, and every row of samples.csv holds the inputs
-//   the design gives its index;
+//   the design gives its index and fields of its columns' kinds;
 // - the files a study folder may hold, so that --fresh leaves none of an earlier run.
 #pragma once
 
@@ -26,6 +26,11 @@ namespace softpinch::studies {
 // the file's [set]). Throws StudyError.
 void check_study_design(const StudyDesign& d, const std::vector<std::string>& command_sets, const std::string& where);
 
+// A folder's design.json (FILE, which exists), parsed: a folder, a FIFO or a device there is
+// refused as no design.json, text that is not JSON as unreadable. Throws StudyError naming
+// FILE; REMEDY ends the message.
+nlohmann::json read_design_record(const std::filesystem::path& file, const std::string& remedy);
+
 // DIR/design.json (RECORDED) against the design D: the same hash, and the same recorded
 // design (a hand edit that kept the hash is refused too). Throws StudyError naming the file
 // and the first key that differs; REMEDY ends the message ("--fresh starts over").
@@ -45,8 +50,10 @@ struct StudyLimits {
 void check_study_cost(const StudyDesign& d, const StudyLimits& limits);
 
 // A samples.csv row against the design: its index is one of the design's samples, it has the
-// header's fields, and its inputs are exactly those the design gives that index (as the run
-// writes them). Throws StudyError naming FILE:LINENO; returns the index.
+// header's fields, its inputs are exactly those the design gives that index (as the run
+// writes them), and every other field is of its column's kind (sample_field_refusal: a
+// status of the closed set, a number that reads as a finite number or empty). Throws
+// StudyError naming FILE:LINENO and the column; returns the index.
 std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const std::filesystem::path& file,
                               long lineno, const std::string& remedy);
 

@@ -33,13 +33,7 @@ constexpr const char* kOtherOutRemedy = "use another --out, or --fresh to discar
 // DIR/design.json, which exists, against the design and the shard.
 void check_recorded_design(const StudyDesign& d, const StudyRunOptions& opt) {
   const fs::path design = opt.dir / "design.json";
-  std::ifstream in(design);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw StudyError(design.string() + " is not readable JSON; --fresh starts the study over");
-  }
+  const nlohmann::json j = read_design_record(design, "--fresh starts the study over");
   check_design_record(j, d, design, kOtherOutRemedy);
   const StudyShard held = recorded_shard(j);
   if (!(held == opt.shard))
@@ -52,6 +46,21 @@ void refuse_samples_without_design(const fs::path& dir) {
   if (fs::exists(samples))
     throw StudyError(samples.string() + " exists without design.json, so its design is unknown: use another --out, "
                      "or --fresh to discard it");
+}
+
+// Every finished row of DIR/samples.csv, if there is one, against the design (a last row
+// cut short by a kill is not a finished sample).
+void check_samples_rows(const StudyDesign& d, const fs::path& dir, const std::string& remedy) {
+  const fs::path samples = dir / "samples.csv";
+  std::ifstream in(samples, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line)) return;
+  if (line != samples_csv_header(d))
+    throw StudyError(samples.string() + " starts with '" + io::shown(line) + "', not this design's header; " + remedy);
+  for (long lineno = 2; std::getline(in, line); ++lineno) {
+    if (in.eof()) break;
+    check_sample_row(d, line, samples, lineno, remedy);
+  }
 }
 
 }  // namespace
@@ -110,23 +119,19 @@ void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt) {
 
 void check_study_folder(const StudyDesign& d, const fs::path& dir, bool required) {
   const fs::path file = dir / "design.json";
-  std::ifstream in(file);
-  if (!in) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(file, ec))) {
     if (!required) return;
     throw StudyError(dir.string() + " holds no design.json: not the folder of a run of this study; run the study "
                      "first (softpinch study FILE --out " + dir.string() + ")");
   }
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw StudyError(file.string() + " is not readable JSON; --fresh starts the study over");
-  }
+  const nlohmann::json j = read_design_record(file, "--fresh starts the study over");
   const std::string remedy = "give the folder of this study's run (--out), or run it there again with --fresh";
   check_design_record(j, d, file, remedy);
   if (j.contains("shard") && j["shard"].is_object())
     throw StudyError(dir.string() + " holds one shard of this study, not the whole study: merge the shards (softpinch "
                      "study merge) and use the merged folder");
+  check_samples_rows(d, dir, remedy);
 }
 
 const std::vector<std::string>& study_folder_files() {

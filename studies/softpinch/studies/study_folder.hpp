@@ -34,10 +34,10 @@ StudyFolderState check_study_directory(const StudyDesign& d, const StudyRunOptio
 // OutputError.
 void claim_study_directory(const StudyDesign& d, const StudyRunOptions& opt);
 
-// DIR's design.json against D (check_design_record), for what reads a study's folder
-// without running it (its maps, --plot-only, --sample I). REQUIRED: a folder without one is
-// refused (the maps need a run); otherwise it is fine (a replay into a new folder). Throws
-// StudyError.
+// DIR's design.json against D (check_design_record), and every finished row of its
+// samples.csv (check_sample_row), for what reads a study's folder without running it (its
+// maps, --plot-only, --sample I). REQUIRED: a folder without design.json is refused (the
+// maps need a run); otherwise it is fine (a replay into a new folder). Throws StudyError.
 void check_study_folder(const StudyDesign& d, const std::filesystem::path& dir, bool required);
 
 // The files a study writes into its folder (the run's, the maps' and their scripts).

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "softpinch/io/csv.hpp"
+#include "softpinch/io/input_text.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/studies/statistics.hpp"
 #include "softpinch/studies/study_checks.hpp"
@@ -49,7 +51,7 @@ std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem:
       c.unstable += f[c_verdict] == "unstable";
     }
     if (!f[c_metric].empty()) {
-      c.metric_sum += std::stod(f[c_metric]);
+      c.metric_sum += io::parse_number(f[c_metric]).value_or(0);  // checked: a finite number
       ++c.with_metric;
     }
   }

@@ -47,11 +47,10 @@ nlohmann::json read_design_json(const fs::path& dir) {
   const fs::path p = dir / "design.json";
   if (!fs::is_directory(dir)) throw StudyError("merge: " + quoted(dir) + " is not a folder");
   if (!fs::exists(p)) throw StudyError("merge: " + quoted(dir) + " holds no design.json, so it is not the folder of a study shard");
-  std::ifstream in(p);
   try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw StudyError("merge: " + quoted(p) + " is not readable JSON");
+    return read_design_record(p, "merge the shards of one run as they were written");
+  } catch (const StudyError& e) {
+    throw StudyError(std::string("merge: ") + e.what());
   }
 }
 

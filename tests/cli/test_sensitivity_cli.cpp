@@ -5,8 +5,10 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -88,6 +90,76 @@ TEST(SensitivityCli, RunPrintsTheIndicesAndPlotOnlyRecomputesThemFromTheRows) {
   ASSERT_EQ(s.exit_code, 0) << s.out;
   EXPECT_NE(s.out.find(",f_d,1,\n"), std::string::npos) << s.out;  // sobol_block, sobol_base, no error
   EXPECT_TRUE(fs::exists(dir / "sample_9" / "summary.json"));
+}
+
+// A different value of V's kind, for a hand edit of design.json.
+nlohmann::json edited(const nlohmann::json& v) {
+  if (v.is_boolean()) return !v.get<bool>();
+  if (v.is_number()) return v.get<double>() * 2 + 1;
+  if (v.is_string()) return v.get<std::string>() + "x";
+  if (v.is_array()) {
+    nlohmann::json a = v;
+    a.push_back(v.empty() ? nlohmann::json(1) : v.front());
+    return a;
+  }
+  if (v.is_object()) {
+    nlohmann::json o = v;
+    o["edited"] = 1;
+    return o;
+  }
+  return 1;
+}
+
+// Each key of design.json edited in turn, then --plot-only: what is not the design's identity
+// (its name, how it ran, and the sensitivity estimate's outputs, bootstrap and confidence,
+// which the rows do not depend on) is accepted; every other key is refused, naming it. Then
+// the study file's outputs, bootstrap and confidence changed: --plot-only and the same command
+// again recompute the indices from the rows (docs/studies.md, "Sensitivity").
+TEST(SensitivityCli, EachKeyOfDesignJsonEditedInTurnIsRefusedOrRecomputedAsDocumented) {
+  const fs::path f = write_sensitivity_study("sens_keys", 0.1);
+  const fs::path dir = fresh_path("sens_keys");
+  ASSERT_EQ(run("study " + f.string() + " --threads 2 --quiet --no-plot --out " + dir.string()).exit_code, 0);
+  const std::string original = read_file(dir / "design.json");
+  const nlohmann::json j0 = nlohmann::json::parse(original);
+  const std::set<std::string> free = {"study", "version", "study_file", "sets", "sensitivity/outputs",
+                                      "sensitivity/bootstrap", "sensitivity/confidence"};
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j0.items()) keys.push_back(k);
+  for (const auto& [k, v] : j0["sensitivity"].items()) keys.push_back("sensitivity/" + k);
+  ASSERT_GT(keys.size(), 20u);
+  const std::string plot_only = "study " + f.string() + " --plot-only --quiet --out " + dir.string();
+  for (const std::string& key : keys) {
+    nlohmann::json j = j0;
+    const nlohmann::json::json_pointer at("/" + key);
+    j[at] = edited(j[at]);
+    std::ofstream(dir / "design.json") << j.dump(2) << "\n";
+    const CommandResult r = run(plot_only, "PATH=/nonexistent");
+    if (free.count(key)) {
+      EXPECT_EQ(r.exit_code, 0) << key << ": " << r.out;
+    } else {
+      EXPECT_EQ(r.exit_code, 2) << key << ": " << r.out;
+      const std::string top = key.substr(0, key.find('/'));
+      const std::string says = key == "design_hash" ? "holds results of another design" : "(key '" + top + "' differs)";
+      EXPECT_NE(r.out.find(says), std::string::npos) << key << ": " << r.out;
+    }
+    std::ofstream(dir / "design.json") << original;
+  }
+  // Other outputs, resamples and confidence in the study file: recomputed from the same rows.
+  std::string text = read_file(f);
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{", \"M_hat_error\"]", "]"},
+                                 {"bootstrap = 200", "bootstrap = 50\nconfidence = 0.9"}})
+    text.replace(text.find(from), from.size(), to);
+  std::ofstream(f) << text;
+  for (const std::string& command : {plot_only, "study " + f.string() + " --no-plot --quiet --out " + dir.string()}) {
+    fs::remove(dir / "sensitivity.json");
+    const CommandResult r = run(command, "PATH=/nonexistent");
+    ASSERT_EQ(r.exit_code, 0) << command << ": " << r.out;
+    const nlohmann::json s = read_json(dir / "sensitivity.json");
+    EXPECT_EQ(s["bootstrap"], 50) << command;
+    EXPECT_EQ(s["confidence"], 0.9) << command;
+    EXPECT_FALSE(s["outputs"].contains("M_hat_error")) << command;
+    EXPECT_TRUE(s["outputs"].contains("spin_rms_final")) << command;
+  }
 }
 
 TEST(SensitivityCli, AKilledSensitivityStudyResumesToTheSameIndices) {

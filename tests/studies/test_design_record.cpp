@@ -60,4 +60,28 @@ TEST(DesignRecord, DescriptionListsWhatWillRun) {
     EXPECT_NE(text.find(part), std::string::npos) << part << "\nin:\n" << text;
 }
 
+// What the hash hashes is what the record check compares: the design without its name, how
+// it ran, and the sensitivity estimate's outputs, bootstrap and confidence.
+TEST(DesignRecord, TheIdentityLeavesOutWhatTheRowsDoNotDependOn) {
+  const StudyDesign d = load_study(write_study("identity", kSmallStudy).string());
+  nlohmann::json j = design_json(d);
+  const nlohmann::json id = design_identity(j);
+  EXPECT_FALSE(id.contains("study"));
+  EXPECT_TRUE(id.contains("axes"));
+  for (const char* key : {"design_hash", "version", "study_file", "sets", "shard", "study"}) {
+    nlohmann::json k = j;
+    k[key] = "edited";
+    EXPECT_EQ(design_identity(k), id) << key;
+  }
+  j["sensitivity"] = {{"method", "sobol"}, {"outputs", {"held"}}, {"bootstrap", 100}, {"confidence", 0.95}};
+  nlohmann::json other = j;
+  other["sensitivity"]["outputs"] = {"held", "t_stop"};
+  other["sensitivity"]["bootstrap"] = 5;
+  other["sensitivity"]["confidence"] = 0.5;
+  EXPECT_EQ(design_identity(other), design_identity(j));
+  other["sensitivity"]["method"] = "morris";
+  EXPECT_NE(design_identity(other), design_identity(j));
+  EXPECT_EQ(design_identity(nlohmann::json::array()), nlohmann::json::array());  // not a record: as it is
+}
+
 }  // namespace

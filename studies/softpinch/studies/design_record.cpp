@@ -61,13 +61,19 @@ nlohmann::json design_json(const StudyDesign& d) {
   return j;
 }
 
-std::string design_hash(const StudyDesign& d) {
-  nlohmann::json j = design_json(d);
-  j.erase("study");  // a renamed copy of the same design is the same study
+nlohmann::json design_identity(nlohmann::json j) {
+  if (!j.is_object()) return j;
+  // A renamed copy of the same design is the same study; how it ran is not the design.
+  for (const char* key : {"study", "design_hash", "version", "study_file", "sets", "shard"}) j.erase(key);
   // What is estimated from the rows is not what makes them: more resamples, another
   // confidence or other outputs reuse the rows (--plot-only recomputes).
-  if (j.contains("sensitivity"))
+  if (j.contains("sensitivity") && j["sensitivity"].is_object())
     for (const char* key : {"outputs", "bootstrap", "confidence"}) j["sensitivity"].erase(key);
+  return j;
+}
+
+std::string design_hash(const StudyDesign& d) {
+  const nlohmann::json j = design_identity(design_json(d));
   const std::string text = j.dump() + "\nsoftpinch " + toolkit_version();
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : text) {

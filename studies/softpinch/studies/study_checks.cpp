@@ -62,12 +62,6 @@ std::size_t header_fields(const StudyDesign& d) {
   return n;
 }
 
-// A recorded design.json without what is not the design (its name and how it ran).
-nlohmann::json design_part(nlohmann::json j) {
-  for (const char* key : {"study", "design_hash", "version", "study_file", "sets", "shard"}) j.erase(key);
-  return j;
-}
-
 }  // namespace
 
 void check_study_design(const StudyDesign& d, const std::vector<std::string>& command_sets, const std::string& where) {
@@ -135,8 +129,8 @@ void check_design_record(const nlohmann::json& recorded, const StudyDesign& d, c
                      (recorded.is_object() ? recorded.value("study", std::string("?")) : std::string("?")) +
                      "', design " + other + "; this one is " + hash + "): " + remedy);
   // Through text, as it was written: a NaN is null on both sides.
-  const nlohmann::json want = design_part(nlohmann::json::parse(design_json(d).dump()));
-  const nlohmann::json held = design_part(recorded);
+  const nlohmann::json want = design_identity(nlohmann::json::parse(design_json(d).dump()));
+  const nlohmann::json held = design_identity(recorded);
   if (held == want) return;
   std::string key = "?";
   for (const auto& [k, v] : want.items())

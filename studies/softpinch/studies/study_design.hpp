@@ -132,6 +132,11 @@ nlohmann::json random_input_json(const RandomInput& in);
 // depend on).
 nlohmann::json design_json(const StudyDesign& d);
 std::string design_hash(const StudyDesign& d);
+// What identifies the rows in a design.json (design_json's, or a recorded one): without the
+// study's name, how it ran (design_hash, version, study_file, sets, shard), and a
+// sensitivity design's outputs, bootstrap and confidence (--plot-only recomputes the indices
+// from the rows). design_hash hashes it; the record check compares it.
+nlohmann::json design_identity(nlohmann::json j);
 std::string toolkit_version();
 
 // The inputs of sample i, in input_names() order.

@@ -178,8 +178,11 @@ SettingValue convert(const Setting& st, const std::string& where, const std::str
 
 void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   if (depth > 8) throw ScenarioError(path.string() + ": 'extends' chain is too deep (a cycle?)");
-  if (!std::filesystem::is_regular_file(path))
-    throw ScenarioError("scenario file '" + path.string() + "' does not exist");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw ScenarioError("scenario file '" + path.string() + "' does not exist");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ScenarioError("scenario file '" + shown(path.string(), 120) + "' is not a regular file (a FIFO such as "
+                        "<(...), a device or a socket); allowed is a .toml file");
   toml::table root;
   try {
     root = toml::parse_file(path.string());

@@ -194,7 +194,12 @@ std::filesystem::path study_file_path(const std::string& name_or_path) {
     throw StudyError("study '" + name_or_path + "' not found; allowed are " +
                      (file.names.empty() ? std::string() : file.names + " or ") + "a path to a .toml file");
   const std::filesystem::path& path = file.path;
-  if (!std::filesystem::is_regular_file(path)) throw StudyError("study file '" + path.string() + "' does not exist");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw StudyError("study file '" + path.string() + "' does not exist");
+  // A FIFO (<(...)) would be read once: merge and --plot-only read the file again.
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw StudyError("study file '" + io::shown(path.string(), 120) + "' is not a regular file (a FIFO such as "
+                     "<(...), a device or a socket); allowed is a .toml file, which merge and --plot-only read again");
   return path;
 }
 

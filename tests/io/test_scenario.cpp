@@ -3,12 +3,14 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "test_files.hpp"
 #include "softpinch/io/json_output.hpp"
 #include "softpinch/io/scenario.hpp"
+#include "softpinch/io/scenario_toml.hpp"
 
 namespace {
 
@@ -186,6 +188,32 @@ TEST(ScenarioErrors, MissingScenario) {
   }
   expect_clear(msg, "no_such_scenario", "not found", "paper");
   EXPECT_NE(msg.find("centred"), std::string::npos);
+}
+
+// A TOML value (a study's [set]) is read as the scenario file reads it: the kinds must match.
+TEST(Scenario, ATomlSettingIsReadAsTheFileReadsIt) {
+  const toml::table t = toml::parse("k1 = 3e5\nmethod = \"auto\"\ndx1_0 = \"desired\"\ngravity_compensation = false\n"
+                                    "k2 = \"3e5\"\nq = \"true\"\n");
+  Scenario s = load_scenario("paper");
+  apply_toml_setting(s, "k1", *t.get("k1"), "[set] ");
+  apply_toml_setting(s, "method", *t.get("method"), "[set] ");
+  apply_toml_setting(s, "dx1_0", *t.get("dx1_0"), "[set] ");
+  apply_toml_setting(s, "gravity_compensation", *t.get("gravity_compensation"), "[set] ");
+  EXPECT_EQ(s.params.k1, 3e5);
+  EXPECT_FALSE(s.params.gravity_compensation);
+  const std::vector<std::string> recorded(s.overrides.end() - 4, s.overrides.end());
+  EXPECT_EQ(recorded, (std::vector<std::string>{"k1=3e+05", "method=auto", "dx1_0=desired", "gravity_compensation=false"}));
+  auto message = [&](const char* name, const char* key) {
+    try {
+      apply_toml_setting(s, name, *t.get(key), "[set] ");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("k2", "k2"), "[set] k2 = \"3e5\": allowed is a finite number > 0");
+  EXPECT_EQ(message("gravity_compensation", "q"), "[set] gravity_compensation = \"true\": allowed is true or false");
+  EXPECT_EQ(message("k9", "k1"), "[set] unknown name 'k9'; `softpinch parameters` lists them");
 }
 
 TEST(ScenarioErrors, BadSetAssignments) {

@@ -207,6 +207,10 @@ TEST(SensitivityStudy, BadFilesAreRefusedNamingTheKeyTheValueAndWhatIsAllowed) {
       {with("seed = 3", "seed = 3\nlevels = 4"), "levels: only method = \"morris\" has levels"},
       {with("method = \"sobol\"", "method = \"morris\"\nlevels = 5"), "levels = 5: allowed is an even number"},
       {with("name = \"noise\"", "name = \"M\""), "'M' is a setting, and a dummy varies none"},
+      // A design of the dummy alone varies nothing.
+      {sobol_study().substr(0, sobol_study().find("[[sensitivity.input]]")) +
+           "[[sensitivity.input]]\nname = \"noise\"\ndummy = true\n",
+       "[[sensitivity.input]] noise dummy = true is the only input: a dummy varies no setting"},
       {with("name = \"noise\"", "name = \"status\""), "'status' is a column of samples.csv"},
       {with("outputs = [\"held\", \"spin_rms_final\", \"t_spin_settle\", \"M_hat_error\"]", ""), "needs outputs"},
       {with("method = \"sobol\"", "method = \"morris\"") +

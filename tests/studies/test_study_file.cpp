@@ -95,6 +95,10 @@ TEST(StudyFile, BadFilesNameTheKeyTheValueAndWhatIsAllowed) {
       {"[evaluate]\nspin_sample_spacing = 0.0\n", "spin_sample_spacing = 0: allowed is a number of seconds > 0"},
       {"[maps]\nmetric = \"speed\"\n", "metric = \"speed\": allowed is one of"},
       {"[set]\nk1 = -1.0\n", "k1"},
+      // Read as a scenario file reads them: a quoted number or boolean is a string.
+      {"[set]\nk1 = \"3e5\"\n", "[set] k1 = \"3e5\": allowed is a finite number > 0"},
+      {"[set]\ngravity_compensation = \"true\"\n", "[set] gravity_compensation = \"true\": allowed is true or false"},
+      {"[set]\nmethod = 4\n", "[set] method = 4: allowed is one of"},
       {"scenario = \"nosuch\"\n", "scenario = \"nosuch\""},
       {"colour = \"red\"\n", "unknown key 'colour'"},
   };

@@ -335,6 +335,17 @@ void apply_setting(Scenario& s, std::string_view assignment) {
   s.overrides.emplace_back(assignment);
 }
 
+void apply_toml_setting(Scenario& s, std::string_view name, const toml::node& value, const std::string& where) {
+  const Setting* st = find_setting(name);
+  if (!st) throw ScenarioError(where + "unknown name '" + shown(name) + "'; `softpinch parameters` lists them");
+  st->set(s, convert(*st, where, toml_text(value), &value));
+  std::string text;
+  if (value.is_string()) text = *value.value<std::string>();
+  else if (value.is_boolean()) text = *value.value<bool>() ? "true" : "false";
+  else text = format_number(*value.value<double>());
+  s.overrides.push_back(std::string(name) + "=" + text);
+}
+
 void validate_scenario(const Scenario& s) {
   try {
     validate(s.params);

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "softpinch/io/input_text.hpp"
+#include "softpinch/io/scenario_toml.hpp"
 #include "softpinch/studies/sample_columns.hpp"
 #include "softpinch/studies/study_checks.hpp"
 #include "softpinch/studies/study_design.hpp"
@@ -233,15 +234,14 @@ void read_base_scenario(const StudyFileReader& rd, const toml::table& root, cons
     const toml::table* t = n->as_table();
     if (!t) throw rd.error("set = " + io::toml_text(*n) + ": allowed is a table [set] of NAME = VALUE");
     for (auto&& [k, v] : *t) {
-      std::string text;
-      if (v.is_string()) text = *v.value<std::string>();
-      else if (v.is_boolean()) text = *v.value<bool>() ? "true" : "false";
-      else if (v.is_integer() || v.is_floating_point()) text = io::format_number(*v.value<double>());
-      else throw rd.error("[set] " + std::string(k.str()) + " = " + io::toml_text(v) + ": allowed is a number, string or boolean");
+      if (!(v.is_string() || v.is_boolean() || v.is_integer() || v.is_floating_point()))
+        throw rd.error("[set] " + std::string(k.str()) + " = " + io::toml_text(v) +
+                       ": allowed is a number, a boolean or a choice's string, as in a scenario file");
       try {
-        io::apply_setting(d.base, std::string(k.str()) + "=" + text);
+        // Read as a scenario file reads it: "3e5" and "true" (strings) are refused.
+        io::apply_toml_setting(d.base, k.str(), v, "[set] ");
       } catch (const io::ScenarioError& e) {
-        throw rd.error(std::string("[set] ") + e.what());
+        throw rd.error(e.what());
       }
     }
   }

@@ -122,6 +122,9 @@ void read_sensitivity(const StudyFileReader& rd, const toml::table& root, StudyD
     ++i;
   }
   const int inputs = static_cast<int>(s.inputs.size());
+  if (inputs == 1 && s.dummy == 0)
+    throw rd.error("[[sensitivity.input]] " + s.inputs[0].name + " dummy = true is the only input: a dummy varies no "
+                   "setting, so the study would vary nothing; allowed is at least one input that is a setting");
   if (!morris && inputs > kMaxSobolSensitivityInputs)
     throw rd.error(table + " method = \"sobol\" with " + std::to_string(inputs) + " inputs: allowed is at most " +
                    std::to_string(kMaxSobolSensitivityInputs) + " (A and B take 2d of the " +

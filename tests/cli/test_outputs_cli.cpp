@@ -152,7 +152,7 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{"paper --set dt_out=1e-300", "raise the limit with --max-rows"},
                       std::pair{"paper --set method=rk4 --set dt=1e-300", "raise the limit with --max-steps"},
                       std::pair{"paper --t-end 0.05 --dt-out 0.01 --max-rows 5", "7 trajectory rows"},
-                      std::pair{"paper --max-rows 0", "--max-rows 0: allowed is a whole number >= 1"}));
+                      std::pair{"paper --max-rows 0", "--max-rows 0: allowed is a finite whole number >= 1"}));
 
 TEST(Cli, RerunsAreBitIdentical) {
   const fs::path a = fresh_path("rerun_a"), b = fresh_path("rerun_b");

@@ -37,6 +37,17 @@ TEST(RunLimits, UnboundedRunsAreRefusedNamingTheFlag) {
   EXPECT_NE(message(o, false).find("dt = 1e-300"), std::string::npos) << message(o, false);
   EXPECT_THROW(parse_limit("--max-rows", "0"), ScenarioError);
   EXPECT_EQ(parse_limit("--max-rows", "1e7"), 1e7);
+  // A limit is only compared: 1e308 (beyond a 64-bit count) is a whole number >= 1 too.
+  EXPECT_EQ(parse_limit("--max-samples", "1e308"), 1e308);
+  for (const char* bad : {"1e999", "inf", "2.5", "nan"}) {
+    try {
+      parse_limit("--max-samples", bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(std::string(e.what()), std::string("--max-samples ") + bad +
+                                           ": allowed is a finite whole number >= 1 (1e308 is the largest)");
+    }
+  }
 }
 
 // The stable step bounds an explicit run (check_stable_steps): dopri5 at c_phi = 1e5 is

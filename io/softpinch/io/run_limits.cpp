@@ -67,9 +67,11 @@ void check_run_cost(const Scenario& s, const SimulationOptions& sim, const RunIn
 }
 
 double parse_limit(const std::string& flag, const std::string& text) {
-  const std::optional<long long> n = parse_count(text);
-  if (!n || *n < 1) throw ScenarioError(flag + " " + shown(text) + ": allowed is a whole number >= 1");
-  return static_cast<double>(*n);
+  // A limit is a count compared with an estimate, not a loop bound: any finite whole number.
+  const std::optional<double> n = parse_number(text);
+  if (!n || !std::isfinite(*n) || *n < 1 || *n != std::floor(*n))
+    throw ScenarioError(flag + " " + shown(text) + ": allowed is a finite whole number >= 1 (1e308 is the largest)");
+  return *n;
 }
 
 long long parse_whole_option(const std::string& flag, const std::string& text, long long lo, long long hi) {

@@ -49,8 +49,9 @@ void check_stable_steps(const Model& m, const StateVector<double>& y0, const Sim
 void check_run_cost(const Scenario& s, const SimulationOptions& sim, const RunInputs& inputs, bool writes_rows,
                     const RunLimits& limits);
 
-// Reads the value of a limit flag (FLAG, e.g. "--max-rows"): a whole number >= 1 in the
-// number grammar of input_text.hpp. Throws ScenarioError.
+// Reads the value of a limit flag (FLAG, e.g. "--max-rows"): a finite whole number >= 1 in
+// the number grammar of input_text.hpp (1e308 too: a limit is only compared). Throws
+// ScenarioError.
 double parse_limit(const std::string& flag, const std::string& text);
 
 // The value of a whole-number option FLAG (--threads, --sample): the number grammar of

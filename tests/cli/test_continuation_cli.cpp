@@ -135,6 +135,11 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
       {"", "--param: missing"},
       {"--param k=3e5:2e5 --phase sideways", "--phase: sideways not in {family-normal,rolling}"},
       {"--param k=3e5:2e5 --phase-at end", "--phase-at: end not in {midpoint,previous}"},
+      // A range that --max-steps steps of --ds-max cannot cover.
+      {"--param k=3e5:2e4 --ds-max 0.01 --max-steps 10",
+       "--param k=3e5:2e4 with --ds-max 0.01: at least 94 steps (|STOP - START|/|START| = 0.933 of scaled "
+       "arclength, at most ds-max a step), more than --max-steps 10"},
+      {"--param k=3e5:2e4 --max-steps 3", "with --ds-max 0.2 (the default): at least 5 steps"},
   };
   for (const Case& c : cases) {
     const auto r = run_command(kExe + " continuation paper " + c.args + " --out " + dir.string());
@@ -144,7 +149,7 @@ TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
     EXPECT_FALSE(fs::exists(dir / "branch.json")) << c.args;
   }
   // A setting that does not move X_d is computed (its start) but refused before writing.
-  const auto r = run_command(kExe + " continuation paper --param c_phi=1e-3:1 --solver nlopt --out " +
+  const auto r = run_command(kExe + " continuation paper --param c_phi=1e-3:0.1 --solver nlopt --out " +
                                               dir.string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("does not enter the balance"), std::string::npos) << r.out;

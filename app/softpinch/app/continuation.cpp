@@ -49,6 +49,25 @@ void step_options(const ContinuationOptionsText& a, analysis::ContinuationOption
   }
 }
 
+// The branch's cost, bounded before it starts: a step moves the scaled parameter
+// (p - START)/σ by at most its arclength, and no step is longer than --ds-max, so the range
+// takes at least |STOP - START|/σ/ds_max steps; more than --max-steps never reaches STOP.
+void check_branch_cost(const ContinuationOptionsText& a, const ContinuationRequest& req) {
+  const analysis::ContinuationOptions& o = req.options;
+  const double sigma = o.parameter_scale > 0 ? o.parameter_scale : req.start != 0 ? std::abs(req.start) : 1.0;
+  const double scaled = std::abs(req.stop - req.start) / sigma;
+  const double steps = std::ceil(scaled / o.ds_max);
+  if (steps <= o.max_steps) return;
+  const std::string ds_max = a.ds_max.empty() ? io::format_number(o.ds_max) + " (the default)" : io::shown(a.ds_max);
+  const std::string max_steps =
+      a.max_steps.empty() ? std::to_string(o.max_steps) + " (the default)" : io::shown(a.max_steps);
+  throw io::ScenarioError("--param " + io::shown(a.param) + " with --ds-max " + ds_max + ": at least " +
+                          io::count_text(steps) + " steps (|STOP - START|/|START| = " + io::format_digits(scaled, 3) +
+                          " of scaled arclength, at most ds-max a step), more than --max-steps " + max_steps +
+                          "; raise --ds-max, shorten the range, or raise --max-steps (at most 1000000, about "
+                          "5 minutes)");
+}
+
 using BranchPoint = analysis::BranchPoint<Configuration<double>>;
 
 // The point X at p, with E its estimated path error (scaled (u, π); empty: none) and the
@@ -104,6 +123,7 @@ ContinuationRequest continuation_request(const io::Scenario& s, const Continuati
   if (a.param.empty()) throw io::ScenarioError("--param: missing; allowed is NAME=START:STOP, e.g. k=3e5:2e4");
   parse_parameter_range(a.param, req.scenario, req);
   step_options(a, req.options);
+  check_branch_cost(a, req);
   if (!a.at.empty()) set_stored_start(a.at, req);
   req.equilibrium.solver = analysis::parse_solver(a.solver);
   req.phase = analysis::parse_branch_phase(a.phase);

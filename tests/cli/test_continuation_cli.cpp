@@ -115,6 +115,50 @@ TEST(ContinuationCli, AtAStoredEquilibrium) {
   EXPECT_FALSE(fs::exists(refused));
 }
 
+// The same stored point that is no equilibrium of the scenario: one kind of failure, one exit
+// code (2) and one message from both commands that polish a stored point.
+TEST(ContinuationCli, AStoredPointThatIsNoEquilibriumExitsTwoFromStabilityAndContinuation) {
+  const fs::path f = fresh_dir("moved") / "moved.json";
+  nlohmann::json j = read_json(std::string(SOFTPINCH_TEST_SCENARIOS) + "/paper_equilibrium.json");
+  j["x"][1] = 0.05;
+  std::ofstream(f) << j.dump();
+  const std::string says = "softpinch: error: --at " + f.string() + ": its point is not an equilibrium of the scenario";
+  const auto s = run("stability paper --quiet --at " + f.string() + " --out " + fresh_path("moved_s").string());
+  const auto c = run("continuation paper --quiet --param k=3e5:2.9e5 --at " + f.string() + " --out " +
+                     fresh_path("moved_c").string());
+  for (const auto* r : {&s, &c}) {
+    EXPECT_EQ(r->exit_code, 2) << r->out;
+    EXPECT_EQ(r->out.rfind(says, 0), 0u) << r->out;
+  }
+}
+
+// A branch's special point (branch.json#K) from its own k: the branch's controller keeps q(0)
+// of its START, and the scenario's "desired" compressions follow k, so the point is refused
+// with the settings that fix them as the branch started; with those, the branch runs.
+TEST(ContinuationCli, ASpecialPointFromItsOwnKSaysHowToFollowIt) {
+  const fs::path b = fresh_path("hopf_branch");
+  ASSERT_EQ(run("continuation paper --set c_phi=0 --param k=3e5:2e4 --ds-max 0.05 --no-plot --quiet --out " + b.string())
+                .exit_code,
+            0);
+  const nlohmann::json j = read_json(b / "branch.json");
+  ASSERT_EQ(j["special_points"].size(), 1u);
+  const std::string k = j["special_points"][0]["k"].dump();
+  const std::string from = "continuation paper --set c_phi=0 --param k=" + k + ":3e4 --no-plot --quiet --at " +
+                           (b / "branch.json").string() + "#1 --out " + fresh_path("from_special").string();
+  const auto refused = run(from);
+  EXPECT_EQ(refused.exit_code, 2) << refused.out;
+  const std::string advice = "; here dx1_0 and dx2_0 are \"desired\" and follow k: fix them as the branch started with";
+  const size_t at = refused.out.find(advice);
+  ASSERT_NE(at, std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("its own controller, whose q(0) is that of its START k = 3e+05"), std::string::npos)
+      << refused.out;
+  const std::string sets = refused.out.substr(at + advice.size(), refused.out.rfind(')') - at - advice.size());
+  EXPECT_NE(sets.find(" --set dx1_0=0.00"), std::string::npos) << sets;
+  EXPECT_NE(sets.find(" --set dx2_0=0.00"), std::string::npos) << sets;
+  const auto followed = run(from + sets);
+  EXPECT_EQ(followed.exit_code, 0) << from + sets << ": " << followed.out;
+}
+
 TEST(ContinuationCli, RefusalsNameTheOptionAndWriteNothing) {
   const fs::path dir = fresh_path("bad");
   struct Case {

@@ -1,12 +1,13 @@
 """equilibrium, stability and continuation against the commands: the same numbers."""
 
 import csv
+import os
 
 import numpy as np
 import pytest
 
 import softpinch
-from conftest import cli, read_json, without
+from conftest import TEST_SCENARIOS, cli, read_json, without
 
 WALL = ("wall_seconds",)
 
@@ -131,3 +132,14 @@ def test_continuation_refuses_as_the_command_refuses():
         softpinch.continuation(param="c_phi", start=1e-3, stop=1e-2)
     r = cli("continuation", "paper", "--param", "c_phi=1e-3:1e-2", check=False)
     assert r.returncode == 2
+
+
+def test_a_stored_point_is_checked_and_a_branch_bounded_before_any_work(tmp_path):
+    # The polish would move it to another point: refused, as continuation refuses it.
+    at = os.path.join(TEST_SCENARIOS, "paper_equilibrium.json")
+    with pytest.raises(softpinch.InputError, match="its point is not an equilibrium of the scenario"):
+        softpinch.stability(at, set={"f_d": 1.5})
+    assert softpinch.stability(at).verdict in ("stable_on_family", "marginal", "unstable")
+    # A range that --max-steps steps of ds_max cannot cover, refused up front.
+    with pytest.raises(softpinch.InputError, match="at least 3333334 steps"):
+        softpinch.continuation("paper", param="k", start=3e5, stop=2e5, ds_max=1e-7, max_steps=10**6)

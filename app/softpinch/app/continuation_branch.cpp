@@ -96,13 +96,8 @@ void set_stored_start(const std::string& file, ContinuationRequest& req) {
   const Configuration<double> X = read_configuration(file);
   const io::Scenario s = with_value(req.scenario, req.parameter, req.start);
   const io::InitialState init = io::initial_state(s);
-  const double residual = analysis::balance_residual(init.model, X);
-  if (!(residual <= kStoredStartResidual))
-    throw io::ScenarioError("--at " + io::shown(file, 200) + ": its point is not an equilibrium of the scenario at " +
-                            req.parameter.name + " = " + io::format_number(req.start) + ": balance residual " +
-                            io::format_digits(residual, 3) + ", allowed is at most " +
-                            io::format_number(kStoredStartResidual) +
-                            " (store it at these settings, or start the branch where it was found)");
+  check_stored_equilibrium(file, s, init.model, X,
+                           "the scenario at " + req.parameter.name + " = " + io::format_number(req.start));
   req.at = X;
   req.at_file = file;
 }
@@ -145,6 +140,13 @@ ContinuationResult run_continuation(
     out.base_model = init->model;
     out.start = request.at ? analysis::polish_equilibrium(init->model, *request.at, request.equilibrium)
                            : analysis::find_equilibrium(init->model, init->pose.X, request.equilibrium);
+    // A stored point outside the physical region is bad input, as stability --at says.
+    if (request.at && out.start.failure == analysis::EquilibriumFailure::starting_point_not_physical) {
+      out.status = ContinuationStatus::start_not_physical;
+      out.message = "--at " + io::shown(request.at_file, 200) + ": " + out.start.message;
+      out.wall_seconds = seconds_since(t0);
+      return out;
+    }
     if (!out.start.converged) {
       out.status = ContinuationStatus::start_not_converged;
       out.message = "the equilibrium at " + request.parameter.name + " = " + io::format_number(request.start) + ": " +

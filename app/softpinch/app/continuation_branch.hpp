@@ -34,13 +34,10 @@ struct ContinuationRequest {
   std::string at_file;
 };
 
-// The largest balance residual a stored starting point (--at) may have at START: it must be
-// an equilibrium of the scenario there, to rounding of its stored digits and a polish.
-inline constexpr double kStoredStartResidual = 1e-6;
-
 // --at FILE for REQUEST (its scenario, parameter and START already set): reads the point
 // (stability.hpp's formats) and refuses one whose balance residual at START exceeds
-// kStoredStartResidual. Throws ScenarioError naming --at, the residual and the limit.
+// kStoredEquilibriumResidual (check_stored_equilibrium). Throws ScenarioError naming --at,
+// the residual and the limit.
 void set_stored_start(const std::string& file, ContinuationRequest& request);
 
 // NAME=START:STOP on scenario S: the setting, its range (START ≠ STOP, both finite and

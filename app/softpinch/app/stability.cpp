@@ -11,6 +11,7 @@
 #include "softpinch/observables.hpp"
 #include "softpinch/app/hopf_criticality.hpp"
 #include "softpinch/pose.hpp"
+#include "softpinch/analysis/balance.hpp"
 #include "softpinch/analysis/equilibrium_branch.hpp"
 #include "softpinch/io/initial_state.hpp"
 #include "softpinch/io/input_text.hpp"
@@ -71,13 +72,21 @@ std::string sweep_script(const io::Scenario& s, const Sweep& sweep) {
 // Where the stored equilibrium came from: the --at file, or a point given in memory.
 std::string source_of(const StabilityRequest& req) { return req.at.empty() ? "the given equilibrium" : req.at; }
 
-// The equilibrium to linearise at: the scenario's X_d, or --at a stored one, polished.
-analysis::Equilibrium equilibrium_for(const StabilityRequest& req, const Model& model, const Pose& pose) {
-  const bool from_pose = req.at.empty() && !req.at_point;
-  const analysis::Equilibrium eq =
-      from_pose ? analysis::find_equilibrium(model, pose.X, req.options)
-                : analysis::polish_equilibrium(model, req.at_point ? *req.at_point : read_configuration(req.at),
-                                               req.options);
+// The stored equilibrium of the request (--at, or one given in memory), checked to be one of
+// MODEL; none for the scenario's X_d.
+std::optional<Configuration<double>> stored_point(const StabilityRequest& req, const Model& model) {
+  if (req.at.empty() && !req.at_point) return std::nullopt;
+  const Configuration<double> X = req.at_point ? *req.at_point : read_configuration(req.at);
+  check_stored_equilibrium(source_of(req), req.scenario, model, X, "the scenario");
+  return X;
+}
+
+// The equilibrium to linearise at: the scenario's X_d, or STORED, polished.
+analysis::Equilibrium equilibrium_for(const StabilityRequest& req, const Model& model, const Pose& pose,
+                                      const std::optional<Configuration<double>>& stored) {
+  const bool from_pose = !stored;
+  const analysis::Equilibrium eq = from_pose ? analysis::find_equilibrium(model, pose.X, req.options)
+                                             : analysis::polish_equilibrium(model, *stored, req.options);
   io::throw_if_interrupted();  // the search ended early (failure interrupted)
   // A starting point outside the physical region is bad input.
   if (eq.failure == analysis::EquilibriumFailure::starting_point_not_physical)
@@ -265,6 +274,52 @@ Configuration<double> read_configuration(const std::filesystem::path& given) {
   return X;
 }
 
+namespace {
+
+// What to do about a stored point that is not an equilibrium of scenario S. A branch's point
+// is one of the branch's controller, whose q(0) is that of its START: where S builds q(0)
+// from "desired" compressions (they follow the continued setting), the advice is to fix them
+// at the numbers the branch started with (its parameters_at_start).
+std::string stored_point_advice(const std::string& source, const io::Scenario& s) {
+  const std::string fallback = " (store it at these settings, or start where it was found)";
+  const std::string file = source.substr(0, source.rfind('#'));
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return fallback;
+  nlohmann::json j;
+  try {
+    std::ifstream in(file);
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    return fallback;
+  }
+  if (!j.is_object() || !j["parameters_at_start"].is_object() || !j["range"].is_object() ||
+      !j["parameter"].is_object())
+    return fallback;
+  std::string sets;
+  for (const char* name : {"dx1_0", "dx2_0"}) {
+    const io::Setting* st = io::find_setting(name);
+    const nlohmann::json held = j["parameters_at_start"].value(name, nlohmann::json());
+    if (st && std::holds_alternative<std::string>(st->get(s)) && held.is_number())
+      sets += std::string(" --set ") + name + "=" + io::format_number(held.get<double>());
+  }
+  if (sets.empty()) return fallback;
+  const std::string param = j["parameter"].value("name", std::string("the setting"));
+  return " (a branch's points are equilibria of its own controller, whose q(0) is that of its START " + param +
+         " = " + io::format_number(j["range"].value("start", 0.0)) + "; here dx1_0 and dx2_0 are \"desired\" and " +
+         "follow " + param + ": fix them as the branch started with" + sets + ")";
+}
+
+}  // namespace
+
+void check_stored_equilibrium(const std::string& source, const io::Scenario& s, const Model& model,
+                              const Configuration<double>& X, const std::string& settings) {
+  const double residual = analysis::balance_residual(model, X);
+  if (residual <= kStoredEquilibriumResidual) return;
+  throw io::ScenarioError("--at " + io::shown(source, 200) + ": its point is not an equilibrium of " + settings +
+                          ": balance residual " + io::format_digits(residual, 3) + ", allowed is at most " +
+                          io::format_number(kStoredEquilibriumResidual) + stored_point_advice(source, s));
+}
+
 nlohmann::json stability_json(const analysis::StabilityReport& r) {
   nlohmann::json ev = nlohmann::json::array(), vec = nlohmann::json::array();
   for (int i = 0; i < analysis::kNz; ++i) {
@@ -300,11 +355,11 @@ namespace {
 StabilityResult compute(const StabilityRequest& req, const Model& model, const Pose& pose,
                         const std::function<void()>& claim_folder) {
   const io::Scenario& s = req.scenario;
-  if (!req.at.empty() && !req.at_point) read_configuration(req.at);
+  const std::optional<Configuration<double>> stored = stored_point(req, model);
   if (claim_folder) claim_folder();
 
   StabilityResult result;
-  result.equilibrium = equilibrium_for(req, model, pose);
+  result.equilibrium = equilibrium_for(req, model, pose, stored);
   const analysis::Equilibrium& eq = result.equilibrium;
   result.equilibrium_source =
       req.at.empty() && !req.at_point ? "minimising movement (" + eq.solver + ")" : source_of(req);

@@ -53,6 +53,19 @@ nlohmann::json hopf_json(const analysis::DampingHopf& h);
 // special point of a branch.json. Throws ScenarioError naming --at and the file.
 Configuration<double> read_configuration(const std::filesystem::path& path);
 
+// The largest balance residual a stored equilibrium (stability --at, continuation --at) may
+// have where it is used: it must be an equilibrium of the scenario there, to rounding of its
+// stored digits and a polish (which would otherwise move it to another point, silently).
+inline constexpr double kStoredEquilibriumResidual = 1e-6;
+
+// X, read from SOURCE (the --at file), is an equilibrium of MODEL (of scenario S): its balance
+// residual is at most kStoredEquilibriumResidual. SETTINGS says where ("the scenario", "the
+// scenario at k = 3e5"). Throws ScenarioError naming --at, the residual, the limit and what
+// to do (for a branch's point under "desired" compressions: the --set that fix them as the
+// branch started with).
+void check_stored_equilibrium(const std::string& source, const io::Scenario& s, const Model& model,
+                              const Configuration<double>& X, const std::string& settings);
+
 struct StabilityRequest {
   io::Scenario scenario;               // checked
   analysis::EquilibriumOptions options;

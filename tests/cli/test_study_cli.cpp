@@ -180,4 +180,23 @@ TEST(StudyCli, DampingDecadesRunsItsStiffDecades) {
   }
 }
 
+// A study whose every sample fails for a reason known before its run (a stiff explicit run,
+// refused as bad_input sample by sample): one line saying so, with the first sample's error,
+// the rows kept, no map tried (it once ended "gnuplot failed ... x range is invalid", exit 0).
+TEST(StudyCli, AStudyWhoseEverySampleFailedSaysSo) {
+  const fs::path f = write_study("all_failed", "[set]\nt_end = 1.0\nmethod = \"dopri5\"\nc_phi = 1e5\n[[axis]]\n"
+                                              "name = \"k1\"\nvalues = [1e5, 2e5]\n");
+  const fs::path dir = fresh_path("all_failed");
+  const std::string says = "softpinch: error: every one of the 2 samples failed (bad_input 2), so there is nothing to "
+                           "map: the first's error: t_end = 1 with method = \"dopri5\": about ";
+  for (const char* option : {"", "--plot-only", "--no-plot"}) {
+    const CommandResult r = run("study " + f.string() + " --quiet " + option + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 2) << option << ": " << r.out;
+    EXPECT_EQ(r.out.rfind(says, 0), 0u) << option << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << option << ": " << r.out;
+    EXPECT_EQ(data_rows(dir / "samples.csv"), 2) << option;
+    EXPECT_FALSE(fs::exists(dir / "map.gp")) << option;
+  }
+}
+
 }  // namespace

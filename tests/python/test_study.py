@@ -139,3 +139,28 @@ def test_progress_is_a_callable_the_commands_line_or_a_bar(tmp_path, small_study
     pytest.importorskip("tqdm")
     softpinch.study(small_study, out=tmp_path / "e", plot=False, progress=True)
     assert "4/4" in capfd.readouterr().err  # tqdm's bar, outside a notebook on stderr
+
+
+def test_every_field_of_a_row_is_verified_and_silent_acceptances_are_refused(tmp_path, small_study):
+    out = tmp_path / "fields"
+    softpinch.study(small_study, out=out, plot=False)
+    rows = (out / "samples.csv").read_text()
+    first = rows.split("\n")[1]
+    (out / "samples.csv").write_text(rows.replace(first, first.replace(",held,", ",banana,", 1)
+                                                  if ",held," in first else first.replace(",failed,", ",banana,", 1)))
+    # Read back on resume, with the file, row and column named.
+    with pytest.raises(softpinch.InputError, match="samples.csv:2: sample 0, column status = 'banana'"):
+        softpinch.study(small_study, out=out, plot=False)
+    # A quoted number or boolean in [set] is a string, refused as a scenario file refuses it.
+    quoted = tmp_path / "quoted.toml"
+    quoted.write_text(small_study.read_text().replace("[set]\n", '[set]\nk1 = "3e5"\n'))
+    with pytest.raises(softpinch.InputError, match='k1 = "3e5": allowed is a finite number > 0'):
+        softpinch.study(quoted, out=tmp_path / "quoted", plot=False)
+    assert not (tmp_path / "quoted").exists()
+    # Every sample failed before its run: said so, instead of a map that cannot be drawn.
+    failing = tmp_path / "failing.toml"
+    failing.write_text('[set]\nt_end = 1.0\nmethod = "dopri5"\nc_phi = 1e5\n[[axis]]\nname = "k1"\n'
+                       'values = [1e5, 2e5]\n')
+    with pytest.raises(softpinch.InputError, match="every one of the 2 samples failed \\(bad_input 2\\)"):
+        softpinch.study(failing, out=tmp_path / "failing", plot=True)
+    assert (tmp_path / "failing" / "samples.csv").exists() and not (tmp_path / "failing" / "map.gp").exists()

@@ -8,6 +8,7 @@
 #include "softpinch/io/run_limits.hpp"
 #include "softpinch/studies/study_mpi.hpp"
 #include "softpinch/studies/study_folder.hpp"
+#include "softpinch/studies/study_map_data.hpp"
 
 namespace softpinch::app {
 
@@ -48,6 +49,12 @@ std::string dry_run_plan(const studies::StudyDesign& d, const StudyRequest& req,
            " and write the results again";
   return "would continue " + (dir / "samples.csv").string() + ": " + std::to_string(st.finished) + " of " + n + part +
          " finished, " + std::to_string(st.total - st.finished) + " to evaluate";
+}
+
+// A study whose every sample failed has no metric to map (its pictures would fail in
+// gnuplot): refused in one line naming the failures, its rows kept.
+void refuse_if_every_sample_failed(const studies::StudyDesign& d, const fs::path& dir) {
+  if (const auto why = studies::every_sample_failed(d, dir / "samples.csv")) throw studies::StudyError(*why);
 }
 
 std::string status_counts(const std::map<std::string, std::int64_t>& counts) {
@@ -138,12 +145,15 @@ StudyReport study(const StudyRequest& req, const StudyRunner& runner) {
     r.replay = replay_sample(d, c.sample, r.dir, {req.plot, req.view, req.quiet});
   } else if (req.plot_only) {
     r.action = StudyAction::redraw;
+    studies::check_study_folder(d, r.dir, true);
+    refuse_if_every_sample_failed(d, r.dir);
     r.maps = write_study_maps(d, r.dir, true);
   } else {
     r.action = StudyAction::run;
     r.summary = run(d, req, c, r.dir, runner);
-    if (!r.summary.worker && r.summary.outcome == studies::StudyOutcome::completed && c.shard.whole() && req.plot)
-      r.maps = write_study_maps(d, r.dir, true);
+    const bool whole = !r.summary.worker && r.summary.outcome == studies::StudyOutcome::completed && c.shard.whole();
+    if (whole) refuse_if_every_sample_failed(d, r.dir);
+    if (whole && req.plot) r.maps = write_study_maps(d, r.dir, true);
   }
   return r;
 }

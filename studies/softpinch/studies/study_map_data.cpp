@@ -61,6 +61,31 @@ std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem:
   return cells;
 }
 
+std::optional<std::string> every_sample_failed(const StudyDesign& d, const std::filesystem::path& samples) {
+  std::ifstream in(samples);
+  const std::vector<std::string> header = read_samples_header(in, d);
+  if (header.empty()) return std::nullopt;
+  const int c_status = column_index(header, "status"), c_failure = column_index(header, "failure");
+  const int c_error = column_index(header, "error");
+  std::map<std::string, long> by_failure;
+  std::string first_error;
+  long rows = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = io::split_csv_line(line);
+    if (f.size() != header.size()) continue;
+    if (f[c_status] != "failed") return std::nullopt;
+    if (rows++ == 0) first_error = f[c_error];
+    ++by_failure[f[c_failure].empty() ? "failed" : f[c_failure]];
+  }
+  if (rows == 0) return std::nullopt;
+  std::string counts;
+  for (const auto& [k, v] : by_failure) counts += (counts.empty() ? "" : ", ") + k + " " + std::to_string(v);
+  return "every one of the " + std::to_string(rows) + " samples failed (" + counts +
+         "), so there is nothing to map: the first's error: " + io::shown(first_error, 300) + "; the rows are kept in " +
+         samples.string();
+}
+
 void write_map_csv(io::AtomicFile& csv, const StudyDesign& d, const std::vector<MapCell>& cells) {
   std::string h = "grid_point";
   for (size_t a = 0; a < d.axes.size(); ++a) h += ",i" + std::to_string(a);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -26,6 +27,11 @@ struct MapCell {
 // metric is not one of its columns.
 std::vector<MapCell> read_map_cells(const StudyDesign& d, const std::filesystem::path& samples,
                                     std::set<std::string>* statuses = nullptr);
+
+// When every sample of a finished SAMPLES (samples.csv) failed (status failed: no run, so no
+// metric to map), the one line that says so: how many, by failure, the first sample's error,
+// and that the rows are kept; none otherwise. Throws as read_map_cells.
+std::optional<std::string> every_sample_failed(const StudyDesign& d, const std::filesystem::path& samples);
 
 // map.csv of CELLS: grid_point, the axes' indices and values, samples, METRIC_mean, the
 // held and stable fractions with their 95 % Wilson intervals, failed, unstable.

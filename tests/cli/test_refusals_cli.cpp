@@ -53,6 +53,12 @@ std::vector<Case> cases() {
   const std::string set_varied = study("set_varied", "[set]\nk2 = 3e5\n" + kGrid.substr(kGrid.find("[[axis]]")));
   const std::string settle = study("settle", kGrid + "[evaluate]\nsettle_time = 5.0\n");
   const std::string long_settle = study("long_settle", kGrid + "[evaluate]\nstability = true\nsettle_time = 1e12\n");
+  const std::string quoted_number = study("quoted_number", "[set]\nk1 = \"3e5\"\n" + kGrid.substr(kGrid.find("[[axis]]")));
+  const std::string quoted_bool = study("quoted_bool", "[set]\ngravity_compensation = \"true\"\n" + kGrid.substr(kGrid.find("[[axis]]")));
+  const std::string only_dummy = study("only_dummy", "[sensitivity]\nmethod = \"sobol\"\nsamples = 4\nseed = 1\n"
+                                                     "outputs = [\"held\"]\n[[sensitivity.input]]\nname = \"noise\"\n"
+                                                     "dummy = true\n");
+  const std::string at = std::string(SOFTPINCH_TEST_SCENARIOS) + "/paper_equilibrium.json";
   return {
       // A study checked whole before its first sample.
       {"study " + empty + " --out OUT", "a study needs an axis"},
@@ -94,6 +100,21 @@ std::vector<Case> cases() {
       // A FIFO as the stored equilibrium: refused at once, not a blocked open.
       {"stability paper --at " + fifo() + " --out OUT", "not a regular file"},
       {"continuation paper --at " + fifo() + " --param k=3e5:2e5 --out OUT", "not a regular file"},
+      // A study file that is a FIFO (or <(...)) is no file to read again: refused as such.
+      {"study " + fifo() + " --out OUT", "is not a regular file (a FIFO such as <(...)"},
+      {"simulate " + fifo() + " --out OUT", "is not a regular file (a FIFO such as <(...)"},
+      // Silent acceptances, refused: strings in [set], a sensitivity design of the dummy alone,
+      // a stored point the polish would move (as continuation refuses it).
+      {"study " + quoted_number + " --out OUT", "[set] k1 = \"3e5\": allowed is a finite number > 0"},
+      {"study " + quoted_bool + " --out OUT", "[set] gravity_compensation = \"true\": allowed is true or false"},
+      {"study " + only_dummy + " --out OUT", "noise dummy = true is the only input"},
+      {"stability paper --set f_d=1.5 --at " + at + " --out OUT", "its point is not an equilibrium of the scenario"},
+      // A continuation that cannot reach STOP within --max-steps, refused before it starts.
+      {"continuation paper --param k=3e5:2e5 --ds-max 1e-7 --max-steps 1000000 --out OUT",
+       "at least 3333334 steps"},
+      {"study spin_map --max-samples 1e999 --out OUT", "--max-samples 1e999: allowed is a finite whole number >= 1"},
+      // A control character in --out would break the pictures' scripts.
+      {"simulate paper --out \"OUT/a$(printf '\\nb')\"", "holds a control character"},
   };
 }
 
@@ -112,8 +133,8 @@ TEST_P(Refused, OneErrorLineAndNothingCreated) {
   EXPECT_TRUE(fs::is_empty(cwd)) << args << ": left " << fs::directory_iterator(cwd)->path();
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 35));
+INSTANTIATE_TEST_SUITE_P(Cases, Refused, ::testing::Range<size_t>(0, 44));
 
-TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 35u); }
+TEST(Refused, TheCaseListIsRunWhole) { EXPECT_EQ(cases().size(), 44u); }
 
 }  // namespace

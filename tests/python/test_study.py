@@ -164,3 +164,18 @@ def test_every_field_of_a_row_is_verified_and_silent_acceptances_are_refused(tmp
     with pytest.raises(softpinch.InputError, match="every one of the 2 samples failed \\(bad_input 2\\)"):
         softpinch.study(failing, out=tmp_path / "failing", plot=True)
     assert (tmp_path / "failing" / "samples.csv").exists() and not (tmp_path / "failing" / "map.gp").exists()
+
+
+def test_other_outputs_bootstrap_and_confidence_are_recomputed_from_the_rows(tmp_path):
+    # The design's hash and its record check leave them out: the same folder, the rows reused.
+    study_file = tmp_path / "sens.toml"
+    study_file.write_text(SENSITIVITY_STUDY)
+    out = tmp_path / "sens"
+    softpinch.study(study_file, out=out, plot=False)
+    rows = (out / "samples.csv").read_bytes()
+    study_file.write_text(SENSITIVITY_STUDY.replace('["held", "spin_rms_final"]', '["held"]')
+                          .replace("bootstrap = 50", "bootstrap = 20\nconfidence = 0.9"))
+    softpinch.study(study_file, out=out, plot=False)
+    assert (out / "samples.csv").read_bytes() == rows
+    s = read_json(out / "sensitivity.json")
+    assert (s["bootstrap"], s["confidence"], list(s["outputs"])) == (20, 0.9, ["held"])

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -325,31 +326,38 @@ TEST(Outputs, ALockOrAPartialThatIsAFolderOrAFifoIsRefusedInOneLine) {
 // .partial, a journal, a design.json that is no study's).
 struct LinkedCommand {
   const char* name;
-  std::string args;  // OUT stands for the folder
+  std::string args;        // OUT stands for the folder
+  std::string setup = "";  // run first (OUT the same folder): what the command reads
 };
 class PlantedLink : public ::testing::TestWithParam<LinkedCommand> {};
 
 // ARGS with OUT the folder DIR, and STUDY a two-sample grid study.
 std::string with_out(std::string args, const fs::path& dir) {
   for (size_t at; (at = args.find("OUT")) != std::string::npos;) args.replace(at, 3, dir.string());
-  if (const size_t at = args.find("STUDY"); at != std::string::npos)
-    args.replace(at, 5, write_study("linked", "[set]\nt_end = 0.05\n[[axis]]\nname = \"k1\"\nvalues = [1e5, 2e5]\n").string());
+  const std::string study =
+      write_study("linked", "[set]\nt_end = 0.05\n[[axis]]\nname = \"k1\"\nvalues = [1e5, 2e5]\n").string();
+  for (size_t at; (at = args.find("STUDY")) != std::string::npos;) args.replace(at, 5, study);
   return args;
 }
 
 TEST_P(PlantedLink, NoFileOutsideTheFolderIsEverWritten) {
   const LinkedCommand& c = GetParam();
-  const fs::path clean = fresh_path(std::string("clean_") + c.name);
+  const fs::path clean = fresh_dir(std::string("clean_") + c.name);
+  if (!c.setup.empty()) ASSERT_EQ(run(with_out(c.setup, clean)).exit_code, 0);
+  std::set<std::string> read;  // the setup's files: the command reads them
+  for (const auto& e : fs::directory_iterator(clean)) read.insert(e.path().filename().string());
   const CommandResult first = run(with_out(c.args, clean));
   ASSERT_EQ(first.exit_code, 0) << first.out;
   std::vector<std::string> names = {".softpinch.lock"};
   for (const auto& e : fs::directory_iterator(clean)) {
+    if (read.count(e.path().filename().string())) continue;
     names.push_back(e.path().filename().string());
     names.push_back(e.path().filename().string() + ".partial");
   }
   ASSERT_GT(names.size(), 2u);
   for (const std::string& name : names) {
     const fs::path dir = fresh_dir(std::string("planted_") + c.name);
+    if (!c.setup.empty()) ASSERT_EQ(run(with_out(c.setup, dir)).exit_code, 0);
     const fs::path precious = dir.parent_path() / "precious.txt";
     std::ofstream(precious) << "precious\n";
     fs::create_symlink(precious, dir / name);
@@ -375,7 +383,12 @@ INSTANTIATE_TEST_SUITE_P(
                       LinkedCommand{"stability", "stability paper " + kAtEquilibrium +
                                                      " --sweep c_phi=1e-3:2e-3:2 --no-plot --quiet --out OUT"},
                       LinkedCommand{"continuation", "continuation paper --param k=3e5:2.9e5 --no-plot --quiet --out OUT"},
-                      LinkedCommand{"study", "study STUDY --no-plot --quiet --out OUT"}),
+                      LinkedCommand{"study", "study STUDY --no-plot --quiet --out OUT"},
+                      LinkedCommand{"track", "track paper --t-end 0.2 --no-plot --quiet --out OUT"},
+                      LinkedCommand{"view", "view OUT", "simulate paper --t-end 0.05 --no-plot --quiet --out OUT"},
+                      LinkedCommand{"merge", "study merge OUT/../s1 OUT/../s2 --no-plot --out OUT",
+                                    "study STUDY --shard 1/2 --no-plot --quiet --out OUT/../s1 && " + kExe +
+                                        " study STUDY --shard 2/2 --no-plot --quiet --out OUT/../s2"}),
     [](const ::testing::TestParamInfo<LinkedCommand>& i) { return std::string(i.param.name); });
 
 // gnuplot scripts quote their paths: a folder named it's works.

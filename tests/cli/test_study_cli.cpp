@@ -197,6 +197,14 @@ TEST(StudyCli, AStudyWhoseEverySampleFailedSaysSo) {
     EXPECT_EQ(data_rows(dir / "samples.csv"), 2) << option;
     EXPECT_FALSE(fs::exists(dir / "map.gp")) << option;
   }
+  // Its shards merged: the same line.
+  const fs::path a = fresh_path("all_failed_1"), b = fresh_path("all_failed_2"), merged = fresh_path("all_failed_m");
+  ASSERT_EQ(run("study " + f.string() + " --shard 1/2 --quiet --out " + a.string()).exit_code, 0);
+  ASSERT_EQ(run("study " + f.string() + " --shard 2/2 --quiet --out " + b.string()).exit_code, 0);
+  const CommandResult m = run("study merge " + a.string() + " " + b.string() + " --out " + merged.string());
+  EXPECT_EQ(m.exit_code, 2) << m.out;
+  EXPECT_EQ(m.out.rfind(says, 0), 0u) << m.out;
+  EXPECT_FALSE(fs::exists(merged / "map.gp"));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 #include "softpinch/studies/study_folder.hpp"
+#include "softpinch/studies/study_map_data.hpp"
 
 namespace softpinch::studies {
 
@@ -315,6 +316,8 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
   run["wall_seconds"] = sum.wall_seconds;
   sum.statistics = stage_study_results(d, csv.partial_path(), opt.out, run, out);
   out.commit();
+  // As a run's: a merged study whose every sample failed has nothing to map (its rows kept).
+  if (const auto why = every_sample_failed(d, opt.out / "samples.csv")) throw StudyError(*why);
   return sum;
 }
 

@@ -38,7 +38,9 @@ struct StudyMergeSummary {
 };
 
 // Checks the shards and writes the merged result. Throws StudyError (one line naming the
-// folder, the shard or the samples at fault) and OutputError; on any error nothing is written.
+// folder, the shard or the samples at fault) and OutputError; on any error nothing is written,
+// but for one: a merged study whose every sample failed is written, then refused as a run is
+// (every_sample_failed: nothing to map).
 StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt);
 
 }  // namespace softpinch::studies

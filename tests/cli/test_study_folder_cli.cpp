@@ -9,6 +9,7 @@
 #include <thread>
 
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
@@ -107,6 +108,20 @@ TEST(StudyFolder, ADesignJsonThatIsAFolderIsRefusedSayingSo) {
   fs::create_directories(dir / "design.json");
   for (const char* option : {"--no-plot", "--plot-only", "--sample 1 --no-plot", "--dry-run"})
     expect_refused(run(study(f, dir, option)), (dir / "design.json").string() + " is a folder, not a study's design.json");
+  EXPECT_FALSE(fs::exists(dir / "sample_1"));
+}
+
+// samples.csv that is a FIFO: refused at once wherever the folder is read (it blocked the
+// open of --plot-only, which no SIGTERM ended), nothing replayed.
+TEST(StudyFolder, AJournalThatIsAFifoIsRefusedWhereverTheFolderIsRead) {
+  const fs::path f = write_study("fifo_journal", kGrid);
+  const fs::path dir = fresh_path("fifo_journal"), merged = fresh_path("fifo_merged");
+  ASSERT_EQ(run(study(f, dir, "--no-plot")).exit_code, 0);
+  fs::remove(dir / "samples.csv");
+  ASSERT_EQ(::mkfifo((dir / "samples.csv").c_str(), 0600), 0);
+  for (const char* option : {"--plot-only", "--sample 1 --no-plot", "--dry-run", "--no-plot"})
+    expect_refused(run(study(f, dir, option)),
+                   (dir / "samples.csv").string() + " is not a regular file (a FIFO, a device or a socket)");
   EXPECT_FALSE(fs::exists(dir / "sample_1"));
 }
 

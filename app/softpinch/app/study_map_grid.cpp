@@ -37,6 +37,9 @@ StudyMapGrid read_stiffness_damping_map(const fs::path& dir, const std::string& 
   if (wanted.empty())
     throw studies::StudyError("curve parameter '" + io::shown(parameter) + "': no stiffness; allowed are k (k1 = k2), k1, k2");
   const fs::path design = dir / "design.json", map = dir / "map.csv";
+  for (const fs::path& f : {design, map})
+    if (const auto why = io::special_file_refusal(f))
+      throw studies::StudyError(*why + "; allowed is a study result folder");
   std::ifstream in(design);
   if (!in) throw studies::StudyError(design.string() + ": missing or unreadable; allowed is a study result folder");
   nlohmann::json j;

@@ -14,6 +14,7 @@
 #include "softpinch/contact.hpp"
 #include "softpinch/kinematics.hpp"
 #include "softpinch/observables.hpp"
+#include "softpinch/io/csv.hpp"
 #include "softpinch/io/number_format.hpp"
 #include "softpinch/io/output_file.hpp"
 #include "softpinch/io/output_folder.hpp"
@@ -32,6 +33,7 @@ std::string template_text() {
 }
 
 std::string read_text(const std::filesystem::path& path, const char* what_for) {
+  if (const auto why = io::special_file_refusal(path)) throw ViewError(*why + ": " + what_for);
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (!std::filesystem::exists(path))

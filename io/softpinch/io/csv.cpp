@@ -2,7 +2,17 @@
 
 #include <utility>
 
+#include "softpinch/io/input_text.hpp"
+
 namespace softpinch::io {
+
+std::optional<std::string> special_file_refusal(const std::filesystem::path& file) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(file, ec);
+  if (!std::filesystem::exists(st) || std::filesystem::is_regular_file(st)) return std::nullopt;
+  return shown(file.string(), 4096) +
+         (std::filesystem::is_directory(st) ? " is a folder" : " is not a regular file (a FIFO, a device or a socket)");
+}
 
 std::vector<std::string> split_csv_line(std::string_view line) {
   std::vector<std::string> out(1);

@@ -2,11 +2,19 @@
 // fields, a quoted field's "" read as one quote. The one reader every layer above io uses.
 #pragma once
 
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace softpinch::io {
+
+// Why FILE, which a command reads back (a study's samples.csv or design.json, a run's
+// trajectory.csv), may not be opened for reading: it exists and is not a regular file (a
+// FIFO would block the open, a device never end); none when it is absent or regular (links
+// followed). The caller names what to do.
+std::optional<std::string> special_file_refusal(const std::filesystem::path& file);
 
 // The fields of one line (without its line end), quoted fields unquoted.
 std::vector<std::string> split_csv_line(std::string_view line);

@@ -106,12 +106,7 @@ void check_study_design(const StudyDesign& d, const std::vector<std::string>& co
 }
 
 nlohmann::json read_design_record(const fs::path& file, const std::string& remedy) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec))
-    throw StudyError(file.string() + " is a folder, not a study's design.json; " + remedy);
-  if (!fs::is_regular_file(file, ec))
-    throw StudyError(file.string() + " is not a regular file (a FIFO, a device or a socket), not a study's "
-                     "design.json; " + remedy);
+  if (const auto why = io::special_file_refusal(file)) throw StudyError(*why + ", not a study's design.json; " + remedy);
   std::ifstream in(file);
   try {
     return nlohmann::json::parse(in);
@@ -202,6 +197,10 @@ void check_study_cost(const StudyDesign& d, const StudyLimits& limits) {
     if (const double steps = std::ceil(d.evaluate.settle_time / step); !(steps <= limits.max_steps))
       refuse("[evaluate] settle_time = " + io::format_number(d.evaluate.settle_time) + " s (a sample's settling run)",
              steps);
+}
+
+void check_samples_file(const fs::path& file, const std::string& remedy) {
+  if (const auto why = io::special_file_refusal(file)) throw StudyError(*why + ", not a study's samples.csv; " + remedy);
 }
 
 std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const fs::path& file, long lineno,

@@ -49,6 +49,10 @@ struct StudyLimits {
 // the limit.
 void check_study_cost(const StudyDesign& d, const StudyLimits& limits);
 
+// A folder's samples.csv (FILE) may be read: absent, or a regular file (a FIFO would block
+// the open). Throws StudyError naming FILE; REMEDY ends the message.
+void check_samples_file(const std::filesystem::path& file, const std::string& remedy);
+
 // A samples.csv row against the design: its index is one of the design's samples, it has the
 // header's fields, its inputs are exactly those the design gives that index (as the run
 // writes them), and every other field is of its column's kind (sample_field_refusal: a

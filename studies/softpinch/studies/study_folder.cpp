@@ -52,6 +52,7 @@ void refuse_samples_without_design(const fs::path& dir) {
 // cut short by a kill is not a finished sample).
 void check_samples_rows(const StudyDesign& d, const fs::path& dir, const std::string& remedy) {
   const fs::path samples = dir / "samples.csv";
+  check_samples_file(samples, remedy);
   std::ifstream in(samples, std::ios::binary);
   std::string line;
   if (!in || !std::getline(in, line)) return;
@@ -77,6 +78,7 @@ StudyFolderState check_study_directory(const StudyDesign& d, const StudyRunOptio
   check_recorded_design(d, opt);
   st.started = true;
   const fs::path samples = opt.dir / "samples.csv";
+  check_samples_file(samples, kFreshRemedy);
   std::ifstream in(samples, std::ios::binary);
   std::string line;
   if (!in || !std::getline(in, line)) return st;

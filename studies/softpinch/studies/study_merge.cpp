@@ -182,6 +182,7 @@ std::string scan_shard(const StudyDesign& d, ShardFolder& s, const std::string& 
   const std::int64_t n = d.sample_count();
   check_design_record(s.design, d, s.dir / "design.json", "merge the shards of one run as they were written");
   const fs::path csv = s.dir / "samples.csv";
+  check_samples_file(csv, "merge the shards of one run as they were written");
   std::ifstream in(csv, std::ios::binary);
   std::string line;
   if (!in || !std::getline(in, line) || in.eof() || line != header)

@@ -178,8 +178,11 @@ SettingValue convert(const Setting& st, const std::string& where, const std::str
 
 void load_into(Scenario& s, const std::filesystem::path& path, int depth) {
   if (depth > 8) throw ScenarioError(path.string() + ": 'extends' chain is too deep (a cycle?)");
-  if (!std::filesystem::is_regular_file(path))
-    throw ScenarioError("scenario file '" + path.string() + "' does not exist");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw ScenarioError("scenario file '" + path.string() + "' does not exist");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ScenarioError("scenario file '" + shown(path.string(), 120) + "' is not a regular file (a FIFO such as "
+                        "<(...), a device or a socket); allowed is a .toml file");
   toml::table root;
   try {
     root = toml::parse_file(path.string());
@@ -330,6 +333,17 @@ void apply_setting(Scenario& s, std::string_view assignment) {
   if (!st) throw ScenarioError("--set: unknown name '" + shown(name) + "'; `softpinch parameters` lists them");
   st->set(s, convert(*st, "--set ", value, nullptr));
   s.overrides.emplace_back(assignment);
+}
+
+void apply_toml_setting(Scenario& s, std::string_view name, const toml::node& value, const std::string& where) {
+  const Setting* st = find_setting(name);
+  if (!st) throw ScenarioError(where + "unknown name '" + shown(name) + "'; `softpinch parameters` lists them");
+  st->set(s, convert(*st, where, toml_text(value), &value));
+  std::string text;
+  if (value.is_string()) text = *value.value<std::string>();
+  else if (value.is_boolean()) text = *value.value<bool>() ? "true" : "false";
+  else text = format_number(*value.value<double>());
+  s.overrides.push_back(std::string(name) + "=" + text);
 }
 
 void validate_scenario(const Scenario& s) {

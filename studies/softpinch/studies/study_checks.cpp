@@ -62,12 +62,6 @@ std::size_t header_fields(const StudyDesign& d) {
   return n;
 }
 
-// A recorded design.json without what is not the design (its name and how it ran).
-nlohmann::json design_part(nlohmann::json j) {
-  for (const char* key : {"study", "design_hash", "version", "study_file", "sets", "shard"}) j.erase(key);
-  return j;
-}
-
 }  // namespace
 
 void check_study_design(const StudyDesign& d, const std::vector<std::string>& command_sets, const std::string& where) {
@@ -111,6 +105,16 @@ void check_study_design(const StudyDesign& d, const std::vector<std::string>& co
   }
 }
 
+nlohmann::json read_design_record(const fs::path& file, const std::string& remedy) {
+  if (const auto why = io::special_file_refusal(file)) throw StudyError(*why + ", not a study's design.json; " + remedy);
+  std::ifstream in(file);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw StudyError(file.string() + " is not readable JSON; " + remedy);
+  }
+}
+
 void check_design_record(const nlohmann::json& recorded, const StudyDesign& d, const fs::path& file,
                          const std::string& remedy) {
   const std::string hash = design_hash(d);
@@ -120,8 +124,8 @@ void check_design_record(const nlohmann::json& recorded, const StudyDesign& d, c
                      (recorded.is_object() ? recorded.value("study", std::string("?")) : std::string("?")) +
                      "', design " + other + "; this one is " + hash + "): " + remedy);
   // Through text, as it was written: a NaN is null on both sides.
-  const nlohmann::json want = design_part(nlohmann::json::parse(design_json(d).dump()));
-  const nlohmann::json held = design_part(recorded);
+  const nlohmann::json want = design_identity(nlohmann::json::parse(design_json(d).dump()));
+  const nlohmann::json held = design_identity(recorded);
   if (held == want) return;
   std::string key = "?";
   for (const auto& [k, v] : want.items())
@@ -195,6 +199,10 @@ void check_study_cost(const StudyDesign& d, const StudyLimits& limits) {
              steps);
 }
 
+void check_samples_file(const fs::path& file, const std::string& remedy) {
+  if (const auto why = io::special_file_refusal(file)) throw StudyError(*why + ", not a study's samples.csv; " + remedy);
+}
+
 std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const fs::path& file, long lineno,
                               const std::string& remedy) {
   if (!row.empty() && row.back() == '\n') row.remove_suffix(1);
@@ -218,6 +226,16 @@ std::int64_t check_sample_row(const StudyDesign& d, std::string_view row, const 
       throw StudyError(at + "sample " + std::to_string(i) + " has " + names[k] + " = " + io::shown(f[1 + k]) +
                        ", but the design gives it " + (want.empty() ? "none" : want) +
                        ": a row of another design; " + remedy);
+  }
+  // The results: each column's field of the kind the run writes.
+  std::size_t k = 1 + names.size();
+  for (const SampleColumn& c : sample_columns()) {
+    if (!has_sample_column(d, c)) continue;
+    const std::string why = sample_field_refusal(c, f[k], in);
+    if (!why.empty())
+      throw StudyError(at + "sample " + std::to_string(i) + ", column " + std::string(c.name) + " = '" +
+                       io::shown(f[k]) + "': " + why + "; " + remedy);
+    ++k;
   }
   return i;
 }

@@ -12,6 +12,7 @@
 #include "softpinch/studies/study_run.hpp"
 #include "softpinch/studies/study_sample.hpp"
 #include "softpinch/studies/study_folder.hpp"
+#include "softpinch/studies/study_map_data.hpp"
 
 namespace softpinch::studies {
 
@@ -47,11 +48,10 @@ nlohmann::json read_design_json(const fs::path& dir) {
   const fs::path p = dir / "design.json";
   if (!fs::is_directory(dir)) throw StudyError("merge: " + quoted(dir) + " is not a folder");
   if (!fs::exists(p)) throw StudyError("merge: " + quoted(dir) + " holds no design.json, so it is not the folder of a study shard");
-  std::ifstream in(p);
   try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw StudyError("merge: " + quoted(p) + " is not readable JSON");
+    return read_design_record(p, "merge the shards of one run as they were written");
+  } catch (const StudyError& e) {
+    throw StudyError(std::string("merge: ") + e.what());
   }
 }
 
@@ -182,6 +182,7 @@ std::string scan_shard(const StudyDesign& d, ShardFolder& s, const std::string& 
   const std::int64_t n = d.sample_count();
   check_design_record(s.design, d, s.dir / "design.json", "merge the shards of one run as they were written");
   const fs::path csv = s.dir / "samples.csv";
+  check_samples_file(csv, "merge the shards of one run as they were written");
   std::ifstream in(csv, std::ios::binary);
   std::string line;
   if (!in || !std::getline(in, line) || in.eof() || line != header)
@@ -316,6 +317,8 @@ StudyMergeSummary merge_study_shards(const StudyMergeOptions& opt) {
   run["wall_seconds"] = sum.wall_seconds;
   sum.statistics = stage_study_results(d, csv.partial_path(), opt.out, run, out);
   out.commit();
+  // As a run's: a merged study whose every sample failed has nothing to map (its rows kept).
+  if (const auto why = every_sample_failed(d, opt.out / "samples.csv")) throw StudyError(*why);
   return sum;
 }
 

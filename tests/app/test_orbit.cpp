@@ -48,6 +48,18 @@ TEST(Orbit, ASmallSwingsReportAgreesWithItsOwnPeriod) {
   EXPECT_LT(rep.multiplier_error, 1e-6);
 }
 
+// At a loose tolerance the small swing's return closes to it (its drift, 5e-5 scaled, is below
+// 1e-4), but its energy still falls every period by far more than that loss's error: no orbit.
+TEST(Orbit, ALooseToleranceDoesNotMakeTheDriftAnOrbit) {
+  OrbitRequest req = undamped(&OrbitRequest::amplitude, "0.05");
+  req.tolerance = "1e-4";
+  const OrbitReport rep = orbit_run(req);
+  EXPECT_EQ(rep.solve.status, analysis::OrbitStatus::drifts) << rep.solve.message;
+  EXPECT_EQ(rep.summary["verdict"], "no_orbit");
+  EXPECT_LT(rep.summary["drift_per_period"]["energy"].get<double>(), 0.0);
+  EXPECT_NE(rep.solve.message.find("no orbit"), std::string::npos) << rep.solve.message;
+}
+
 TEST(Orbit, StartsFromTheScenariosRunAtItsNextTurningPoint) {
   const OrbitReport rep = orbit_run(undamped(&OrbitRequest::from_simulation, "2"));
   EXPECT_NE(rep.start.find("t = 2 s"), std::string::npos) << rep.start;

@@ -385,6 +385,8 @@ INSTANTIATE_TEST_SUITE_P(
                       LinkedCommand{"continuation", "continuation paper --param k=3e5:2.9e5 --no-plot --quiet --out OUT"},
                       LinkedCommand{"study", "study STUDY --no-plot --quiet --out OUT"},
                       LinkedCommand{"track", "track paper --t-end 0.2 --no-plot --quiet --out OUT"},
+                      LinkedCommand{"orbit", "orbit paper --set c_phi=0 --amplitude 0.05 --tolerance 1e-4 --quiet "
+                                             "--out OUT"},
                       LinkedCommand{"view", "view OUT", "simulate paper --t-end 0.05 --no-plot --quiet --out OUT"},
                       LinkedCommand{"merge", "study merge OUT/../s1 OUT/../s2 --no-plot --out OUT",
                                     "study STUDY --shard 1/2 --no-plot --quiet --out OUT/../s1 && " + kExe +

@@ -16,7 +16,9 @@
 // it only along the slow directions (the fast modes balanced, no transient after it), and μ
 // is that difference per period: the drift. μ = 0 is a periodic orbit. With the pins
 // released, Newton's method on P(y) ⊟ y = 0 alone then looks for a periodic orbit near; one
-// is reported only when that converges, never otherwise.
+// is reported only when that converges, never otherwise. "Closed" means closed to the
+// tolerance: a drift smaller than it is not seen (`softpinch orbit` therefore also demands
+// that the pins' change per period be within its own error).
 //
 // Newton's matrix is [ (I − f_T e_sᵀ / f_T,s) M − I, −U ; G, 0 ] with rows and columns s
 // left out, G = ∂p/∂δ: the first block is the return map's derivative on Σ (the return time

@@ -112,6 +112,23 @@ double multiplier_difference(const OrbitSolve<StateVector<double>>& a, const Orb
   return worst;
 }
 
+// An orbit closes only where its drift per period is within that drift's own error: a return
+// that closes to a loose --tolerance but still moves its pins (the energy it dissipates every
+// period) is no orbit, and is reported as the drift it is.
+void refuse_a_drifting_closure(const analysis::ClosedLoopOrbitProblem& problem, OrbitReport& rep) {
+  constexpr double kDriftOverError = 100;
+  const Eigen::VectorXd pins = problem.pins(rep.solve.point);
+  for (int i = 0; i < rep.solve.pin_change.size(); ++i) {
+    const double floor = 1e-13 * (1 + std::abs(pins[i]));
+    if (std::abs(rep.solve.pin_change[i]) > kDriftOverError * rep.pin_change_error[i] + floor) {
+      rep.solve.status = analysis::OrbitStatus::drifts;
+      rep.solve.message = "the return closes to the tolerance, but its pins still move by more than their error "
+                          "every period: no orbit (a tighter --tolerance shows the drift)";
+      return;
+    }
+  }
+}
+
 // The point's member, its spin mode, the swing and the energy above the member.
 void describe_point(const Model& m, OrbitReport& rep) {
   const Configuration<double> X = configuration_of(rep.solve.point);
@@ -148,9 +165,11 @@ OrbitReport run_orbit(const OrbitInputs& in) {
       rep.period_error = std::abs(check.period - rep.solve.period);
       rep.pin_change_error = (check.pin_change - rep.solve.pin_change).cwiseAbs();
       rep.multiplier_error = multiplier_difference(check, rep.solve);
+      if (rep.solve.status == analysis::OrbitStatus::closed) refuse_a_drifting_closure(problem, rep);
     } else {
       rep.solve.message = "the check at 100 times tighter tolerances ended " +
                           std::string(analysis::orbit_status_name(check.status)) + ": no error estimate";
+      if (check.status == analysis::OrbitStatus::drifts) rep.solve.status = analysis::OrbitStatus::drifts;
     }
     describe_point(m, rep);
     analysis::ReturnOptions ro;

@@ -128,7 +128,7 @@ def test_every_property_of_every_class_has_content(tmp_path, small_study):
     # Cases where each holds something: a run, X_d and its linearisation, a branch through a
     # Hopf point that stopped at its step limit (its message says so), a study with its maps.
     eq = softpinch.equilibrium("paper")
-    branch = softpinch.continuation("paper", param="k", start=1e5, stop=3e4, set={"c_phi": 0}, ds_max=0.02,
+    branch = softpinch.continuation("paper", param="k", start=1e5, stop=1e4, set={"c_phi": 0}, ds_max=0.05,
                                     max_steps=30)
     cases = {
         softpinch.Run: softpinch.simulate("paper", t_end=0.2),

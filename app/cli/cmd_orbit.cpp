@@ -51,17 +51,21 @@ Command add_orbit_command(CLI::App& app) {
       "a periodic orbit of the spin with its Floquet multipliers, or the drift per period of the return map where "
       "none closes; writes DIR/orbit.json, DIR/orbit.csv, DIR/orbit_multipliers.csv and DIR/orbit.png");
   add_scenario_args(sub, args->scenario);
-  sub->add_option("--from-simulation", args->from_simulation,
-                  "start from the scenario's run at time T, at its next turning point [s] (default 0)")
-      ->type_name("T");
-  sub->add_option("--at", args->at,
-                  "start from a run's final state (its summary.json), or with --amplitude from this stored equilibrium")
-      ->type_name("FILE");
-  sub->add_option("--amplitude", args->amplitude,
-                  "start from a swing of A along the spin mode of --at, or of the scenario's X_d [rad]")
-      ->type_name("A");
-  sub->add_option("--tolerance", args->tolerance, "Newton's tolerance E, scaled coordinates (default 1e-10)")
-      ->type_name("E");
+  struct Option {
+    const char* flag;
+    std::string* value;
+    const char* type;
+    const char* help;
+  };
+  const Option options[] = {
+      {"--from-simulation", &args->from_simulation, "T",
+       "start from the scenario's run at time T, at its next turning point [s] (default 0)"},
+      {"--at", &args->at, "FILE",
+       "start from a run's final state (its summary.json), or with --amplitude from this stored equilibrium"},
+      {"--amplitude", &args->amplitude, "A",
+       "start from a swing of A along the spin mode of --at, or of the scenario's X_d [rad]"},
+      {"--tolerance", &args->tolerance, "E", "Newton's tolerance E, scaled coordinates (default 1e-10)"}};
+  for (const Option& o : options) sub->add_option(o.flag, *o.value, o.help)->type_name(o.type);
   add_output_options(sub, args->out, args->no_plot, "orbit.png", args->quiet);
   add_limit_options(sub, args->limits, false);
   return {sub, [args] {

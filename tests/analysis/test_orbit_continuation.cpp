@@ -9,6 +9,7 @@
 
 #include "softpinch/analysis/orbit_continuation.hpp"
 #include "softpinch/analysis/variational_return.hpp"
+#include "plain_orbit_step.hpp"
 
 namespace {
 
@@ -33,28 +34,10 @@ struct FieldProblem {
   Eigen::MatrixXd pin_gradient(const Point&) const { return Eigen::MatrixXd(0, 3); }
   Eigen::MatrixXd family(const Point&) const { return Eigen::MatrixXd(3, 0); }
   ReturnStep step(const Point& y) const {
-    auto f = [&](const Vec3d& v, Vec3d& out) { out = field(v, p); };
-    auto J = [&](const Vec3d& v, Mat3d& out) {  // central differences: exact to rounding here
-      for (int j = 0; j < 3; ++j) {
-        Vec3d d = Vec3d::Zero();
-        d[j] = 1e-6;
-        out.col(j) = (field(v + d, p) - field(v - d, p)) / 2e-6;
-      }
-    };
     VariationalControl control;
     control.rtol = 1e-11;
     control.atol = 1e-13;
-    const auto r = variational_return<3, 3>(f, J, [](Vec3d&) {}, [](const Vec3d&) { return std::string(); }, y,
-                                            Mat3d(Mat3d::Identity()), 1, control);
-    ReturnStep st;
-    st.ok = r.returned;
-    st.failure = r.failure;
-    st.period = r.period;
-    st.residual = r.y - y;
-    st.monodromy = r.phi;
-    st.field_start = field(y, p);
-    st.field_return = field(r.y, p);
-    return st;
+    return test::plain_orbit_step([this](const Vec3d& v) { return field(v, p); }, y, control);
   }
 };
 

@@ -9,6 +9,7 @@
 
 #include "softpinch/analysis/orbit_shooting.hpp"
 #include "softpinch/analysis/variational_return.hpp"
+#include "plain_orbit_step.hpp"
 
 namespace {
 
@@ -28,15 +29,6 @@ struct PlaneField {
     const double w = contract ? mu : v[2], g = w - r2, om = omega + b * r2;
     return {x * g - y * om, y * g + x * om, contract ? -v[2] + x * x : eps * r2};
   }
-  Mat3d J(const Vec3d& v) const {  // by central differences of f, exact to rounding for these polynomials
-    Mat3d out;
-    for (int j = 0; j < 3; ++j) {
-      Vec3d d = Vec3d::Zero();
-      d[j] = 1e-5;
-      out.col(j) = (f(v + d) - f(v - d)) / 2e-5;
-    }
-    return out;
-  }
 };
 
 struct PlaneProblem {
@@ -50,19 +42,7 @@ struct PlaneProblem {
   Eigen::VectorXd scale() const { return Eigen::VectorXd::Ones(3); }
   Point retract(const Point& y, const Eigen::VectorXd& d) const { return y + d; }
   ReturnStep step(const Point& y) const {
-    auto f = [&](const Vec3d& v, Vec3d& out) { out = field.f(v); };
-    auto J = [&](const Vec3d& v, Mat3d& out) { out = field.J(v); };
-    const auto r = variational_return<3, 3>(f, J, [](Vec3d&) {}, [](const Vec3d&) { return std::string(); }, y,
-                                            Mat3d(Mat3d::Identity()), 1, control);
-    ReturnStep st;
-    st.ok = r.returned;
-    st.failure = r.failure;
-    st.period = r.period;
-    st.residual = r.y - y;
-    st.monodromy = r.phi;
-    st.field_start = field.f(y);
-    st.field_return = field.f(r.y);
-    return st;
+    return test::plain_orbit_step([this](const Vec3d& v) { return field.f(v); }, y, control);
   }
   Eigen::VectorXd pins(const Point& y) const { return pinned ? Eigen::VectorXd::Constant(1, y[2]) : Eigen::VectorXd(0); }
   Eigen::MatrixXd pin_gradient(const Point&) const {

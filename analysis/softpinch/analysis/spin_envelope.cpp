@@ -68,6 +68,18 @@ Integrated integrate_period(const Model& m, const Vec& z, const ReturnOptions& o
   return out;
 }
 
+// The slope's change per period, DG and DT, from the previous slope DN periods before, and
+// the step's length: at most the second-order term's share ε of the first (step 4).
+double step_length(const EnvelopeOptions& opt, double H, const Vec& g, const Vec& g_prev, double T, double T_prev,
+                   double dn, Vec& dg, double& dT) {
+  const Vec w = norm_weights(T);
+  dg = (g - g_prev) / dn;
+  dT = (T - T_prev) / dn;
+  const double ng = g.cwiseProduct(w).norm(), ndg = dg.cwiseProduct(w).norm();
+  const double h_error = ndg > 0 ? 2 * opt.tolerance * ng / ndg : static_cast<double>(opt.max_stride);
+  return std::min({static_cast<double>(opt.max_stride), opt.growth * H, h_error});
+}
+
 }  // namespace
 
 EnvelopeResult follow_envelope(const Model& m, const StateVector<double>& y0, const EnvelopeOptions& opt,
@@ -121,17 +133,9 @@ EnvelopeResult follow_envelope(const Model& m, const StateVector<double>& y0, co
     n += 1;
     ++res.steps;
     // 3. The step, 4. its length.
-    const Vec w = norm_weights(T);
     Vec dg = Vec::Zero();
     double dT = 0;
-    if (have_prev) {
-      const double dn = n - n_prev;
-      dg = (g - g_prev) / dn;
-      dT = (T - T_prev) / dn;
-      const double ng = g.cwiseProduct(w).norm(), ndg = dg.cwiseProduct(w).norm();
-      const double h_error = ndg > 0 ? 2 * opt.tolerance * ng / ndg : static_cast<double>(opt.max_stride);
-      H = std::min({static_cast<double>(opt.max_stride), opt.growth * H, h_error});
-    }
+    if (have_prev) H = step_length(opt, H, g, g_prev, T, T_prev, n - n_prev, dg, dT);
     H = std::max(1.0, std::floor(H));
     // A slope is trusted only when its period is the healing period's: a return caught by a
     // ripple of a start's transient (a small slow swing under fast contact modes, the centred

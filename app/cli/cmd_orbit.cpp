@@ -39,9 +39,7 @@ void print_report(const app::OrbitReport& r) {
   std::printf("\n                the rest below 1e-3 in modulus; error %.2g\n", r.multiplier_error);
   std::printf("  wrote         %s, %s, %s", (r.dir / "orbit.json").string().c_str(), (r.dir / "orbit.csv").string().c_str(),
               (r.dir / "orbit_multipliers.csv").string().c_str());
-  if (r.plot && r.plot->drawn) std::printf(", %s", r.plot->image.string().c_str());
-  std::printf("\n");
-  if (r.plot && !r.plot->drawn) std::printf("  picture       not drawn: %s\n", r.plot->message.c_str());
+  finish_wrote_line(r.plot);
 }
 
 }  // namespace

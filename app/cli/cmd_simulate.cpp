@@ -43,9 +43,7 @@ void print_summary(const io::Scenario& s, const app::SimulateReport& report) {
   const std::filesystem::path& dir = report.dir;
   std::printf("  wrote         %s, %s", (dir / "trajectory.csv").string().c_str(),
               (dir / "summary.json").string().c_str());
-  if (report.plot && report.plot->drawn) std::printf(", %s", report.plot->image.string().c_str());
-  std::printf("\n");
-  if (report.plot && !report.plot->drawn) std::printf("  picture       not drawn: %s\n", report.plot->message.c_str());
+  finish_wrote_line(report.plot);
 }
 
 }  // namespace

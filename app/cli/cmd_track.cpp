@@ -42,9 +42,7 @@ void print_report(const app::TrackReport& r) {
   print_law("Re lambda_spin(member, 0)", r.growth_law);
   std::printf("  wrote         %s, %s", (r.dir / "family_track.csv").string().c_str(),
               (r.dir / "track.json").string().c_str());
-  if (r.plot && r.plot->drawn) std::printf(", %s", r.plot->image.string().c_str());
-  std::printf("\n");
-  if (r.plot && !r.plot->drawn) std::printf("  picture       not drawn: %s\n", r.plot->message.c_str());
+  finish_wrote_line(r.plot);
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // The softpinch command line: one file per command, each adding its subcommand here.
 #pragma once
 
+#include <cstdio>
+#include <optional>
+
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -11,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "softpinch/app/simulate.hpp"
+#include "softpinch/io/gnuplot.hpp"
 #include "softpinch/io/run_limits.hpp"
 #include "softpinch/io/scenario.hpp"
 
@@ -57,6 +61,14 @@ struct LimitArgs {
 };
 void add_limit_options(CLI::App* sub, LimitArgs& args, bool rows);
 io::RunLimits resolve_limits(const LimitArgs& args);
+
+// The end of a report's "wrote" line: the picture when it was drawn, then the newline, and a
+// line saying why it was not drawn when it was tried and failed.
+inline void finish_wrote_line(const std::optional<io::PlotResult>& plot) {
+  if (plot && plot->drawn) std::printf(", %s", plot->image.string().c_str());
+  std::printf("\n");
+  if (plot && !plot->drawn) std::printf("  picture       not drawn: %s\n", plot->message.c_str());
+}
 
 // The fields a scenario command's request shares with the others, from its arguments (a
 // scenario, --set, --no-plot, --quiet and the limit flags).

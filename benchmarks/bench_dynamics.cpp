@@ -1,5 +1,6 @@
 // The hot path: one right-hand side (forward dynamics with the rolling multipliers), the
-// exact state Jacobian, one step of each adaptive method (Dormand–Prince 5 and 8, RODAS4),
+// exact state Jacobian, one step of each adaptive method (Dormand–Prince 5 and 8, RODAS4,
+// ROS34PW2 while its step changes and while it is held at h_max),
 // a whole 6 s run of the paper's scenario at rtol 1e-8, 10 s runs of the shipped settings
 // with each method, and 10 s runs over the decades of the spin viscosity (steps,
 // right-hand sides and the final state's error against a tight reference as counters).
@@ -65,13 +66,15 @@ void BM_StateJacobianDualPasses(benchmark::State& state) {
 }
 BENCHMARK(BM_StateJacobianDualPasses);
 
-// MuJoCo-style: restore a saved state, then time a batch of accepted steps of STEPPER.
+// MuJoCo-style: restore a saved state (the moving state 0.3 s in, or Y0 at T0), then time a
+// batch of accepted steps of STEPPER.
 template <class Stepper>
-void accepted_steps(benchmark::State& state, Stepper& stepper) {
+void accepted_steps(benchmark::State& state, Stepper& stepper, double t0 = 0.3,
+                    const StateVector<double>& y0 = moving_state()) {
   constexpr int kBatch = 100;
   for (auto _ : state) {
     state.PauseTiming();
-    stepper.reset(0.3, moving_state());
+    stepper.reset(t0, y0);
     state.ResumeTiming();
     for (int i = 0; i < kBatch; ++i) stepper.step(1e9);
     benchmark::DoNotOptimize(stepper.y());
@@ -95,15 +98,43 @@ BENCHMARK(BM_Dopri5Step);
 void BM_Dop853Step(benchmark::State& state) { explicit_steps<DormandPrince853>(state); }
 BENCHMARK(BM_Dop853Step);
 
-void BM_Rodas4Step(benchmark::State& state) {
-  const bench::PaperFixture& f = bench::paper_fixture();
+// A stiff method STEPPER of the closed loop, with its exact Jacobian, made with CTL.
+template <template <int, class, class, class> class Stepper>
+struct ClosedLoopStiff {
   Workspace<double> ws;
   JacobianWorkspace dual_ws;
-  Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(
-      ClosedLoopOde{&f.model, &ws}, ClosedLoopJacobian{&f.model, &dual_ws}, {}, StepControl{});
-  accepted_steps(state, stepper);
+  Stepper<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper;
+  ClosedLoopStiff(const Model& m, const StepControl& ctl)
+      : stepper(ClosedLoopOde{&m, &ws}, ClosedLoopJacobian{&m, &dual_ws}, {}, ctl) {}
+};
+
+void BM_Rodas4Step(benchmark::State& state) {
+  ClosedLoopStiff<Rodas4> s(bench::paper_fixture().model, StepControl{});
+  accepted_steps(state, s.stepper);
 }
 BENCHMARK(BM_Rodas4Step);
+
+// ROS34PW2 from the moving state: its step changes every step, so each refactors E (and
+// every 50th takes a Jacobian).
+void BM_Ros34pw2Step(benchmark::State& state) {
+  ClosedLoopStiff<Ros34pw2> s(bench::paper_fixture().model, StepControl{});
+  accepted_steps(state, s.stepper);
+}
+BENCHMARK(BM_Ros34pw2Step);
+
+// ROS34PW2 where method = auto runs it: the paper's slow motion 6 s in, every step at
+// h_max = 10 ms, one E and its inverse for all of them and a Jacobian every 50.
+void BM_Ros34pw2StepAtHMax(benchmark::State& state) {
+  const bench::PaperFixture& f = bench::paper_fixture();
+  static const StateVector<double> y6 = f.state_at(6.0);
+  StepControl ctl;
+  ctl.h_initial = ctl.h_max;
+  ClosedLoopStiff<Ros34pw2> s(f.model, ctl);
+  accepted_steps(state, s.stepper, 6.0, y6);
+  state.counters["jacobians_per_100"] =
+      static_cast<double>(s.stepper.jacobians()) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_Ros34pw2StepAtHMax);
 
 void BM_PaperSimulation6s(benchmark::State& state) {
   const bench::PaperFixture& f = bench::paper_fixture();
@@ -175,12 +206,12 @@ void ten_seconds(benchmark::State& state, const TenSecondCase& c, Method method,
                  std::string(status_name(r.status)));
 }
 
-// Arguments: case, method (0 dopri5, 1 dop853); rtol 1e-8, the scenarios' default.
+// Arguments: case, method (0 dopri5, 1 dop853, 2 auto); rtol 1e-8, the scenarios' default.
 void BM_TenSeconds(benchmark::State& state) {
-  ten_seconds(state, ten_second_case(static_cast<int>(state.range(0))),
-              state.range(1) == 0 ? Method::dopri5 : Method::dop853, 8);
+  constexpr Method kMethods[] = {Method::dopri5, Method::dop853, Method::automatic};
+  ten_seconds(state, ten_second_case(static_cast<int>(state.range(0))), kMethods[state.range(1)], 8);
 }
-BENCHMARK(BM_TenSeconds)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TenSeconds)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 // dop853 at looser tolerances (arguments: case, −log10 rtol), to set its cost beside
 // dopri5's at rtol 1e-8 for the same accuracy: at one rtol the two methods' errors differ
@@ -192,13 +223,13 @@ void BM_TenSecondsDop853AtRtol(benchmark::State& state) {
 BENCHMARK(BM_TenSecondsDop853AtRtol)->ArgsProduct({{0, 2}, {6, 7}})->Unit(benchmark::kMillisecond);
 
 // The paper's 10 s run over the decades of the spin viscosity (arguments: log10 c_φ [N m s],
-// method 0 dopri5, 1 rodas4, 2 auto; rtol 1e-8). dopri5 is stability-limited from c_φ ≈ 1e-1
-// on, and left out above 10 (c_φ = 1e3 would take minutes per run).
+// method 0 dopri5, 1 rodas4, 2 auto, 3 ros34pw2; rtol 1e-8). dopri5 is stability-limited
+// from c_φ ≈ 1e-1 on, and left out above 10 (c_φ = 1e3 would take minutes per run).
 void BM_SpinViscosityDecades(benchmark::State& state) {
   TenSecondCase c = ten_second_case(0);
   c.p.c_phi = std::pow(10.0, static_cast<double>(state.range(0)));
   c.name = "paper";
-  constexpr Method kMethods[] = {Method::dopri5, Method::rodas4, Method::automatic};
+  constexpr Method kMethods[] = {Method::dopri5, Method::rodas4, Method::automatic, Method::ros34pw2};
   ten_seconds(state, c, kMethods[state.range(1)], 8);
   state.counters["c_phi"] = c.p.c_phi;
 }
@@ -206,6 +237,7 @@ BENCHMARK(BM_SpinViscosityDecades)
     ->Args({-3, 0})->Args({-2, 0})->Args({-1, 0})->Args({0, 0})->Args({1, 0})
     ->Args({-3, 1})->Args({-2, 1})->Args({-1, 1})->Args({0, 1})->Args({1, 1})->Args({3, 1})->Args({5, 1})
     ->Args({-3, 2})->Args({-2, 2})->Args({-1, 2})->Args({0, 2})->Args({1, 2})->Args({3, 2})->Args({5, 2})
+    ->Args({-3, 3})->Args({-1, 3})->Args({1, 3})->Args({5, 3})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,11 +1,12 @@
 // Work-precision diagram of the integrators on the closed loop of the paper's scenario:
 // final-state error at t = 10 s against a very tight reference run, versus cost (right-hand
-// side evaluations and CPU time), for softpinch's dopri5, dop853, rodas4 and auto (rtol
+// side evaluations and CPU time), for softpinch's dopri5, dop853, rodas4, ros34pw2 and auto (rtol
 // 1e-5 … 1e-11), rk4 at several steps, Boost.Odeint's runge_kutta_dopri5 and runge_kutta_fehlberg78
 // (controlled, the same tolerances) and SUNDIALS CVODE, Adams (functional iteration) and
 // BDF (Newton, dense difference-quotient Jacobian), on the damped run (Parameters{}), the
-// undamped one (c_φ = 0) and a stiff one (c_φ = 10). RODAS4's exact Jacobians are counted
-// apart (column jacobians; each is 15 dual-number passes of the right-hand side). Every method integrates the same right-hand side,
+// undamped one (c_φ = 0) and a stiff one (c_φ = 10). The stiff methods' exact Jacobians are
+// counted apart (column jacobians; each is one Jet<15> pass, the cost of some 38 right-hand
+// sides). Every method integrates the same right-hand side,
 // closed_loop_rhs; softpinch's steppers project the quaternion after each step, the others
 // do not (the drift of |quat| is part of their error).
 //
@@ -113,7 +114,7 @@ Outcome run_softpinch(const Problem& pb, const StepControl& ctl) {
   return o;
 }
 
-// RODAS4, or auto (dopri5 and RODAS4 as stiffness_switching.hpp chooses).
+// RODAS4, ROS34PW2, or auto (dopri5, RODAS4 and ROS34PW2 as stiffness_switching.hpp chooses).
 template <template <int, class, class, class> class Stepper>
 Outcome run_softpinch_jacobian(const Problem& pb, const StepControl& ctl) {
   Outcome o;
@@ -267,6 +268,7 @@ int main(int argc, char** argv) {
       ctl.rtol = rtol;
       ctl.atol = kAtolRatio * rtol;
       record("softpinch-rodas4", rtol, [&] { return run_softpinch_jacobian<Rodas4>(pb, ctl); });
+      record("softpinch-ros34pw2", rtol, [&] { return run_softpinch_jacobian<Ros34pw2>(pb, ctl); });
       record("softpinch-auto", rtol, [&] { return run_softpinch_jacobian<StiffnessSwitching>(pb, ctl); });
       // On the stiff run stability holds the explicit methods' steps at every tolerance
       // (seconds a run): three tolerances show it.

@@ -12,7 +12,7 @@ set format y "10^{%T}"
 set format x "10^{%T}"
 set grid
 set key top right font ",9"
-methods = "softpinch-auto softpinch-rodas4 softpinch-dopri5 softpinch-dop853 softpinch-rk4 odeint-runge_kutta_dopri5 odeint-runge_kutta_fehlberg78 CVODE-Adams CVODE-BDF"
+methods = "softpinch-auto softpinch-rodas4 softpinch-ros34pw2 softpinch-dopri5 softpinch-dop853 softpinch-rk4 odeint-runge_kutta_dopri5 odeint-runge_kutta_fehlberg78 CVODE-Adams CVODE-BDF"
 # The rows of one problem and method (problem in column 1, method in 2; ok rows only: 8 = 1).
 rows(p, m) = sprintf("< awk -F, '$1 == \"%s\" && $2 == \"%s\" && $8 == 1' '%s'", p, m, csv)
 set multiplot layout 2,3

@@ -221,7 +221,7 @@ Returns DIR. Raises OSError when DIR cannot be written.)")
 
 scenario: a shipped name or a .toml path; set: settings as --set (a dict or "NAME=VALUE" list);
 t_end, dt_out: end time and sample spacing [s] (default: the scenario's);
-method: "auto", "dopri5", "dop853", "rk4" or "rodas4"; max_steps, max_rows: the limits on
+method: "auto", "dopri5", "dop853", "rk4", "rodas4" or "ros34pw2"; max_steps, max_rows: the limits on
 integration steps and on the samples held (as --max-steps, --max-rows; default 1e8 and 1e6).
 A run whose own checks fail returns with status "integration_failed"; it does not raise.
 Raises InputError for bad input and KeyboardInterrupt on Ctrl-C (within a second).)");

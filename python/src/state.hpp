@@ -52,7 +52,7 @@ void fields(A& a, T& r) requires std::is_same_v<std::remove_const_t<T>, Simulati
   a(r.status, r.failed_check, r.failure_message, r.t_end, r.steps, r.rejected_steps, r.rhs_evaluations,
     r.wall_seconds, r.energy_initial, r.energy_final, r.dissipated, r.energy_identity_error,
     r.max_energy_identity_error, r.max_energy_increase, r.max_constraint_residual, r.max_rim_angle_deg,
-    r.energy_tolerance, r.constraint_tolerance, r.stiff_steps, r.method_switches, r.recorded_switches,
+    r.energy_tolerance, r.constraint_tolerance, r.stiff_steps, r.ros34pw2_steps, r.method_switches, r.recorded_switches,
     r.final_state);
 }
 template <class A, class T>

@@ -257,11 +257,8 @@ class DormandPrince853 : public EmbeddedRungeKutta<DormandPrince853<N, Rhs, Proj
 
   void reject(double h, double err) { h_ = h / std::min(1.0 / kFacMin, std::pow(err, kExpo) / kSafe); }
 
-  // Hairer's starting step for order 8 (starting_step).
-  double initial_step() {
-    return starting_step<N>(ctl_, 8, t_, y_, k_[0], tmp_, k_[1],
-                            [this](double t, const Vec& y, Vec& f) { eval(t, y, f); });
-  }
+  // Hairer's starting step for the method's order.
+  double initial_step() { return this->starting_step_of_order(8, k_[0], tmp_, k_[1]); }
 
   double h_dense_ = 0;
   Vec y_new_, tmp_, bsum_;

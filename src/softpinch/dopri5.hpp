@@ -130,11 +130,8 @@ class DormandPrince5 : public EmbeddedRungeKutta<DormandPrince5<N, Rhs, Project>
     }
   }
 
-  // Hairer's starting step for order 5 (starting_step).
-  double initial_step() {
-    return starting_step<N>(ctl_, 5, t_, y_, k_[0], tmp_, k_[1],
-                            [this](double t, const Vec& y, Vec& f) { eval(t, y, f); });
-  }
+  // Hairer's starting step for the method's order.
+  double initial_step() { return this->starting_step_of_order(5, k_[0], tmp_, k_[1]); }
 
   double err_prev_ = 1e-4;
   Vec y_new_, tmp_;

@@ -10,11 +10,13 @@
 //    output;
 //  - Rodas4 (rodas4.hpp): the L-stable Rosenbrock method 4(3) of Hairer and Wanner, linearly
 //    implicit with the exact Jacobian, and its third-order dense output (HNW II, §IV.7), for
-//    stiff systems.
-// Each is constructed from the right-hand side RHS(t, y, dy) (Rodas4 also from the Jacobian
-// JACOBIAN(t, y, J)) and PROJECT(y), which maps
-// the state back onto its manifold after each accepted step (the quaternion onto the unit
-// sphere), and offers reset(t0, y0), step(t_limit), interpolate(t), t(), y(), t_prev(),
+//    stiff systems;
+//  - Ros34pw2 (ros34pw2.hpp): Rang and Angermann's L-stable Rosenbrock-W method 3(2), which
+//    keeps its order with any Jacobian and so reuses one (and its factorisation) over
+//    steps, with cubic Hermite dense output: the slow motion of method = "auto".
+// Each is constructed from the right-hand side RHS(t, y, dy) (Rodas4 and Ros34pw2 also from
+// the Jacobian JACOBIAN(t, y, J)) and PROJECT(y), which maps the state back onto its
+// manifold after each accepted step (the quaternion onto the unit sphere), and offers reset(t0, y0), step(t_limit), interpolate(t), t(), y(), t_prev(),
 // y_prev() and the counters accepted(), rejected(), evaluations().
 #pragma once
 
@@ -22,3 +24,4 @@
 #include "softpinch/dopri5.hpp"
 #include "softpinch/rk4.hpp"
 #include "softpinch/rodas4.hpp"
+#include "softpinch/ros34pw2.hpp"

@@ -49,8 +49,7 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
     h_ = h > 0 ? h : ctl_.h_initial > 0 ? ctl_.h_initial : initial_step();
     jacobian_current_ = false;
     factored_h_ = 0;
-    h_accepted_ = 0;
-    err_accepted_ = 1e-2;
+    control_.restart();
     dense_valid_ = false;
   }
 
@@ -64,7 +63,7 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
   long jacobians() const { return jacobians_; }
   // The Jacobian of the last step taken (at its start) and that step's size.
   const Mat& last_jacobian() const { return jac_; }
-  double last_step() const { return h_accepted_; }
+  double last_step() const { return control_.last_accepted(); }
   long decompositions() const { return decompositions_; }
 
  private:
@@ -116,20 +115,7 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
     u = lu_.solve(Vec(f_ + correction));
   }
 
-  double error_norm(double /*h*/) const {
-    double sum = 0;
-    for (int i = 0; i < N; ++i) {
-      const double e = u_[5][i];
-      const double sc = ctl_.atol + ctl_.rtol * std::max(std::abs(y_[i]), std::abs(y_new_[i]));
-      if (sc > 0) sum += (e / sc) * (e / sc);
-      else if (e != 0) return std::numeric_limits<double>::max();  // no tolerance at all here
-    }
-    const double err = std::sqrt(sum / N);
-    return std::isfinite(err) ? err : std::numeric_limits<double>::max();
-  }
-
-  // rodas.f's step-size factor h / h_new from the error: within [1/6, 5] of h.
-  static double shrink_factor(double err) { return std::clamp(std::pow(err, 0.25) / kSafety, 1.0 / 6.0, 5.0); }
+  double error_norm(double /*h*/) const { return mixed_error_norm<N>(ctl_, u_[5], y_, y_new_); }
 
   void accept(double h, double err, double t_new, bool after_rejection) {
     rcont_[0] = y_;
@@ -141,31 +127,16 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
     project_(y_);
     eval(t_, y_, f0_);  // the next step's first stage, at the state the caller reads
     jacobian_current_ = false;
-    double fac = shrink_factor(err);
-    // Gustafsson's predictive controller (HNW II, §IV.8, (8.21)), as rodas.f applies it.
-    if (h_accepted_ > 0) {
-      const double e = std::max(err, 1e-10);
-      const double gus = std::clamp(h_accepted_ / h * std::pow(e * e / err_accepted_, 0.25) / kSafety, 1.0 / 6.0, 5.0);
-      fac = std::max(fac, gus);
-    }
-    h_accepted_ = h;
-    err_accepted_ = std::max(1e-2, err);
-    h_ = h / fac;
-    if (after_rejection) h_ = std::min(h_, h);
+    h_ = control_.after_accepted(h, err, after_rejection);
   }
 
   void reject(double h, double err) {
     // A first step that fails is shrunk tenfold (rodas.f): its size was only a guess.
-    h_ = this->accepted_ == 0 && this->rejected_ == 0 ? 0.1 * h : h / shrink_factor(err);
+    h_ = control_.after_rejected(h, err, this->accepted_ == 0 && this->rejected_ == 0);
   }
 
-  // Hairer's starting step for order 4 (starting_step).
-  double initial_step() {
-    return starting_step<N>(ctl_, 4, t_, y_, f0_, y_new_, f_,
-                            [this](double t, const Vec& y, Vec& f) { eval(t, y, f); });
-  }
-
-  static constexpr double kSafety = 0.9;
+  // Hairer's starting step for the method's order.
+  double initial_step() { return this->starting_step_of_order(4, f0_, y_new_, f_); }
 
   Jacobian jacobian_;
   Mat jac_;
@@ -173,7 +144,7 @@ class Rodas4 : public EmbeddedRungeKutta<Rodas4<N, Rhs, Jacobian, Project>, N, R
   bool jacobian_current_ = false;
   double factored_h_ = 0;
   long jacobians_ = 0, decompositions_ = 0;
-  double h_accepted_ = 0, err_accepted_ = 1e-2;
+  PredictiveStepControl control_{0.25};
   Vec f0_, f_, y_new_, y_embedded_;
   Vec u_[6];
   Vec rcont_[4];

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -45,6 +46,61 @@ double starting_step(const StepControl& ctl, int order, double t, const Eigen::M
   const double h = std::min({100 * h0, h1, ctl.h_max});
   return std::isfinite(h) && h > 0 ? h : std::min(1e-6, ctl.h_max);
 }
+
+// The mixed error norm sqrt(mean_i (e_i / (atol + rtol max(|y0_i|, |y1_i|)))²) of an error
+// estimate E over the step from Y0 to Y1; the largest double where it is not finite, or
+// where a component with no tolerance at all (atol = rtol = 0 there) has an error.
+template <int N>
+double mixed_error_norm(const StepControl& ctl, const Eigen::Matrix<double, N, 1>& e,
+                        const Eigen::Matrix<double, N, 1>& y0, const Eigen::Matrix<double, N, 1>& y1) {
+  double sum = 0;
+  for (int i = 0; i < N; ++i) {
+    const double sc = ctl.atol + ctl.rtol * std::max(std::abs(y0[i]), std::abs(y1[i]));
+    if (sc > 0) sum += (e[i] / sc) * (e[i] / sc);
+    else if (e[i] != 0) return std::numeric_limits<double>::max();
+  }
+  const double err = std::sqrt(sum / N);
+  return std::isfinite(err) ? err : std::numeric_limits<double>::max();
+}
+
+// The step-size control of the Rosenbrock methods (rodas4.hpp, ros34pw2.hpp), as Hairer's
+// rodas.f: h_new = h / fac with fac = err^(1/q) / 0.9 within [1/6, 5], q the order of the
+// error estimate's leading term (EXPONENT = 1/q), and after the first accepted step the
+// larger fac of Gustafsson's predictive controller (HNW II, §IV.8, (8.21)).
+class PredictiveStepControl {
+ public:
+  explicit PredictiveStepControl(double exponent) : exponent_(exponent) {}
+
+  void restart() {
+    h_accepted_ = 0;
+    err_accepted_ = 1e-2;
+  }
+  // The step after an accepted step H of error ERR (≤ 1).
+  double after_accepted(double h, double err, bool after_rejection) {
+    double fac = shrink_factor(err);
+    if (h_accepted_ > 0) {
+      const double e = std::max(err, 1e-10);
+      const double gus =
+          std::clamp(h_accepted_ / h * std::pow(e * e / err_accepted_, exponent_) / kSafety, 1.0 / 6.0, 5.0);
+      fac = std::max(fac, gus);
+    }
+    h_accepted_ = h;
+    err_accepted_ = std::max(1e-2, err);
+    const double h_new = h / fac;
+    return after_rejection ? std::min(h_new, h) : h_new;
+  }
+  // The retry after a rejected step H of error ERR; the run's first step, which was only a
+  // guess, is shrunk tenfold (rodas.f).
+  double after_rejected(double h, double err, bool first) const { return first ? 0.1 * h : h / shrink_factor(err); }
+  double last_accepted() const { return h_accepted_; }
+
+ private:
+  static constexpr double kSafety = 0.9;
+  double shrink_factor(double err) const { return std::clamp(std::pow(err, exponent_) / kSafety, 1.0 / 6.0, 5.0); }
+
+  double exponent_;
+  double h_accepted_ = 0, err_accepted_ = 1e-2;
+};
 
 // The state of a one-step method on y' = f(t, y), y ∈ R^N: RHS(t, y, dy) evaluates f,
 // PROJECT(y) maps an accepted state back onto its manifold.
@@ -131,6 +187,13 @@ class EmbeddedRungeKutta : public RungeKuttaStepper<N, Rhs, Project> {
 
  protected:
   EmbeddedRungeKutta(Rhs rhs, Project project, const StepControl& ctl) : Base(rhs, project), ctl_(ctl) {}
+
+  // Hairer's starting step (starting_step) for a pair of order ORDER at the current state,
+  // F0 = f(t, y) there; TMP and F1 are scratch.
+  double starting_step_of_order(int order, const Vec& f0, Vec& tmp, Vec& f1) {
+    return starting_step<N>(ctl_, order, this->t_, this->y_, f0, tmp, f1,
+                            [this](double t, const Vec& y, Vec& f) { this->eval(t, y, f); });
+  }
 
   StepControl ctl_;
   double h_ = 0;

@@ -23,7 +23,7 @@ constexpr Named<Status> kStatusNames[] = {
 std::string_view status_name(Status s) { return name_in(kStatusNames, s); }
 
 constexpr Named<Method> kMethodNames[] = {
-    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}, {Method::rodas4, "rodas4"},
+    {Method::dopri5, "dopri5"}, {Method::rk4, "rk4"}, {Method::dop853, "dop853"}, {Method::rodas4, "rodas4"}, {Method::ros34pw2, "ros34pw2"},
     {Method::automatic, "auto"}};
 
 std::string_view method_name(Method m) { return name_in(kMethodNames, m); }
@@ -242,10 +242,13 @@ void summarise(const Model& m, double t_final, const Vec& y_final, const RunReco
   res.rhs_evaluations = stepper.evaluations();
   if constexpr (requires { stepper.switches(); }) {
     res.stiff_steps = stepper.stiff_steps();
+    res.ros34pw2_steps = stepper.ros34pw2_steps();
     res.method_switches = stepper.switches();
     res.recorded_switches = stepper.recorded_switches();
-  } else if (std::is_same_v<Stepper, Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion>>) {
+  } else if constexpr (std::is_same_v<Stepper, Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion>>) {
     res.stiff_steps = stepper.accepted();
+  } else if constexpr (std::is_same_v<Stepper, Ros34pw2<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion>>) {
+    res.ros34pw2_steps = stepper.accepted();
   }
 }
 
@@ -390,9 +393,9 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   } else {
     require(opt.control.rtol >= 0 && opt.control.atol > 0 && std::isfinite(opt.control.rtol) &&
                 std::isfinite(opt.control.atol),
-            "rtol must be >= 0 and atol > 0 (dopri5, dop853, rodas4, auto)");
+            "rtol must be >= 0 and atol > 0 (dopri5, dop853, rodas4, ros34pw2, auto)");
     require(opt.control.h_max > 0 && opt.control.h_min > 0,
-            "h_max and h_min must be > 0 (dopri5, dop853, rodas4, auto)");
+            "h_max and h_min must be > 0 (dopri5, dop853, rodas4, ros34pw2, auto)");
   }
   Workspace<double> ws;
   const ClosedLoopOde rhs{&m, &ws};
@@ -407,6 +410,10 @@ SimulationResult simulate(const Model& m, const StateVector<double>& y0, const S
   JacobianWorkspace dual_ws;
   if (opt.method == Method::rodas4) {
     Rodas4<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(rhs, {&m, &dual_ws}, {}, opt.control);
+    return run(m, y0, opt, sink, stepper, ws);
+  }
+  if (opt.method == Method::ros34pw2) {
+    Ros34pw2<kNy, ClosedLoopOde, ClosedLoopJacobian, NormaliseQuaternion> stepper(rhs, {&m, &dual_ws}, {}, opt.control);
     return run(m, y0, opt, sink, stepper, ws);
   }
   if (opt.method == Method::automatic) {

@@ -34,9 +34,10 @@ std::string_view check_name(Check c);
 
 // dopri5: Dormand–Prince 5(4); dop853: Dormand–Prince 8(5,3); rk4: classical RK4, fixed step;
 // rodas4: the L-stable Rosenbrock method 4(3) with the exact Jacobian, for stiff runs (a
-// large spin viscosity); automatic ("auto"): dopri5 while the run is not stiff, rodas4 while
+// large spin viscosity); ros34pw2: the L-stable Rosenbrock-W method 3(2) that reuses its
+// Jacobian and factorisation over steps; automatic ("auto"): dopri5 while the run is not stiff, rodas4 while
 // it is (stiffness_switching.hpp). docs/model-notes.md, "Integration and events".
-enum class Method { dopri5, rk4, dop853, rodas4, automatic };
+enum class Method { dopri5, rk4, dop853, rodas4, ros34pw2, automatic };
 std::string_view method_name(Method m);
 
 struct SimulationOptions {
@@ -70,8 +71,10 @@ struct SimulationResult {
   double max_rim_angle_deg = 0;          // largest contact angle from a link axis
   double energy_tolerance = 0;           // the energy tolerance at t_end [J]
   double constraint_tolerance = 0;       // the constraint tolerance (relative)
-  // method = auto: the steps rodas4 took, the number of switches and the first of them.
-  long stiff_steps = 0;
+  // method = auto: the steps rodas4 and ros34pw2 took, the number of switches and the first
+  // of them (the rest of the steps are dopri5's). A run of rodas4 or ros34pw2 alone counts
+  // its steps here too.
+  long stiff_steps = 0, ros34pw2_steps = 0;
   int method_switches = 0;
   std::array<MethodSwitch, kRecordedSwitches> recorded_switches{};
   StateVector<double> final_state = StateVector<double>::Zero();  // the state at t_end

@@ -13,6 +13,7 @@ double stability_boundary(Method method) {
     case Method::dop853: return 6.1;
     case Method::rk4: return 2.785;
     case Method::rodas4:
+    case Method::ros34pw2:
     case Method::automatic: break;
   }
   return std::numeric_limits<double>::infinity();

@@ -1,6 +1,6 @@
 # Physics of the core model, one file per stage; every test links softpinch::core only.
 foreach(t kinematics contact constraints dynamics controller energy desired_compression parameter_derivatives
-          pose integrator dop853 rodas4 stiffness_switching closed_loop_jacobian stable_step simulator simulator_checks bracketed_root number_text)
+          pose integrator dop853 rodas4 ros34pw2 stiffness_switching closed_loop_jacobian stable_step simulator simulator_checks bracketed_root number_text)
   softpinch_add_test(test_${t} softpinch::core test_${t}.cpp)
 endforeach()
 

@@ -177,14 +177,20 @@ template <int N, class Rhs, class Project>
 using ClosedLoopRodas4 = Rodas4<N, Rhs, ClosedLoopJacobian, Project>;
 TEST(Allocation, Rodas4StepWithItsJacobianAllocatesNothing) { expect_steps_allocate_nothing<ClosedLoopRodas4>(); }
 
+// The W-method: its Jacobian, factorisation, inverse and products.
+template <int N, class Rhs, class Project>
+using ClosedLoopRos34pw2 = Ros34pw2<N, Rhs, ClosedLoopJacobian, Project>;
+TEST(Allocation, Ros34pw2StepAllocatesNothing) { expect_steps_allocate_nothing<ClosedLoopRos34pw2>(); }
+
 }  // namespace
 }  // namespace softpinch
 
 namespace softpinch {
 namespace {
 
-// method = auto through a switch to RODAS4 and its checks of the spectral radius (c_φ = 10:
-// stiff after the start's transient): steps under the counter until RODAS4 has taken 200.
+// method = auto through a switch to RODAS4, its checks of the spectral radius and the switch
+// on to ROS34PW2 (c_φ = 10: stiff after the start's transient, the steps held at h_max from
+// about 2 s): steps under the counter until ROS34PW2 has taken 100.
 TEST(Allocation, AutoThroughASwitchAllocatesNothing) {
   Parameters p;
   p.c_phi = 10;
@@ -198,12 +204,13 @@ TEST(Allocation, AutoThroughASwitchAllocatesNothing) {
   bool stepped = true;
   {
     NoMallocScope scope;
-    for (int i = 0; i < 5000 && stepper.stiff_steps() < 200; ++i) stepped = stepper.step(10.0) && stepped;
+    for (int i = 0; i < 10000 && stepper.ros34pw2_steps() < 100; ++i) stepped = stepper.step(10.0) && stepped;
     n = scope.count();
   }
   EXPECT_TRUE(stepped);
-  EXPECT_EQ(stepper.switches(), 1);
-  EXPECT_EQ(stepper.stiff_steps(), 200);
+  EXPECT_GE(stepper.switches(), 2);
+  EXPECT_GT(stepper.stiff_steps(), 200);
+  EXPECT_EQ(stepper.ros34pw2_steps(), 100);
   if (!kCounting) GTEST_SKIP() << kNoCounting << " (Eigen's check was armed)";
   EXPECT_EQ(n, 0);
 }

@@ -13,6 +13,7 @@
 #include "method_checks.hpp"
 #include "oscillator.hpp"
 #include "riccati.hpp"
+#include "stiff_relaxation.hpp"
 #include "test_support.hpp"
 
 namespace softpinch {
@@ -43,28 +44,14 @@ TEST(Rodas4, StepsAreFourthOrder) {
 TEST(Rodas4, DenseOutputIsThirdOrder) {
   constexpr double t0 = 1.0;
   test::expect_one_step_rates(riccati_with_step, t0, 0.2, {8, 16, 32, 64}, 4.0, 0.2, 32, 4.7, 32);
-  RodasRiccati s = riccati_with_step(0.05);
-  s.reset(t0, Vec1(std::tan(t0)));
-  ASSERT_TRUE(s.step(1e9));
-  EXPECT_EQ(s.interpolate(s.t())[0], s.y()[0]);
-  EXPECT_EQ(s.interpolate(s.t_prev())[0], std::tan(t0));
+  test::expect_dense_output_ends_at_the_step(riccati_with_step, t0);
 }
 
-// Prothero–Robinson, made autonomous: y = (τ, v), τ' = 1, v' = −λ (v − cos τ) − sin τ, with
-// solution v = cos τ and λ = 1e8. An explicit method would need λ T / 3.3 ≈ 3e8 steps on
-// [0, 10]; the L-stable method follows the smooth solution at its accuracy in a few hundred.
-struct ProtheroRobinson {
-  static constexpr double kLambda = 1e8;
-  void operator()(double, const test::Vec2& y, test::Vec2& dy) const {
-    dy[0] = 1;
-    dy[1] = -kLambda * (y[1] - std::cos(y[0])) - std::sin(y[0]);
-  }
-};
-struct ProtheroRobinsonJacobian {
-  void operator()(double, const test::Vec2& y, Eigen::Matrix2d& J) const {
-    J << 0, 0, -ProtheroRobinson::kLambda * std::sin(y[0]) - std::cos(y[0]), -ProtheroRobinson::kLambda;
-  }
-};
+// Prothero–Robinson with λ = 1e8 (stiff_relaxation.hpp): an explicit method would need
+// λ T / 3.3 ≈ 3e8 steps on [0, 10]; the L-stable method follows the smooth solution at its
+// accuracy in a few hundred.
+using ProtheroRobinson = test::Relaxation<test::ConstantStiffness>;
+using ProtheroRobinsonJacobian = test::RelaxationJacobian<test::ConstantStiffness>;
 
 // The largest error of the steps' ends and of the extension at three inner points over
 // [0, 10], with steps of at most h_max.
@@ -148,59 +135,24 @@ TEST(Rodas4Simulation, UndampedTenSecondsAreHealthy) {
   expect_healthy_samples(sc, run(sc.model, sc.y0, run_with(Method::rodas4, 10.0, 0.01)), 10.0);
 }
 
-// A spin viscosity of 10 N m s makes the spin rate's own time constant I/c_φ tiny: dopri5
-// takes its stability-limited steps, about 250,000 per second (126,571 here); rodas4 the steps the
-// motion needs at rtol 1e-10 (3,753). Both reach the same state.
+// c_φ = 10 makes the spin rate's own time constant I/c_φ tiny: dopri5 takes its
+// stability-limited steps (126,571 here), rodas4 the steps the motion needs at rtol 1e-10
+// (3,753), and both reach the same state.
 TEST(Rodas4Simulation, AStiffSpinViscosityInFewStepsAndTheSameMotion) {
-  Parameters p;
-  p.c_phi = 10;
-  const test::Scenario sc(p, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
-  const auto [a, b] = test::beside_dopri5(sc, Method::rodas4, 0.5);
-  ASSERT_EQ(a.status, Status::held) << a.failure_message;
-  ASSERT_EQ(b.status, Status::held) << b.failure_message;
-  EXPECT_LT(20 * a.steps, b.steps);
-  EXPECT_LT(a.max_energy_identity_error, 1e-2 * a.energy_tolerance);
-  const double scale = b.final_state.cwiseAbs().maxCoeff();
-  constexpr double kAgreeTol = 1e-8;  // relative to the largest component; rtol 1e-10 over 0.5 s
-  EXPECT_LT((a.final_state - b.final_state).cwiseAbs().maxCoeff(), kAgreeTol * scale);
+  test::expect_stiff_viscosity_as_dopri5(Method::rodas4, 20);
 }
 
-// c_φ = 1e5 (an explicit method would need some 1e10 steps for 10 s) runs in thousands.
-TEST(Rodas4Simulation, AnyLargeSpinViscosityRuns) {
-  Parameters p;
-  p.c_phi = 1e5;
-  const test::Scenario sc(p);
-  const SimulationResult r = simulate(sc.model, sc.y0, run_with(Method::rodas4, 10.0, 0));
-  EXPECT_EQ(status_name(r.status), "held") << r.failure_message;
-  EXPECT_LT(r.steps, 5000);
-  EXPECT_LT(r.max_energy_identity_error, 1e-2 * r.energy_tolerance);
-}
+TEST(Rodas4Simulation, AnyLargeSpinViscosityRuns) { test::expect_huge_viscosity_runs(Method::rodas4, 5000); }
 
-TEST(Rodas4Simulation, RerunsAreBitIdentical) {
-  const test::Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
-  const SimulationOptions opt = run_with(Method::rodas4, 0.5, 0.005);
-  const test::Sampled a = run(sc.model, sc.y0, opt);
-  const test::Sampled b = run(sc.model, sc.y0, opt);
-  ASSERT_EQ(a.result.status, Status::held);
-  EXPECT_EQ(a.result.final_state, b.result.final_state);
-  EXPECT_EQ(a.t, b.t);
-  for (size_t k = 0; k < a.y.size(); ++k) EXPECT_EQ(a.y[k], b.y[k]) << "sample " << k;
-}
+TEST(Rodas4Simulation, RerunsAreBitIdentical) { test::expect_bit_identical_reruns(Method::rodas4); }
 
 // Events located on the third-order extension: at rtol 1e-8 it is accurate to about 1e-8 of
 // the motion over a step, so the event times agree with dopri5's to 1e-8 s.
 constexpr double kEventTimeTol = 1e-8;
 
-TEST(Rodas4Simulation, PastRimIsLocated) {
-  PoseSpec spec;
-  spec.dY = -4e-3;
-  test::expect_event_as_dopri5(test::Scenario(Parameters{}, spec), Status::past_rim, Method::rodas4, kEventTimeTol);
-}
+TEST(Rodas4Simulation, PastRimIsLocated) { test::expect_past_rim_as_dopri5(Method::rodas4, kEventTimeTol); }
 
-TEST(Rodas4Simulation, ContactLostIsLocated) {
-  test::expect_event_as_dopri5(test::Scenario(Parameters{}, PoseSpec{}, Vec5<double>(30.0, 0, 0, 0, 0)),
-                               Status::contact_lost, Method::rodas4, kEventTimeTol);
-}
+TEST(Rodas4Simulation, ContactLostIsLocated) { test::expect_contact_lost_as_dopri5(Method::rodas4, kEventTimeTol); }
 
 }  // namespace
 }  // namespace softpinch

@@ -1,4 +1,5 @@
-// JSON outputs (io/json_output.hpp): non-finite numbers become named strings, listed.
+// JSON outputs (io/json_output.hpp): non-finite numbers become named strings, listed; the
+// record of what method = auto did.
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -35,3 +36,34 @@ TEST(NonFinite, JsonNumbersBecomeNamedStrings) {
 }
 
 }  // namespace
+
+namespace softpinch::io {
+namespace {
+
+// method = auto's record: the methods that took steps in their fixed order, each one's
+// steps, and the switches named by the method they go to.
+TEST(MethodSwitches, NameTheMethodsThatTookSteps) {
+  SimulationResult r;
+  r.steps = 100;
+  EXPECT_EQ(method_switches_json(r)["method_used"], "dopri5");
+  r.stiff_steps = 60;
+  r.ros34pw2_steps = 40;
+  EXPECT_EQ(method_switches_json(r)["method_used"], "rodas4+ros34pw2");
+  r.steps = 130;
+  r.method_switches = 3;
+  r.recorded_switches[0] = {0.5, AutoMethod::rodas4};
+  r.recorded_switches[1] = {2.0, AutoMethod::ros34pw2};
+  r.recorded_switches[2] = {3.0, AutoMethod::dopri5};
+  const nlohmann::json j = method_switches_json(r);
+  EXPECT_EQ(j["method_used"], "dopri5+rodas4+ros34pw2");
+  EXPECT_EQ(j["stiff_steps"], 60);
+  EXPECT_EQ(j["ros34pw2_steps"], 40);
+  EXPECT_EQ(j["switch_count"], 3);
+  ASSERT_EQ(j["switches"].size(), 3u);
+  EXPECT_EQ(j["switches"][1]["t"], 2.0);
+  EXPECT_EQ(j["switches"][1]["to"], "ros34pw2");
+  EXPECT_EQ(j["switches"][2]["to"], "dopri5");
+}
+
+}  // namespace
+}  // namespace softpinch::io

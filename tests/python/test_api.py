@@ -40,7 +40,7 @@ def test_parameter_info_covers_every_parameter():
     info = softpinch.parameter_info()
     assert set(softpinch.parameters()) <= set(info)
     assert info["k1"]["table"] and info["k1"]["unit"] and info["k1"]["allowed"]
-    assert info["method"]["allowed"] == ["dopri5", "dop853", "rk4", "rodas4", "auto"]
+    assert info["method"]["allowed"] == ["dopri5", "dop853", "rk4", "rodas4", "ros34pw2", "auto"]
 
 
 def test_desired_compression_equals_the_commands(tmp_path):

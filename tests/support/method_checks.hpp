@@ -59,6 +59,49 @@ inline void expect_healthy_samples(const Scenario& sc, const Sampled& s, double 
   }
 }
 
+// A spin viscosity of 10 N m s from a moving start, 0.5 s at rtol 1e-10 (beside_dopri5):
+// dopri5 takes its stability-limited steps (some 250,000 per second), METHOD, a stiff one,
+// fewer than 1/FEWER of them, with the energy identity far inside its tolerance, and both
+// reach the same state to 1e-8 of its largest component. Returns METHOD's run.
+inline SimulationResult expect_stiff_viscosity_as_dopri5(Method method, int fewer) {
+  Parameters p;
+  p.c_phi = 10;
+  const Scenario sc(p, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  auto [a, b] = beside_dopri5(sc, method, 0.5);
+  EXPECT_EQ(a.status, Status::held) << a.failure_message;
+  EXPECT_EQ(b.status, Status::held) << b.failure_message;
+  EXPECT_LT(fewer * a.steps, b.steps);
+  EXPECT_LT(a.max_energy_identity_error, 1e-2 * a.energy_tolerance);
+  const double scale = b.final_state.cwiseAbs().maxCoeff();
+  constexpr double kAgreeTol = 1e-8;  // relative to the largest component; rtol 1e-10 over 0.5 s
+  EXPECT_LT((a.final_state - b.final_state).cwiseAbs().maxCoeff(), kAgreeTol * scale);
+  return a;
+}
+
+// c_φ = 1e5, the paper's 10 s (an explicit method would need some 1e10 steps): METHOD runs it
+// in fewer than MAX_STEPS, the energy identity far inside its tolerance.
+inline void expect_huge_viscosity_runs(Method method, long max_steps) {
+  Parameters p;
+  p.c_phi = 1e5;
+  const Scenario sc(p);
+  const SimulationResult r = simulate(sc.model, sc.y0, run_with(method, 10.0, 0));
+  EXPECT_EQ(status_name(r.status), "held") << r.failure_message;
+  EXPECT_LT(r.steps, max_steps);
+  EXPECT_LT(r.max_energy_identity_error, 1e-2 * r.energy_tolerance);
+}
+
+// Two runs of METHOD from a moving start give the same samples and final state, bit for bit.
+inline void expect_bit_identical_reruns(Method method) {
+  const Scenario sc(Parameters{}, PoseSpec{}, Vec5<double>(0.3, -0.2, 0.1, 0.002, 0.5));
+  const SimulationOptions opt = run_with(method, 0.5, 0.005);
+  const Sampled a = run(sc.model, sc.y0, opt);
+  const Sampled b = run(sc.model, sc.y0, opt);
+  ASSERT_EQ(a.result.status, Status::held);
+  EXPECT_EQ(a.result.final_state, b.result.final_state);
+  EXPECT_EQ(a.t, b.t);
+  for (size_t k = 0; k < a.y.size(); ++k) EXPECT_EQ(a.y[k], b.y[k]) << "sample " << k;
+}
+
 // Events with METHOD: the same status as dopri5, the event state on the boundary to what
 // the event tolerance allows (as test_simulator's expect_event), and the event time that
 // of dopri5 at a tight tolerance to within EVENT_TIME_TOL.
@@ -89,6 +132,18 @@ inline void expect_event_as_dopri5(const Scenario& sc, Status expected, Method m
   const SimulationResult b = simulate(sc.model, sc.y0, ref);
   ASSERT_EQ(b.status, expected);
   EXPECT_NEAR(r.t_end, b.t_end, event_time_tol);
+}
+
+// The two grasp failures the stiff methods' tests locate with METHOD: past_rim from
+// dY(0) = −4 mm, contact_lost from a 30 rad/s start.
+inline void expect_past_rim_as_dopri5(Method method, double event_time_tol) {
+  PoseSpec spec;
+  spec.dY = -4e-3;
+  expect_event_as_dopri5(Scenario(Parameters{}, spec), Status::past_rim, method, event_time_tol);
+}
+inline void expect_contact_lost_as_dopri5(Method method, double event_time_tol) {
+  expect_event_as_dopri5(Scenario(Parameters{}, PoseSpec{}, Vec5<double>(30.0, 0, 0, 0, 0)), Status::contact_lost,
+                         method, event_time_tol);
 }
 
 }  // namespace softpinch::test

@@ -73,4 +73,15 @@ void expect_one_step_rates(Make&& make, double t0, double H, std::initializer_li
   }
 }
 
+// The stepper MAKE(h) returns, one step of h = 0.05 from the exact y(T0): its dense output
+// is the step's start and end exactly at t_prev and t.
+template <class Make>
+void expect_dense_output_ends_at_the_step(Make&& make, double t0) {
+  auto s = make(0.05);
+  s.reset(t0, Vec1(std::tan(t0)));
+  ASSERT_TRUE(s.step(1e9));
+  EXPECT_EQ(s.interpolate(s.t())[0], s.y()[0]);
+  EXPECT_EQ(s.interpolate(s.t_prev())[0], std::tan(t0));
+}
+
 }  // namespace softpinch::test

@@ -17,14 +17,22 @@ nlohmann::json parameters_json(const Scenario& s) {
 }
 
 nlohmann::json method_switches_json(const SimulationResult& r) {
-  const bool explicit_steps = r.steps > r.stiff_steps, stiff_steps = r.stiff_steps > 0;
+  const char* names[] = {"dopri5", "rodas4", "ros34pw2"};
+  const long steps[] = {r.steps - r.stiff_steps - r.ros34pw2_steps, r.stiff_steps, r.ros34pw2_steps};
+  std::string used;
+  for (int i = 0; i < 3; ++i) {
+    if (steps[i] == 0) continue;
+    if (!used.empty()) used += '+';
+    used += names[i];
+  }
   nlohmann::json switches = nlohmann::json::array();
   for (int i = 0; i < std::min(r.method_switches, kRecordedSwitches); ++i) {
     const MethodSwitch& s = r.recorded_switches[static_cast<size_t>(i)];
-    switches.push_back({{"t", s.t}, {"to", s.to_stiff ? "rodas4" : "dopri5"}});
+    switches.push_back({{"t", s.t}, {"to", names[static_cast<int>(s.to)]}});
   }
-  return {{"method_used", explicit_steps && stiff_steps ? "dopri5+rodas4" : stiff_steps ? "rodas4" : "dopri5"},
+  return {{"method_used", used.empty() ? "dopri5" : used},
           {"stiff_steps", r.stiff_steps},
+          {"ros34pw2_steps", r.ros34pw2_steps},
           {"switch_count", r.method_switches},
           {"switches", switches}};
 }

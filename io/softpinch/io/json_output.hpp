@@ -29,8 +29,9 @@ nlohmann::json parameters_json(const Scenario& s);
 // body to frame, v (MODEL.md §8 order, ω in body components), dx, dY, dZ, M_hat, spin_rate.
 nlohmann::json state_json(const Observables& o);
 
-// What method = "auto" did in a run: method_used ("dopri5", "rodas4", or "dopri5+rodas4"
-// when both took steps), stiff_steps (rodas4's), switch_count, and switches: the first
+// What method = "auto" did in a run: method_used (the methods that took steps, joined by
+// '+' in the order dopri5, rodas4, ros34pw2: "dopri5", "dopri5+rodas4+ros34pw2", ...),
+// stiff_steps (rodas4's), ros34pw2_steps, switch_count, and switches: the first
 // kRecordedSwitches as {t, to}.
 nlohmann::json method_switches_json(const SimulationResult& r);
 

@@ -91,21 +91,22 @@ std::vector<Setting> build_settings() {
                              [](Scenario& s) -> double& { return s.sim.t_end; }));
   out.push_back(real_setting("dt_out", "simulation", "s", "trajectory sample spacing (0: no samples, as a study's runs; simulate refuses 0: its trajectory needs samples)", Bound::NonNegative,
                              [](Scenario& s) -> double& { return s.sim.dt_out; }));
-  out.push_back(Setting{"method", "simulation", "", "integrator", SettingKind::Choice, Bound::Any, {"dopri5", "dop853", "rk4", "rodas4", "auto"},
+  out.push_back(Setting{"method", "simulation", "", "integrator", SettingKind::Choice, Bound::Any, {"dopri5", "dop853", "rk4", "rodas4", "ros34pw2", "auto"},
                         [](Scenario& s, const SettingValue& v) {
                           const std::string& m = std::get<std::string>(v);
                           s.sim.method = m == "rk4"      ? Method::rk4
                                          : m == "dop853" ? Method::dop853
                                          : m == "rodas4" ? Method::rodas4
+                                         : m == "ros34pw2" ? Method::ros34pw2
                                          : m == "auto"   ? Method::automatic
                                                          : Method::dopri5;
                         },
                         [](const Scenario& s) { return SettingValue(std::string(method_name(s.sim.method))); }});
-  out.push_back(real_setting("rtol", "simulation", "", "relative tolerance (dopri5, dop853, rodas4, auto)", Bound::Positive,
+  out.push_back(real_setting("rtol", "simulation", "", "relative tolerance (dopri5, dop853, rodas4, ros34pw2, auto)", Bound::Positive,
                              [](Scenario& s) -> double& { return s.sim.control.rtol; }));
-  out.push_back(real_setting("atol", "simulation", "", "absolute tolerance (dopri5, dop853, rodas4, auto)", Bound::Positive,
+  out.push_back(real_setting("atol", "simulation", "", "absolute tolerance (dopri5, dop853, rodas4, ros34pw2, auto)", Bound::Positive,
                              [](Scenario& s) -> double& { return s.sim.control.atol; }));
-  out.push_back(real_setting("h_max", "simulation", "s", "largest step (dopri5, dop853, rodas4, auto)", Bound::Positive,
+  out.push_back(real_setting("h_max", "simulation", "s", "largest step (dopri5, dop853, rodas4, ros34pw2, auto)", Bound::Positive,
                              [](Scenario& s) -> double& { return s.sim.control.h_max; }));
   out.push_back(real_setting("dt", "simulation", "s", "fixed step (rk4)", Bound::Positive,
                              [](Scenario& s) -> double& { return s.sim.dt_fixed; }));

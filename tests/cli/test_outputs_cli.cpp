@@ -8,14 +8,17 @@
 #include <cctype>
 #include <cerrno>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <ostream>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sys/mount.h>
@@ -27,6 +30,7 @@
 
 #include "cli_outputs.hpp"
 #include "cli_support.hpp"
+#include "file_size_limit.hpp"
 #include "study_files.hpp"
 #include <nlohmann/json.hpp>
 
@@ -169,39 +173,80 @@ TEST(Cli, RerunsAreBitIdentical) {
 
 // ---- Outputs change together or not at all --------------------------------------------
 
-// A full disk under one of simulate's outputs (its .partial a link to /dev/full): exit 2,
-// one line naming the file, every earlier output as it was, no .partial left.
-class FullDisk : public ::testing::TestWithParam<const char*> {};
+// A full disk under one output of a command: the file-size limit (file_size_limit.hpp) set
+// 100 bytes short of that output's size in a clean run into the same folder (the margin: a
+// wall time printed shorter), the earlier outputs planted first. The limited run's result
+// and the planted outputs.
+struct FullDiskRun {
+  CommandResult result;
+  std::map<std::string, std::string> old;
+};
+FullDiskRun run_onto_a_full_disk(const std::string& args, const fs::path& dir, const std::string& file,
+                                 const std::vector<std::string>& outputs) {
+  fs::remove_all(dir);
+  const CommandResult clean = run(args + " --out " + dir.string());
+  EXPECT_EQ(clean.exit_code, 0) << clean.out;
+  const std::uintmax_t size = fs::exists(dir / file) ? fs::file_size(dir / file) : 0;
+  EXPECT_GT(size, 200u) << file << " of a clean run: " << clean.out;
+  fs::remove_all(dir);
+  FullDiskRun r;
+  r.old = plant_old_outputs(dir, outputs);
+  const FileSizeLimit full(size > 200 ? size - 100 : 100);
+  r.result = run(args + " --out " + dir.string());
+  return r;
+}
+
+// Exit 2, one line naming FILE and the limit it ran into, every earlier output as it was, no
+// .partial left.
+void expect_refused_whole(const FullDiskRun& r, const fs::path& dir, const std::string& file) {
+  EXPECT_EQ(r.result.exit_code, 2) << file << ": " << r.result.out;
+  EXPECT_EQ(lines(r.result.out), 1) << r.result.out;
+  EXPECT_NE(r.result.out.find("cannot write " + (dir / file).string()), std::string::npos) << r.result.out;
+  EXPECT_NE(r.result.out.find("the file-size limit"), std::string::npos) << r.result.out;
+  expect_unchanged(dir, r.old);
+}
+
+// A full disk under each of simulate's outputs, in a run whose files written before it are
+// smaller: simulate writes the trajectory's first 64 KiB as it runs, then the picture's
+// script, the trajectory's last rows, the picture, and summary.json last of all.
+struct FullOutput {
+  const char* file;
+  const char* args;
+};
+void PrintTo(const FullOutput& o, std::ostream* os) { *os << o.file << " (" << o.args << ")"; }
+class FullDisk : public ::testing::TestWithParam<FullOutput> {};
 
 TEST_P(FullDisk, SimulateKeepsEveryEarlierOutput) {
-  const std::string full = GetParam();
+  const std::string full = GetParam().file;
   if (full == "transients.png" && !have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
   const fs::path dir = fresh_path("full_" + full);
-  const auto old = plant_old_outputs(dir, kSimulateOutputs);
-  fs::create_symlink("/dev/full", dir / (full + ".partial"));
-  const CommandResult r = run("simulate paper --t-end 0.2 --out " + dir.string());
-  EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_EQ(lines(r.out), 1) << r.out;
-  EXPECT_NE(r.out.find((dir / full).string()), std::string::npos) << r.out;
-  expect_unchanged(dir, old);
-  EXPECT_FALSE(fs::exists(fs::symlink_status(dir / (full + ".partial"))));
+  const FullDiskRun r = run_onto_a_full_disk(std::string("simulate paper ") + GetParam().args, dir, full,
+                                             kSimulateOutputs);
+  expect_refused_whole(r, dir, full);
 }
 
 INSTANTIATE_TEST_SUITE_P(EachOutput, FullDisk,
-                         ::testing::Values("trajectory.csv", "summary.json", "transients.gp", "transients.png"));
+                         ::testing::Values(FullOutput{"trajectory.csv", "--t-end 0.2"},
+                                           FullOutput{"transients.gp", "--t-end 0.2 --dt-out 0.1"},
+                                           FullOutput{"transients.png", "--t-end 0.2 --dt-out 0.1"},
+                                           FullOutput{"summary.json", "--t-end 0.2 --dt-out 0.1 --no-plot"}),
+                         [](const ::testing::TestParamInfo<FullOutput>& i) {
+                           std::string name = i.param.file;
+                           std::replace(name.begin(), name.end(), '.', '_');
+                           return name;
+                         });
 
-// A sweep's rows on a full disk: today's code exited 0 with a cut file.
+// A sweep's rows on a full disk: today's code exited 0 with a cut file. stability.json is
+// written first, then the sweep's two files; the picture's script before them (so the rows'
+// own file is filled in a run that draws).
 TEST(FullDisk, StabilitySweepKeepsEveryEarlierOutput) {
-  for (const char* full : {"stability_sweep.csv", "stability_sweep_eigenvalues.csv", "stability.json"}) {
-    const fs::path dir = fresh_path(std::string("full_") + full);
-    const auto old = plant_old_outputs(dir, {"stability.json", "stability_sweep.csv", "stability_sweep_eigenvalues.csv"});
-    fs::create_symlink("/dev/full", dir / (std::string(full) + ".partial"));
-    const CommandResult r =
-        run("stability paper " + kAtEquilibrium + " --no-plot --sweep c_phi=1e-4:1e-2:40:log --out " + dir.string());
-    EXPECT_EQ(r.exit_code, 2) << full << ": " << r.out;
-    EXPECT_EQ(lines(r.out), 1) << r.out;
-    EXPECT_NE(r.out.find((dir / full).string()), std::string::npos) << r.out;
-    expect_unchanged(dir, old);
+  const std::string sweep = "stability paper " + kAtEquilibrium + " --sweep c_phi=1e-4:1e-2:40:log";
+  const std::vector<std::string> outputs = {"stability.json", "stability_sweep.csv", "stability_sweep_eigenvalues.csv"};
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"stability_sweep.csv", ""}, {"stability_sweep_eigenvalues.csv", " --no-plot"}, {"stability.json", " --no-plot"}};
+  for (const auto& [full, plot] : cases) {
+    const fs::path dir = fresh_path("full_" + full);
+    expect_refused_whole(run_onto_a_full_disk(sweep + plot, dir, full, outputs), dir, full);
   }
 }
 
@@ -210,8 +255,8 @@ TEST(FullDisk, StabilitySweepOntoASmallTmpfs) {
   const fs::path dir = fresh_path("tmpfs");
   fs::create_directories(dir);
   if (mount("tmpfs", dir.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, "size=64k") != 0)
-    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << "; needs root); the /dev/full "
-                 << "cases cover the same paths";
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << "; needs root); the "
+                 << "file-size limit cases cover the same paths";
   struct Unmount {
     fs::path d;
     ~Unmount() { umount2(d.c_str(), MNT_DETACH); }

@@ -1,6 +1,7 @@
 // The checked, all-or-nothing output files (io/output_file.hpp): an atomic file appears only
 // on commit, an output set changes together or not at all, a full disk or a folder in the
 // way is an error naming the file, and an append file keeps its header and journal.
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "command_support.hpp"
+#include "file_size_limit.hpp"
 #include "test_files.hpp"
 #include "softpinch/io/output_file.hpp"
 
@@ -23,16 +25,22 @@ void put(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
-// PATH.partial made a link to /dev/full: every write to it fails with ENOSPC, as on a
-// full disk, and no root or tmpfs is needed.
-void full_disk_for(const fs::path& path) {
-  fs::create_symlink("/dev/full", fs::path(path).concat(".partial"));
-}
-
 bool partial_left(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".partial") return true;
   return false;
+}
+
+// An OutputError of a write past the file-size limit (the disk full, file_size_limit.hpp):
+// one line naming FILE (a .partial, or a journal), saying which limit it ran into.
+void expect_too_large(const OutputError& e, const fs::path& file) {
+  const std::string what = e.what();
+  EXPECT_EQ(e.error_number(), EFBIG) << what;
+  EXPECT_NE(what.find("cannot write " + file.string() + ": File too large (past the largest file allowed: the "
+                      "file-size limit, ulimit -f,"),
+            std::string::npos)
+      << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
 }
 
 TEST(AtomicFile, AppearsOnlyOnCommit) {
@@ -62,22 +70,21 @@ TEST(AtomicFile, AnUncommittedFileLeavesTheOldOneAndNoPartial) {
   EXPECT_FALSE(partial_left(dir));
 }
 
+// The disk full after two bytes of the new file.
 TEST(AtomicFile, AFullDiskThrowsNamingTheFile) {
   const fs::path dir = fresh_dir("full");
   put(dir / "a.txt", "old");
-  full_disk_for(dir / "a.txt");
   try {
+    const FileSizeLimit full(2);
     AtomicFile f(dir / "a.txt");
     f << "new";
     f.commit();  // the small write reaches the disk only here
     FAIL() << "no error on a full disk";
   } catch (const OutputError& e) {
-    EXPECT_NE(std::string(e.what()).find("a.txt"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    expect_too_large(e, dir / "a.txt.partial");
   }
   EXPECT_EQ(read_file(dir / "a.txt"), "old");
-  EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "a.txt.partial")));
+  EXPECT_FALSE(partial_left(dir));
 }
 
 TEST(AtomicFile, AFolderInPlaceOfTheFileIsRefusedUpFront) {
@@ -117,18 +124,22 @@ TEST(OutputSet, FilesChangeTogetherOrNotAtAll) {
   const fs::path dir = fresh_dir("set");
   put(dir / "a.csv", "old a");
   put(dir / "b.json", "old b");
-  full_disk_for(dir / "b.json");
   {
+    const FileSizeLimit full(8);  // a fits, b does not
     OutputSet set;
     set.add(dir / "a.csv") << "new a";
-    set.add(dir / "b.json") << "new b";
-    EXPECT_THROW(set.commit(), OutputError);
+    set.add(dir / "b.json") << "new b, past the limit";
+    try {
+      set.commit();
+      ADD_FAILURE() << "no error on a full disk";
+    } catch (const OutputError& e) {
+      expect_too_large(e, dir / "b.json.partial");
+    }
   }
   // b failed, so a, although complete, was not renamed either.
   EXPECT_EQ(read_file(dir / "a.csv"), "old a");
   EXPECT_EQ(read_file(dir / "b.json"), "old b");
   EXPECT_FALSE(partial_left(dir));
-  EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "b.json.partial")));
 
   OutputSet set;
   set.add(dir / "a.csv") << "new a";
@@ -190,17 +201,39 @@ TEST(AppendFile, HeaderJournalAndACutLastLine) {
   EXPECT_EQ(read_file(p), "i,x\n");
 }
 
+// The disk full under a journal's rows, and under a new journal's header: an error naming
+// the file; what was synced before stays, and the row cut short is dropped on reopening.
 TEST(AppendFile, AFullDiskThrows) {
   const fs::path dir = fresh_dir("append_full");
-  fs::create_symlink("/dev/full", dir / "samples.csv");
-  // /dev/full reads as endless zeros: not this file's header, or a write that fails.
-  EXPECT_THROW(
-      {
-        AppendFile f(dir / "samples.csv", "i,x");
-        f.append("0,1\n");
-        f.sync();
-      },
-      OutputError);
+  const fs::path p = dir / "samples.csv";
+  {
+    AppendFile f(p, "i,x");
+    f.append("0,1\n");
+    f.sync();
+  }
+  {
+    const FileSizeLimit full(10);  // "i,x\n0,1\n" and two bytes more
+    AppendFile f(p, "i,x");
+    f.append("1,2\n2,3\n");
+    try {
+      f.sync();
+      ADD_FAILURE() << "no error on a full disk";
+    } catch (const OutputError& e) {
+      expect_too_large(e, p);
+    }
+    EXPECT_EQ(read_file(p), "i,x\n0,1\n1,");
+  }
+  try {
+    const FileSizeLimit full(2);
+    AppendFile f(dir / "new.csv", "i,x");
+    ADD_FAILURE() << "no error on a full disk";
+  } catch (const OutputError& e) {
+    expect_too_large(e, dir / "new.csv");
+  }
+  AppendFile(p, "i,x").close();
+  EXPECT_EQ(read_file(p), "i,x\n0,1\n");
+  AppendFile(dir / "new.csv", "i,x").close();
+  EXPECT_EQ(read_file(dir / "new.csv"), "i,x\n");
 }
 
 }  // namespace

@@ -40,7 +40,8 @@ inline std::map<std::string, std::string> plant_old_outputs(const std::filesyste
 
 inline void expect_unchanged(const std::filesystem::path& dir, const std::map<std::string, std::string>& old) {
   for (const auto& [name, text] : old) {
-    // Not read through a link: a renamed link to /dev/full reads as endless zeros.
+    // Not read through a link: an output that became one is a failure in itself (and a link
+    // to a device may read as endless zeros).
     if (!std::filesystem::is_regular_file(std::filesystem::symlink_status(dir / name))) {
       ADD_FAILURE() << name << " is no longer the regular file it was";
       continue;

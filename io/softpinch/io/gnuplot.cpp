@@ -71,7 +71,8 @@ void check_complete_png(const fs::path& file, const fs::path& shown_as) {
   static constexpr unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   static constexpr unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
   auto incomplete = [&](const std::string& why) {
-    return OutputError("cannot write " + shown_as.string() + ": " + why + " (is the disk full?)");
+    return OutputError("cannot write " + shown_as.string() + ": " + why +
+                       " (is the disk full, or the file-size limit reached?)");
   };
   struct stat st;
   if (::stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size < 20)

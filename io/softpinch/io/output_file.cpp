@@ -19,7 +19,7 @@ constexpr std::size_t kBufferBytes = 1 << 16;
 [[noreturn]] void fail(const std::string& what, const fs::path& file, int error) {
   // O_NOFOLLOW met a link: nothing outside the folder is written through it.
   if (error == ELOOP) throw OutputError(symlink_refusal(file.string()), error, file);
-  throw OutputError("cannot " + what + " " + file.string() + ": " + std::strerror(error), error, file);
+  throw OutputError("cannot " + what + " " + file.string() + ": " + error_text(error), error, file);
 }
 
 // write(2) until every byte is out; EINTR is retried, a short write continues.
@@ -85,6 +85,13 @@ void rename_checked(const fs::path& from, const fs::path& to) {
 }
 
 }  // namespace
+
+std::string error_text(int error) {
+  if (error == EFBIG)
+    return std::string(std::strerror(error)) + " (past the largest file allowed: the file-size limit, ulimit -f, or "
+                                               "the file system's own)";
+  return std::strerror(error);
+}
 
 std::string symlink_refusal(const std::string& shown_path) {
   return shown_path + " is a symbolic link: refused; softpinch writes only files of its own folder, never through a "

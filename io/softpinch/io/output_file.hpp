@@ -108,6 +108,9 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 // written through (the full-disk tests plant one to /dev/full; a device holds no file's data).
 std::string symlink_refusal(const std::string& shown_path);
 
+// strerror(ERROR) for a message about a file; EFBIG says which limit the file ran into.
+std::string error_text(int error);
+
 class AppendFile {
  public:
   // Opens PATH for appending, creating it with HEADER (a line, no newline) when it does

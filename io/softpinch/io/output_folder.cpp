@@ -24,7 +24,7 @@ std::string path_text(const fs::path& p) { return shown(p.string(), 120); }
 
 [[noreturn]] void fail(const std::string& what, const fs::path& p, int error) {
   if (error == ELOOP) throw OutputError(symlink_refusal(path_text(p)), error, p);  // O_NOFOLLOW met a link
-  throw OutputError("cannot " + what + " " + path_text(p) + ": " + std::strerror(error), error, p);
+  throw OutputError("cannot " + what + " " + path_text(p) + ": " + error_text(error), error, p);
 }
 
 bool is_folder(const fs::path& p) {

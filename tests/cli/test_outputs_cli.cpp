@@ -316,32 +316,42 @@ TEST(Outputs, ARunWithoutAPictureRetiresTheOldOne) {
   EXPECT_TRUE(fs::exists(dir / "transients.gp"));
 }
 
-// A symbolic link planted at the folder's lock or at an output's name never lets simulate
-// write outside the folder: the link's target stays as it was; a link at the lock is refused
-// in one line naming it, and one at an output's own name is replaced by the new file, not
-// written through.
+// A symbolic link planted at the folder's lock, at an output's name or at its .partial, to a
+// file outside the folder or to a device, never lets simulate write through it: the link's
+// target stays as it was; a link at the lock or at a .partial is refused in one line naming
+// it (the link and the earlier outputs left as they were), and one at an output's own name is
+// replaced by the new file, not written through.
 TEST(Outputs, ALinkPlantedInTheFolderIsNeverWrittenThrough) {
   std::vector<std::string> names = {".softpinch.lock"};
-  names.insert(names.end(), kSimulateOutputs.begin(), kSimulateOutputs.end());
-  for (const auto& name : names) {
-    const fs::path dir = fresh_path("linked");
-    fs::create_directories(dir);
-    const fs::path precious = dir.parent_path() / "precious.txt";
-    std::ofstream(precious) << "precious\n";
-    fs::create_symlink(precious, dir / name);
-    const CommandResult r = run("simulate paper --t-end 0.1 --quiet --out " + dir.string());
-    EXPECT_EQ(read_file(precious), "precious\n") << name << ": " << r.out;
-    if (name == ".softpinch.lock") {
-      EXPECT_EQ(r.exit_code, 2) << name << ": " << r.out;
-      EXPECT_EQ(r.out, "softpinch: error: " + (dir / name).string() +
-                           " is a symbolic link: refused; softpinch writes only files of its own folder, never "
-                           "through a link (remove the link)\n")
-          << name;
-    } else {
-      EXPECT_EQ(r.exit_code, 0) << name << ": " << r.out;
-      EXPECT_FALSE(fs::is_symlink(dir / name)) << name;
-    }
+  for (const auto& output : kSimulateOutputs) {
+    names.push_back(output);
+    names.push_back(output + ".partial");
   }
+  for (const auto& name : names)
+    for (const bool device : {false, true}) {
+      const fs::path dir = fresh_path("linked");
+      const fs::path precious = dir.parent_path() / "precious.txt";
+      std::ofstream(precious) << "precious\n";
+      const fs::path target = device ? fs::path("/dev/null") : precious;
+      const bool refused = name == ".softpinch.lock" || name.ends_with(".partial");
+      const auto old = plant_old_outputs(dir, refused ? kSimulateOutputs : std::vector<std::string>{});
+      fs::create_symlink(target, dir / name);
+      const CommandResult r = run("simulate paper --t-end 0.1 --quiet --out " + dir.string());
+      EXPECT_EQ(read_file(precious), "precious\n") << name << ": " << r.out;
+      if (refused) {
+        EXPECT_EQ(r.exit_code, 2) << name << " to " << target << ": " << r.out;
+        EXPECT_EQ(r.out, "softpinch: error: " + (dir / name).string() +
+                             " is a symbolic link: refused; softpinch writes only files of its own folder, never "
+                             "through a link (remove the link)\n")
+            << name << " to " << target;
+        EXPECT_EQ(fs::read_symlink(dir / name), target) << name;
+        fs::remove(dir / name);
+        expect_unchanged(dir, old);
+      } else {
+        EXPECT_EQ(r.exit_code, 0) << name << " to " << target << ": " << r.out;
+        EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir / name))) << name << " to " << target;
+      }
+    }
 }
 
 // The lock's name (or an output's .partial) taken by a folder or a FIFO: refused in one line

@@ -1,6 +1,7 @@
 // The checked, all-or-nothing output files (io/output_file.hpp): an atomic file appears only
 // on commit, an output set changes together or not at all, a full disk or a folder in the
-// way is an error naming the file, and an append file keeps its header and journal.
+// way is an error naming the file, a link or a FIFO in the way is refused, and an append
+// file keeps its header and journal.
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
@@ -94,20 +95,29 @@ TEST(AtomicFile, AFolderInPlaceOfTheFileIsRefusedUpFront) {
   EXPECT_FALSE(partial_left(dir));
 }
 
-// A .partial planted as a link to a file outside the folder, or as a FIFO: refused in one
-// line, the link's target untouched, no block on the FIFO; the journal likewise.
+// A .partial or a journal planted as a link, to a file outside the folder or to a device
+// (/dev/full would fail a write: the refusal comes before any), or as a FIFO: refused in one
+// line, the link and its target untouched, no block on the FIFO.
 TEST(AtomicFile, APartialThatIsALinkOrAFifoIsRefused) {
   const fs::path dir = fresh_dir("planted");
-  put(dir.parent_path() / "precious.txt", "precious");
-  fs::create_symlink(dir.parent_path() / "precious.txt", dir / "a.txt.partial");
-  try {
-    AtomicFile f(dir / "a.txt");
-    FAIL() << "a link at the .partial was written through";
-  } catch (const OutputError& e) {
-    EXPECT_EQ(std::string(e.what()), symlink_refusal((dir / "a.txt.partial").string()));
-  }
-  EXPECT_EQ(read_file(dir.parent_path() / "precious.txt"), "precious");
-  fs::remove(dir / "a.txt.partial");
+  const fs::path precious = dir.parent_path() / "precious.txt";
+  put(precious, "precious");
+  for (const fs::path& target : {precious, fs::path("/dev/null"), fs::path("/dev/full")})
+    for (const std::string name : {"a.txt.partial", "samples.csv"}) {
+      fs::create_symlink(target, dir / name);
+      try {
+        if (name == "samples.csv") AppendFile(dir / name, "i,x");
+        else AtomicFile(dir / "a.txt");
+        ADD_FAILURE() << "a link at " << name << " to " << target << " was opened";
+      } catch (const OutputError& e) {
+        EXPECT_EQ(std::string(e.what()), symlink_refusal((dir / name).string())) << target;
+        EXPECT_EQ(e.error_number(), ELOOP) << target;
+      }
+      EXPECT_EQ(fs::read_symlink(dir / name), target);
+      EXPECT_EQ(read_file(precious), "precious");
+      fs::remove(dir / name);
+    }
+  EXPECT_FALSE(fs::exists(dir / "a.txt"));
   ASSERT_EQ(::mkfifo((dir / "a.txt.partial").c_str(), 0600), 0);
   try {
     AtomicFile f(dir / "a.txt");

@@ -39,7 +39,7 @@ void write_all(int fd, const char* data, std::size_t size, const fs::path& file)
 void sync_fd(int fd, const fs::path& file) {
   while (::fsync(fd) != 0) {
     if (errno == EINTR) continue;
-    // A file that cannot be synced (a device, not a regular file) has nothing to lose by it.
+    // A file system that does not sync (EINVAL, EROFS) has nothing more to lose by it.
     if (errno == EINVAL || errno == EROFS) return;
     fail("write", file, errno);
   }
@@ -62,19 +62,12 @@ void refuse_directory(const fs::path& p) {
 
 // A file softpinch writes is a regular file: a FIFO would block or feed another process, a
 // device or a socket is no file of the folder. FD is closed before the throw.
-void refuse_special(int fd, const fs::path& file, bool device_allowed) {
+void refuse_special(int fd, const fs::path& file) {
   struct stat st;
-  if (::fstat(fd, &st) != 0 || S_ISREG(st.st_mode) || (device_allowed && S_ISCHR(st.st_mode))) return;
+  if (::fstat(fd, &st) != 0 || S_ISREG(st.st_mode)) return;
   ::close(fd);
   throw OutputError(file.string() + " is not a regular file (a FIFO, a device or a socket): refused; softpinch writes "
                     "only regular files of its own folder (remove it)");
-}
-
-// PATH (a .partial) through a link: only to a character device (/dev/full: how the tests
-// fill the disk; a device holds no file's data). Any other link is refused.
-bool links_to_a_device(const fs::path& path) {
-  struct stat st;
-  return ::stat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
 }
 
 void rename_checked(const fs::path& from, const fs::path& to) {
@@ -104,26 +97,22 @@ AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   partial_ = path_;
   partial_ += ".partial";
   refuse_directory(path_);
-  // Not through a link (O_NOFOLLOW), and not blocked by a FIFO (O_NONBLOCK; refused below).
-  int flags = O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK;
+  // Never through a link (O_NOFOLLOW: refused, whatever it links to), and not blocked by a
+  // FIFO (O_NONBLOCK; refused below, as is anything else that is not a regular file).
   for (;;) {
-    fd_ = ::open(partial_.c_str(), flags, 0666);
+    fd_ = ::open(partial_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0666);
     if (fd_ >= 0) break;
     if (errno == EINTR) continue;
-    if (errno == ELOOP && (flags & O_NOFOLLOW) && links_to_a_device(partial_)) {
-      flags &= ~O_NOFOLLOW;
-      continue;
-    }
     if (errno == ENXIO) {  // a FIFO without a reader
       const int fd = ::open(partial_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOFOLLOW);
       if (fd >= 0) {
-        refuse_special(fd, partial_, false);
+        refuse_special(fd, partial_);
         ::close(fd);
       }
     }
     fail("create", partial_, errno);
   }
-  refuse_special(fd_, partial_, !(flags & O_NOFOLLOW));
+  refuse_special(fd_, partial_);
   ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
   buffer_.reserve(kBufferBytes);
 }
@@ -223,7 +212,7 @@ AppendFile::AppendFile(fs::path path, std::string_view header) : path_(std::move
     if (errno == EINTR) continue;
     fail("open", path_, errno);
   }
-  refuse_special(fd_, path_, false);
+  refuse_special(fd_, path_);
   ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
   try {
     struct stat st;

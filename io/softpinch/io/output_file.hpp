@@ -102,10 +102,10 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 
 // The one-line refusal of a file name that is a symbolic link. The folder's lock, the
 // journals (AppendFile) and the .partial files are opened with O_NOFOLLOW, so a link planted
-// at their names never lets softpinch write outside the folder, and a FIFO, a device or a
-// socket there is refused as not a regular file; an output replaces a link at its own name
-// (the rename). The one exception: a .partial that is a link to a character device is
-// written through (the full-disk tests plant one to /dev/full; a device holds no file's data).
+// at their names is refused whatever it links to (a device too) and never lets softpinch
+// write outside the folder, and a FIFO, a device or a socket there is refused as not a
+// regular file; an output replaces a link at its own name (the rename), never writing
+// through it.
 std::string symlink_refusal(const std::string& shown_path);
 
 // strerror(ERROR) for a message about a file; EFBIG says which limit the file ran into.

@@ -19,7 +19,7 @@ constexpr std::size_t kBufferBytes = 1 << 16;
 [[noreturn]] void fail(const std::string& what, const fs::path& file, int error) {
   // O_NOFOLLOW met a link: nothing outside the folder is written through it.
   if (error == ELOOP) throw OutputError(symlink_refusal(file.string()), error, file);
-  throw OutputError("cannot " + what + " " + file.string() + ": " + std::strerror(error), error, file);
+  throw OutputError("cannot " + what + " " + file.string() + ": " + error_text(error), error, file);
 }
 
 // write(2) until every byte is out; EINTR is retried, a short write continues.
@@ -39,7 +39,7 @@ void write_all(int fd, const char* data, std::size_t size, const fs::path& file)
 void sync_fd(int fd, const fs::path& file) {
   while (::fsync(fd) != 0) {
     if (errno == EINTR) continue;
-    // A file that cannot be synced (a device, not a regular file) has nothing to lose by it.
+    // A file system that does not sync (EINVAL, EROFS) has nothing more to lose by it.
     if (errno == EINVAL || errno == EROFS) return;
     fail("write", file, errno);
   }
@@ -62,19 +62,12 @@ void refuse_directory(const fs::path& p) {
 
 // A file softpinch writes is a regular file: a FIFO would block or feed another process, a
 // device or a socket is no file of the folder. FD is closed before the throw.
-void refuse_special(int fd, const fs::path& file, bool device_allowed) {
+void refuse_special(int fd, const fs::path& file) {
   struct stat st;
-  if (::fstat(fd, &st) != 0 || S_ISREG(st.st_mode) || (device_allowed && S_ISCHR(st.st_mode))) return;
+  if (::fstat(fd, &st) != 0 || S_ISREG(st.st_mode)) return;
   ::close(fd);
   throw OutputError(file.string() + " is not a regular file (a FIFO, a device or a socket): refused; softpinch writes "
                     "only regular files of its own folder (remove it)");
-}
-
-// PATH (a .partial) through a link: only to a character device (/dev/full: how the tests
-// fill the disk; a device holds no file's data). Any other link is refused.
-bool links_to_a_device(const fs::path& path) {
-  struct stat st;
-  return ::stat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
 }
 
 void rename_checked(const fs::path& from, const fs::path& to) {
@@ -85,6 +78,13 @@ void rename_checked(const fs::path& from, const fs::path& to) {
 }
 
 }  // namespace
+
+std::string error_text(int error) {
+  if (error == EFBIG)
+    return std::string(std::strerror(error)) + " (past the largest file allowed: the file-size limit, ulimit -f, or "
+                                               "the file system's own)";
+  return std::strerror(error);
+}
 
 std::string symlink_refusal(const std::string& shown_path) {
   return shown_path + " is a symbolic link: refused; softpinch writes only files of its own folder, never through a "
@@ -97,26 +97,22 @@ AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   partial_ = path_;
   partial_ += ".partial";
   refuse_directory(path_);
-  // Not through a link (O_NOFOLLOW), and not blocked by a FIFO (O_NONBLOCK; refused below).
-  int flags = O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK;
+  // Never through a link (O_NOFOLLOW: refused, whatever it links to), and not blocked by a
+  // FIFO (O_NONBLOCK; refused below, as is anything else that is not a regular file).
   for (;;) {
-    fd_ = ::open(partial_.c_str(), flags, 0666);
+    fd_ = ::open(partial_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0666);
     if (fd_ >= 0) break;
     if (errno == EINTR) continue;
-    if (errno == ELOOP && (flags & O_NOFOLLOW) && links_to_a_device(partial_)) {
-      flags &= ~O_NOFOLLOW;
-      continue;
-    }
     if (errno == ENXIO) {  // a FIFO without a reader
       const int fd = ::open(partial_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOFOLLOW);
       if (fd >= 0) {
-        refuse_special(fd, partial_, false);
+        refuse_special(fd, partial_);
         ::close(fd);
       }
     }
     fail("create", partial_, errno);
   }
-  refuse_special(fd_, partial_, !(flags & O_NOFOLLOW));
+  refuse_special(fd_, partial_);
   ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
   buffer_.reserve(kBufferBytes);
 }
@@ -216,7 +212,7 @@ AppendFile::AppendFile(fs::path path, std::string_view header) : path_(std::move
     if (errno == EINTR) continue;
     fail("open", path_, errno);
   }
-  refuse_special(fd_, path_, false);
+  refuse_special(fd_, path_);
   ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
   try {
     struct stat st;

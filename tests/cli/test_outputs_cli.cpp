@@ -384,6 +384,8 @@ struct LinkedCommand {
   std::string args;        // OUT stands for the folder
   std::string setup = "";  // run first (OUT the same folder): what the command reads
 };
+// Test lists and failures name the command, not the struct's bytes.
+void PrintTo(const LinkedCommand& c, std::ostream* os) { *os << c.name; }
 class PlantedLink : public ::testing::TestWithParam<LinkedCommand> {};
 
 // ARGS with OUT the folder DIR, and STUDY a two-sample grid study.

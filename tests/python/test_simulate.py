@@ -18,7 +18,7 @@ def read_csv(path):
     return header, np.array(rows)
 
 
-@pytest.mark.parametrize("method", [None, "dop853"])
+@pytest.mark.parametrize("method", [None, "dop853", "ros34pw2"])
 def test_the_run_equals_the_commands(tmp_path, method):
     args = ["simulate", "paper", "--t-end", "0.6", "--dt-out", "0.01", "--no-plot", "--out", tmp_path / "cli"]
     if method:
@@ -41,6 +41,16 @@ def test_the_run_equals_the_commands(tmp_path, method):
         rounded = np.array([float(f"{v:.{digits}g}") for v in values])
         np.testing.assert_array_equal(rounded, rows[:, k], err_msg=name)
     assert run.trajectory["dx1"][-1] == run.summary["final"]["dx"][0]
+
+
+def test_a_stiff_run_says_which_methods_it_took():
+    # c_phi = 10: auto hands the transient to RODAS4 and the slow motion to ROS34PW2.
+    run = softpinch.simulate("paper", t_end=3.0, dt_out=0.1, set={"c_phi": 10})
+    integrator = run.summary["integrator"]
+    assert integrator["method_used"] == "dopri5+rodas4+ros34pw2"
+    assert [s["to"] for s in integrator["switches"]][:2] == ["rodas4", "ros34pw2"]
+    assert integrator["switch_count"] == len(integrator["switches"])
+    assert integrator["stiff_steps"] > 0 and integrator["ros34pw2_steps"] > 0
 
 
 def test_a_failed_grasp_is_a_status_not_an_error():
